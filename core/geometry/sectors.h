@@ -1,0 +1,63 @@
+// Observation spaces of §III-B: the space around a target object O_i, out to radius r beyond its
+// footprint, split into M equal azimuth sectors S_m^i (sector 0 starts at world +x and they run
+// counter-clockwise). Mapping (which sector an observation belongs to), planning (semantic
+// viewpoints) and metrics (VP completeness) all use this one definition.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/common/config_fields.h"
+#include "core/geometry/aabb.h"
+#include "core/geometry/types.h"
+
+namespace vantage {
+
+struct SectorConfig {
+  int count = 8;          // M
+  double radius_m = 3.0;  // r, measured from the object's footprint (its box in x/y)
+  double min_radius_m = 0.5;  // closer than this to the footprint is not a usable view
+
+  template <class V>
+  void visit(V& v) {
+    v.field("count", count, "number of sectors M around each object", cfg::Range{1, 64}, "");
+    v.field("radius_m", radius_m, "observation space radius r beyond the object footprint",
+            cfg::Range{0.2, 50}, "m");
+    v.field("min_radius_m", min_radius_m, "closest usable distance to the footprint",
+            cfg::Range{0.0, 10}, "m");
+  }
+  std::string validate() const {
+    return min_radius_m < radius_m ? "" : "min_radius_m must be below radius_m";
+  }
+};
+
+// Index of the azimuth sector of point p around centre c, in [0, M).
+inline int sectorOf(const Vec2& c, const Vec2& p, int M) {
+  double a = std::atan2(p.y() - c.y(), p.x() - c.x());
+  if (a < 0) a += 2.0 * kPi;
+  const int m = static_cast<int>(a / (2.0 * kPi) * M);
+  return std::clamp(m, 0, M - 1);
+}
+
+// Horizontal distance from p to the box footprint (0 inside).
+inline double footprintDistance(const Aabb3& box, const Vec2& p) {
+  const double dx = std::max({box.min.x() - p.x(), 0.0, p.x() - box.max.x()});
+  const double dy = std::max({box.min.y() - p.y(), 0.0, p.y() - box.max.y()});
+  return std::hypot(dx, dy);
+}
+
+// The sector of p if p lies in an observation space of the object, else -1.
+inline int observationSector(const Aabb3& box, const Vec2& p, const SectorConfig& s) {
+  const double d = footprintDistance(box, p);
+  if (d < s.min_radius_m || d > s.radius_m) return -1;
+  const Vec3 c = box.center();
+  return sectorOf(Vec2(c.x(), c.y()), p, s.count);
+}
+
+// Centre direction (unit, world x/y) of sector m.
+inline Vec2 sectorDirection(int m, int M) {
+  const double a = (m + 0.5) * 2.0 * kPi / M;
+  return Vec2(std::cos(a), std::sin(a));
+}
+
+}  // namespace vantage

@@ -1,0 +1,10 @@
+#include "scheduler/channel.h"
+
+namespace vantage::sched {
+
+WriterContext& currentWriter() {
+  thread_local WriterContext ctx;
+  return ctx;
+}
+
+}  // namespace vantage::sched
