@@ -30,6 +30,14 @@ if(VANTAGE_BUILD_TESTS)
   vantage_test_binary(test_firmware ${CMAKE_CURRENT_SOURCE_DIR}/unit/firmware vantage_firmware)
   vantage_test_binary(test_integration ${CMAKE_CURRENT_SOURCE_DIR}/integration vantage_firmware)
 
+  # An area may add further tests (fuzz runs, scripted checks) in tests/unit/<area>/tests.cmake.
+  file(GLOB extra_test_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*/tests.cmake
+       ${CMAKE_CURRENT_SOURCE_DIR}/integration/tests.cmake)
+  list(SORT extra_test_files)
+  foreach(f IN LISTS extra_test_files)
+    include(${f})
+  endforeach()
+
   # The dependency direction of DESIGN.md, checked on the includes as well as the link graph.
   add_test(NAME layering COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layering.sh ${PROJECT_SOURCE_DIR})
 endif()
