@@ -24,9 +24,9 @@ class ChannelBase;
 
 // Set by the scheduler around each task run; channels use it to stage lockstep writes.
 struct WriterContext {
-  int task_index = -1;        // index of the running task in the table; -1 = outside a task
-  bool lockstep = false;      // stage writes until commit
-  std::uint64_t sequence = 0; // writes made so far in this run (orders writes within a task)
+  int task_index = -1;         // index of the running task in the table; -1 = outside a task
+  bool lockstep = false;       // stage writes until commit
+  std::uint64_t sequence = 0;  // writes made so far in this run (orders writes within a task)
 };
 WriterContext& currentWriter();
 

@@ -68,13 +68,13 @@ std::string formatPerfTable(const std::vector<TaskPerf>& perf) {
   std::string out;
   char line[256];
   std::snprintf(line, sizeof line, "%-12s %-10s %8s %8s %8s %6s %9s %9s %9s %9s\n", "task",
-                "thread", "rate_hz", "runs", "overruns", "slips", "budget_ms", "p50_ms",
-                "p99_ms", "max_ms");
+                "thread", "rate_hz", "runs", "overruns", "slips", "budget_ms", "p50_ms", "p99_ms",
+                "max_ms");
   out += line;
   for (const auto& p : perf) {
-    std::snprintf(line, sizeof line, "%-12s %-10s %8.1f %8llu %8llu %6llu %9.3f %9.3f %9.3f %9.3f\n",
-                  p.name.c_str(), p.thread.c_str(), p.rate_hz,
-                  static_cast<unsigned long long>(p.runs),
+    std::snprintf(line, sizeof line,
+                  "%-12s %-10s %8.1f %8llu %8llu %6llu %9.3f %9.3f %9.3f %9.3f\n", p.name.c_str(),
+                  p.thread.c_str(), p.rate_hz, static_cast<unsigned long long>(p.runs),
                   static_cast<unsigned long long>(p.overruns),
                   static_cast<unsigned long long>(p.slips), p.budget_ns * 1e-6,
                   p.exec.quantile(0.5) * 1e-6, p.exec.quantile(0.99) * 1e-6, p.exec.max() * 1e-6);

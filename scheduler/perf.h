@@ -37,13 +37,13 @@ class DurationHistogram {
 struct TaskPerf {
   std::string name;
   std::string thread;
-  double rate_hz = 0;            // 0 for on-data tasks
+  double rate_hz = 0;  // 0 for on-data tasks
   DurationNs budget_ns = 0;
   std::uint64_t runs = 0;
-  std::uint64_t overruns = 0;    // execution time (measured or charged) above budget
-  std::uint64_t slips = 0;       // started ≥ one period after it was due
-  std::uint64_t skipped = 0;     // due times passed over entirely while late
-  DurationHistogram exec;        // measured execution time (thread CPU time in lockstep)
+  std::uint64_t overruns = 0;  // execution time (measured or charged) above budget
+  std::uint64_t slips = 0;     // started ≥ one period after it was due
+  std::uint64_t skipped = 0;   // due times passed over entirely while late
+  DurationHistogram exec;      // measured execution time (thread CPU time in lockstep)
 
   nlohmann::json toJson() const;
 };

@@ -7,12 +7,15 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstring>
 #include <stdexcept>
+#include <thread>
 
 namespace vantage::sched {
+namespace {
 
-struct Scheduler::Task {
+struct Task {
   int index = 0;
   int thread = 0;
   TaskSpec spec;
@@ -31,7 +34,7 @@ struct Scheduler::Task {
   std::atomic<TimeNs> running_since{-1};
 };
 
-struct Scheduler::Thread {
+struct Thread {
   int index = 0;
   ThreadSpec spec;
   std::vector<int> tasks;  // in table order
@@ -51,23 +54,123 @@ struct Scheduler::Thread {
   bool woken = false;
 };
 
+}  // namespace
+
+struct Scheduler::State {
+  SchedulerConfig config;
+  std::unique_ptr<Clock> clock;
+  LockstepClock* lockstep_clock = nullptr;
+  std::vector<std::unique_ptr<Thread>> threads;
+  std::vector<std::unique_ptr<Task>> tasks;
+  std::vector<std::string> task_names;
+  std::vector<ChannelBase*> channels;
+  std::vector<TraceEvent> trace;
+  std::mutex trace_mutex;
+  std::atomic<bool> stop{false};
+  std::mutex stop_mutex;
+  std::string stop_reason;
+  bool ran = false;
+  // Lockstep tick completion.
+  std::mutex done_m;
+  std::condition_variable done_cv;
+  int remaining = 0;
+
+  bool lockstep() const { return config.clock == ClockKind::Lockstep; }
+
+  TimeNs tickNs() const { return static_cast<TimeNs>(std::llround(1e9 / config.tick_hz)); }
+
+  TimeNs dueTime(const Task& t, std::uint64_t k) const {
+    const auto exact = static_cast<TimeNs>(std::llround(static_cast<double>(k) * t.period_ns));
+    if (!lockstep()) return exact;
+    const TimeNs tick = tickNs();
+    return (exact + tick - 1) / tick * tick;  // due times sit on the tick grid
+  }
+
+  void requestStop(const std::string& reason) {
+    {
+      std::lock_guard<std::mutex> lk(stop_mutex);
+      if (!stop.load() && stop_reason.empty()) stop_reason = reason;
+    }
+    stop.store(true);
+    for (auto& t : threads) {
+      {
+        std::lock_guard<std::mutex> lk(t->wm);
+        t->woken = true;
+      }
+      t->wcv.notify_all();
+    }
+  }
+
+  // Advances a periodic task past the due times at or before `now`, counting skipped ones.
+  void advancePeriodic(Task& task, TimeNs now) {
+    const std::uint64_t k0 = task.k;
+    std::uint64_t k = task.k + 1;
+    while (dueTime(task, k) <= now) ++k;
+    task.k = k;
+    if (k - k0 > 1) {
+      std::lock_guard<std::mutex> lk(task.perf_mutex);
+      task.perf.skipped += k - k0 - 1;
+    }
+  }
+
+  void runTask(Task& task, TimeNs now, TimeNs due, Scheduler* owner) {
+    TickContext ctx;
+    ctx.now = now;
+    ctx.due = due;
+    ctx.run = task.runs;
+    ctx.period = static_cast<DurationNs>(std::llround(task.period_ns));
+    ctx.scheduler_ = owner;
+    WriterContext& w = currentWriter();
+    w.task_index = task.index;
+    w.lockstep = lockstep();
+    w.sequence = 0;
+    task.last_start.store(now);
+    task.running_since.store(now);
+    const TimeNs t0 = lockstep() ? threadCpuNs() : monotonicNs();
+    try {
+      task.spec.fn(ctx);
+    } catch (const std::exception& e) {
+      requestStop("task '" + task.spec.name + "' failed: " + e.what());
+    } catch (...) {
+      requestStop("task '" + task.spec.name + "' failed with an unknown exception");
+    }
+    const DurationNs exec = (lockstep() ? threadCpuNs() : monotonicNs()) - t0;
+    task.running_since.store(-1);
+    w.task_index = -1;
+    w.lockstep = false;
+    ++task.runs;
+    {
+      std::lock_guard<std::mutex> lk(task.perf_mutex);
+      TaskPerf& p = task.perf;
+      ++p.runs;
+      p.exec.add(exec);
+      const DurationNs used = lockstep() ? std::max(exec, ctx.charged()) : exec;
+      if (task.spec.budget_ns > 0 && used > task.spec.budget_ns) ++p.overruns;
+      if (task.spec.trigger == Trigger::Periodic && now - due >= ctx.period) ++p.slips;
+    }
+    if (lockstep()) threads[task.thread]->charged += ctx.charged();
+  }
+};
+
 void TickContext::requestStop(const std::string& reason) {
   if (scheduler_) scheduler_->stop(reason);
 }
 
-Scheduler::Scheduler(SchedulerConfig config) : config_(std::move(config)) {
-  if (config_.clock == ClockKind::Lockstep) {
-    if (!(config_.tick_hz > 0)) throw std::invalid_argument("scheduler: tick_hz must be > 0");
+Scheduler::Scheduler(SchedulerConfig config) : st_(std::make_shared<State>()) {
+  st_->config = std::move(config);
+  if (st_->config.clock == ClockKind::Lockstep) {
+    if (!(st_->config.tick_hz > 0)) throw std::invalid_argument("scheduler: tick_hz must be > 0");
     auto c = std::make_unique<LockstepClock>();
-    lockstep_clock_ = c.get();
-    clock_ = std::move(c);
+    st_->lockstep_clock = c.get();
+    st_->clock = std::move(c);
   } else {
-    clock_ = std::make_unique<RealtimeClock>();
+    st_->clock = std::make_unique<RealtimeClock>();
   }
 }
 
 Scheduler::~Scheduler() {
-  for (auto& t : threads_) {
+  State& s = *st_;
+  for (auto& t : s.threads) {
     {
       std::lock_guard<std::mutex> lk(t->m);
       t->quit = true;
@@ -79,23 +182,30 @@ Scheduler::~Scheduler() {
     }
     t->wcv.notify_all();
   }
-  for (auto& t : threads_) {
-    if (t->th.joinable()) {
-      // A thread stuck inside a task (a lockstep stall) cannot be joined; leave it behind.
-      if (t->has_work) {
-        t->th.detach();
-      } else {
-        t->th.join();
-      }
+  for (auto* c : s.channels) c->setNotifier(nullptr);
+  for (auto& t : s.threads) {
+    if (!t->th.joinable()) continue;
+    // A thread stuck inside a task (lockstep stall) cannot be joined: it keeps its own
+    // reference to the state and frees it when (if ever) it returns.
+    if (t->has_work) {
+      t->th.detach();
+    } else {
+      t->th.join();
     }
   }
-  for (auto* c : channels_) c->setNotifier(nullptr);
 }
 
+const Clock& Scheduler::clock() const { return *st_->clock; }
+ClockKind Scheduler::kind() const { return st_->config.clock; }
+bool Scheduler::stopping() const { return st_->stop.load(); }
+const std::vector<TraceEvent>& Scheduler::trace() const { return st_->trace; }
+const std::vector<std::string>& Scheduler::taskNames() const { return st_->task_names; }
+
 void Scheduler::addThread(const ThreadSpec& spec) {
-  if (ran_) throw std::logic_error("scheduler: addThread after run()");
+  State& s = *st_;
+  if (s.ran) throw std::logic_error("scheduler: addThread after run()");
   if (spec.name.empty()) throw std::invalid_argument("scheduler: a thread needs a name");
-  for (const auto& t : threads_) {
+  for (const auto& t : s.threads) {
     if (t->spec.name == spec.name) {
       throw std::invalid_argument("scheduler: thread '" + spec.name + "' declared twice");
     }
@@ -105,27 +215,27 @@ void Scheduler::addThread(const ThreadSpec& spec) {
                                 std::to_string(spec.priority) + " is outside 0..99");
   }
   auto t = std::make_unique<Thread>();
-  t->index = static_cast<int>(threads_.size());
+  t->index = static_cast<int>(s.threads.size());
   t->spec = spec;
-  threads_.push_back(std::move(t));
+  s.threads.push_back(std::move(t));
 }
 
 void Scheduler::addChannel(ChannelBase& channel) {
-  if (std::find(channels_.begin(), channels_.end(), &channel) == channels_.end()) {
-    channels_.push_back(&channel);
-  }
+  auto& ch = st_->channels;
+  if (std::find(ch.begin(), ch.end(), &channel) == ch.end()) ch.push_back(&channel);
 }
 
 void Scheduler::addTask(TaskSpec spec) {
-  if (ran_) throw std::logic_error("scheduler: addTask after run()");
+  State& s = *st_;
+  if (s.ran) throw std::logic_error("scheduler: addTask after run()");
   const std::string who = "scheduler: task '" + spec.name + "'";
   if (spec.name.empty()) throw std::invalid_argument("scheduler: a task needs a name");
-  for (const auto& n : task_names_) {
+  for (const auto& n : s.task_names) {
     if (n == spec.name) throw std::invalid_argument(who + " declared twice");
   }
   if (!spec.fn) throw std::invalid_argument(who + " has no body");
   int thread = -1;
-  for (const auto& t : threads_) {
+  for (const auto& t : s.threads) {
     if (t->spec.name == spec.thread) thread = t->index;
   }
   if (thread < 0) throw std::invalid_argument(who + ": unknown thread '" + spec.thread + "'");
@@ -137,7 +247,7 @@ void Scheduler::addTask(TaskSpec spec) {
   }
   if (spec.budget_ns < 0) throw std::invalid_argument(who + ": budget must be >= 0");
   auto t = std::make_unique<Task>();
-  t->index = static_cast<int>(tasks_.size());
+  t->index = static_cast<int>(s.tasks.size());
   t->thread = thread;
   t->period_ns = spec.trigger == Trigger::Periodic ? 1e9 / spec.rate_hz : 0.0;
   t->perf.name = spec.name;
@@ -146,143 +256,77 @@ void Scheduler::addTask(TaskSpec spec) {
   t->perf.budget_ns = spec.budget_ns;
   if (spec.on) {
     addChannel(*spec.on);
-    threads_[thread]->has_on_data = true;
+    s.threads[thread]->has_on_data = true;
   }
   t->spec = std::move(spec);
-  threads_[thread]->tasks.push_back(t->index);
-  task_names_.push_back(t->spec.name);
-  tasks_.push_back(std::move(t));
+  s.threads[thread]->tasks.push_back(t->index);
+  s.task_names.push_back(t->spec.name);
+  s.tasks.push_back(std::move(t));
 }
 
-void Scheduler::stop(const std::string& reason) {
-  {
-    std::lock_guard<std::mutex> lk(stop_mutex_);
-    if (!stop_.load() && stop_reason_.empty()) stop_reason_ = reason;
-  }
-  stop_.store(true);
-  for (auto& t : threads_) {
-    {
-      std::lock_guard<std::mutex> lk(t->wm);
-      t->woken = true;
-    }
-    t->wcv.notify_all();
-  }
-}
-
-TimeNs Scheduler::dueTime(const Task& t, std::uint64_t k) const {
-  const auto exact = static_cast<TimeNs>(std::llround(static_cast<double>(k) * t.period_ns));
-  if (config_.clock == ClockKind::Realtime) return exact;
-  const auto tick = static_cast<TimeNs>(std::llround(1e9 / config_.tick_hz));
-  return (exact + tick - 1) / tick * tick;  // due times sit on the tick grid
-}
-
-void Scheduler::runTask(Task& task, TimeNs now, TimeNs due) {
-  TickContext ctx;
-  ctx.now = now;
-  ctx.due = due;
-  ctx.run = task.runs;
-  ctx.period = static_cast<DurationNs>(std::llround(task.period_ns));
-  ctx.scheduler_ = this;
-  WriterContext& w = currentWriter();
-  const bool lockstep = config_.clock == ClockKind::Lockstep;
-  w.task_index = task.index;
-  w.lockstep = lockstep;
-  w.sequence = 0;
-  task.last_start.store(now);
-  task.running_since.store(now);
-  const TimeNs t0 = lockstep ? threadCpuNs() : monotonicNs();
-  try {
-    task.spec.fn(ctx);
-  } catch (const std::exception& e) {
-    stop("task '" + task.spec.name + "' failed: " + e.what());
-  } catch (...) {
-    stop("task '" + task.spec.name + "' failed with an unknown exception");
-  }
-  const DurationNs exec = (lockstep ? threadCpuNs() : monotonicNs()) - t0;
-  task.running_since.store(-1);
-  w.task_index = -1;
-  w.lockstep = false;
-  ++task.runs;
-  {
-    std::lock_guard<std::mutex> lk(task.perf_mutex);
-    TaskPerf& p = task.perf;
-    ++p.runs;
-    p.exec.add(exec);
-    const DurationNs used = lockstep ? std::max(exec, ctx.charged()) : exec;
-    if (task.spec.budget_ns > 0 && used > task.spec.budget_ns) ++p.overruns;
-    if (task.spec.trigger == Trigger::Periodic && now - due >= ctx.period) ++p.slips;
-  }
-  if (lockstep) {
-    Thread& th = *threads_[task.thread];
-    th.charged += ctx.charged();
-  }
-}
+void Scheduler::stop(const std::string& reason) { st_->requestStop(reason); }
 
 std::string Scheduler::run(TimeNs until) {
-  if (ran_) throw std::logic_error("scheduler: run() may be called once");
-  ran_ = true;
-  if (tasks_.empty()) return "no tasks";
-  return config_.clock == ClockKind::Lockstep ? runLockstep(until) : runRealtime(until);
+  if (st_->ran) throw std::logic_error("scheduler: run() may be called once");
+  st_->ran = true;
+  if (st_->tasks.empty()) return "no tasks";
+  return st_->lockstep() ? runLockstep(until) : runRealtime(until);
 }
 
 std::string Scheduler::runLockstep(TimeNs until) {
-  const auto tick = static_cast<TimeNs>(std::llround(1e9 / config_.tick_hz));
-  std::mutex done_m;
-  std::condition_variable done_cv;
-  int remaining = 0;
+  State& s = *st_;
+  const TimeNs tick = s.tickNs();
 
   // One real thread per declared thread; each runs the batches it is handed.
-  for (auto& tp : threads_) {
+  for (auto& tp : s.threads) {
     Thread* th = tp.get();
-    th->th = std::thread([this, th, &done_m, &done_cv, &remaining] {
+    th->th = std::thread([st = st_, th, self = this] {
       pthread_setname_np(pthread_self(), th->spec.name.substr(0, 15).c_str());
       for (;;) {
         std::vector<std::pair<int, TimeNs>> work;
         {
           std::unique_lock<std::mutex> lk(th->m);
           th->cv.wait(lk, [th] { return th->has_work || th->quit; });
-          if (th->quit && !th->has_work) return;
+          if (!th->has_work) return;
           work = th->work;
         }
-        const TimeNs now = lockstep_clock_->now();
+        const TimeNs now = st->lockstep_clock->now();
         for (const auto& [ti, due] : work) {
           if (th->charged > 0) break;  // the thread is busy: the rest start late
-          Task& task = *tasks_[ti];
+          Task& task = *st->tasks[ti];
           task.ran_this_tick = true;
-          runTask(task, now, due);
+          st->runTask(task, now, due, self);
         }
         {
           std::lock_guard<std::mutex> lk(th->m);
           th->has_work = false;
         }
         {
-          std::lock_guard<std::mutex> lk(done_m);
-          --remaining;
+          std::lock_guard<std::mutex> lk(st->done_m);
+          --st->remaining;
         }
-        done_cv.notify_one();
+        st->done_cv.notify_one();
       }
     });
   }
 
   TimeNs t = 0;
-  std::string result;
   const auto stall = std::chrono::milliseconds(
-      static_cast<long long>(std::max(0.001, config_.stall_timeout_s) * 1000.0));
-  while (!stop_.load() && t < until) {
-    lockstep_clock_->advanceTo(t);
+      static_cast<long long>(std::max(0.001, s.config.stall_timeout_s) * 1000.0));
+  while (!s.stop.load() && t < until) {
+    s.lockstep_clock->advanceTo(t);
     // Collect the due tasks of every free thread, in table order.
-    int batches = 0;
-    for (auto& th : threads_) {
+    for (auto& th : s.threads) {
       th->work.clear();
       th->charged = 0;
     }
-    for (auto& tp : tasks_) {
+    for (auto& tp : s.tasks) {
       Task& task = *tp;
       task.ran_this_tick = false;
-      Thread& th = *threads_[task.thread];
+      Thread& th = *s.threads[task.thread];
       if (th.free_at > t) continue;
       if (task.spec.trigger == Trigger::Periodic) {
-        const TimeNs due = dueTime(task, task.k);
+        const TimeNs due = s.dueTime(task, task.k);
         if (due <= t) th.work.emplace_back(task.index, due);
       } else {
         const std::uint64_t v = task.spec.on->version();
@@ -292,15 +336,13 @@ std::string Scheduler::runLockstep(TimeNs until) {
         }
       }
     }
-    for (auto& th : threads_) {
-      if (th->work.empty()) continue;
-      ++batches;
-    }
+    int batches = 0;
+    for (auto& th : s.threads) batches += th->work.empty() ? 0 : 1;
     {
-      std::lock_guard<std::mutex> lk(done_m);
-      remaining = batches;
+      std::lock_guard<std::mutex> lk(s.done_m);
+      s.remaining = batches;
     }
-    for (auto& th : threads_) {
+    for (auto& th : s.threads) {
       if (th->work.empty()) continue;
       {
         std::lock_guard<std::mutex> lk(th->m);
@@ -309,50 +351,48 @@ std::string Scheduler::runLockstep(TimeNs until) {
       th->cv.notify_one();
     }
     {
-      std::unique_lock<std::mutex> lk(done_m);
-      if (!done_cv.wait_for(lk, stall, [&] { return remaining == 0; })) {
+      std::unique_lock<std::mutex> lk(s.done_m);
+      if (!s.done_cv.wait_for(lk, stall, [&] { return s.remaining == 0; })) {
         std::string who;
-        for (auto& tp : tasks_) {
+        for (auto& tp : s.tasks) {
           if (tp->running_since.load() >= 0) who += (who.empty() ? "" : ", ") + tp->spec.name;
         }
-        result = "lockstep stall: task(s) " + (who.empty() ? std::string("?") : who) +
-                 " did not finish within " + std::to_string(config_.stall_timeout_s) + " s";
+        char secs[32];
+        std::snprintf(secs, sizeof secs, "%g", s.config.stall_timeout_s);
+        const std::string result = "lockstep stall: task(s) " +
+                                   (who.empty() ? std::string("?") : who) +
+                                   " did not finish within " + secs + " s";
         spdlog::error("scheduler: {}", result);
-        stop(result);
+        s.requestStop(result);
+        // Threads that finished their batch are released; stuck ones are detached later.
         return result;
       }
     }
     // Book-keeping of what ran; trace in table order.
-    for (auto& tp : tasks_) {
+    for (auto& tp : s.tasks) {
       Task& task = *tp;
       if (!task.ran_this_tick) continue;
-      if (config_.trace) trace_.push_back({t, task.index, task.runs - 1});
+      if (s.config.trace) s.trace.push_back({t, task.index, task.runs - 1});
       if (task.spec.trigger == Trigger::Periodic) {
-        const std::uint64_t k0 = task.k;
-        std::uint64_t k = task.k + 1;
-        while (dueTime(task, k) <= t) ++k;
-        task.k = k;
-        if (k - k0 > 1) {
-          std::lock_guard<std::mutex> lk(task.perf_mutex);
-          task.perf.skipped += k - k0 - 1;
-        }
+        s.advancePeriodic(task, t);
       } else {
         task.seen_version = task.pending_version;
       }
     }
-    for (auto& th : threads_) {
+    for (auto& th : s.threads) {
+      if (th->work.empty()) continue;  // an idle thread keeps its busy period
       th->free_at = th->charged > 0 ? t + (th->charged + tick - 1) / tick * tick : t;
     }
-    for (auto* c : channels_) c->commit();
+    for (auto* c : s.channels) c->commit();
 
     // The next tick: the earliest due time, data or end of a busy period.
     TimeNs next = std::numeric_limits<TimeNs>::max();
-    for (auto& tp : tasks_) {
+    for (auto& tp : s.tasks) {
       const Task& task = *tp;
-      const TimeNs free_at = threads_[task.thread]->free_at;
+      const TimeNs free_at = s.threads[task.thread]->free_at;
       TimeNs cand = std::numeric_limits<TimeNs>::max();
       if (task.spec.trigger == Trigger::Periodic) {
-        cand = std::max(dueTime(task, task.k), free_at);
+        cand = std::max(s.dueTime(task, task.k), free_at);
       } else if (task.spec.on->version() > task.seen_version) {
         cand = std::max(t + tick, free_at);
       }
@@ -361,8 +401,8 @@ std::string Scheduler::runLockstep(TimeNs until) {
     if (next == std::numeric_limits<TimeNs>::max()) break;  // nothing will ever be due
     t = std::max(next, t + tick);
   }
-  if (!stop_.load()) lockstep_clock_->advanceTo(std::min(t, until));
-  for (auto& th : threads_) {
+  if (!s.stop.load()) s.lockstep_clock->advanceTo(std::min(t, until));
+  for (auto& th : s.threads) {
     {
       std::lock_guard<std::mutex> lk(th->m);
       th->quit = true;
@@ -370,11 +410,13 @@ std::string Scheduler::runLockstep(TimeNs until) {
     th->cv.notify_all();
     th->th.join();
   }
-  std::lock_guard<std::mutex> lk(stop_mutex_);
-  return stop_reason_;
+  std::lock_guard<std::mutex> lk(s.stop_mutex);
+  return s.stop_reason;
 }
 
-void Scheduler::applyThreadAttributes(const Thread& th) {
+namespace {
+
+void applyThreadAttributes(const Thread& th) {
   static std::once_flag warn_prio, warn_cpu;
   if (th.spec.priority > 0) {
     sched_param sp{};
@@ -403,71 +445,16 @@ void Scheduler::applyThreadAttributes(const Thread& th) {
   }
 }
 
-void Scheduler::realtimeLoop(Thread& th, TimeNs until) {
-  pthread_setname_np(pthread_self(), th.spec.name.substr(0, 15).c_str());
-  applyThreadAttributes(th);
-  const auto* rt = static_cast<const RealtimeClock*>(clock_.get());
-  while (!stop_.load()) {
-    TimeNs now = clock_->now();
-    if (now >= until) break;
-    for (int ti : th.tasks) {
-      Task& task = *tasks_[ti];
-      if (stop_.load()) break;
-      if (task.spec.trigger == Trigger::Periodic) {
-        const TimeNs due = dueTime(task, task.k);
-        if (due > now) continue;
-        runTask(task, now, due);
-        const std::uint64_t k0 = task.k;
-        std::uint64_t k = task.k + 1;
-        while (dueTime(task, k) <= now) ++k;
-        task.k = k;
-        if (k - k0 > 1) {
-          std::lock_guard<std::mutex> lk(task.perf_mutex);
-          task.perf.skipped += k - k0 - 1;
-        }
-      } else {
-        const std::uint64_t v = task.spec.on->version();
-        if (v <= task.seen_version) continue;
-        task.seen_version = v;
-        runTask(task, now, now);
-      }
-      if (config_.trace) {
-        std::lock_guard<std::mutex> lk(trace_mutex_);
-        trace_.push_back({now, task.index, task.runs - 1});
-      }
-      now = clock_->now();
-    }
-    // Sleep until the next deadline, or until a channel of ours has data.
-    TimeNs deadline = std::min(until, now + 100 * kMillisecond);  // re-check stop regularly
-    bool data_pending = false;
-    for (int ti : th.tasks) {
-      const Task& task = *tasks_[ti];
-      if (task.spec.trigger == Trigger::Periodic) {
-        deadline = std::min(deadline, dueTime(task, task.k));
-      } else if (task.spec.on->version() > task.seen_version) {
-        data_pending = true;
-      }
-    }
-    if (data_pending) continue;
-    if (!th.has_on_data) {
-      clock_->sleepUntil(deadline);
-      continue;
-    }
-    std::unique_lock<std::mutex> lk(th.wm);
-    const auto tp = std::chrono::steady_clock::time_point(
-        std::chrono::nanoseconds(rt->epochMonotonicNs() + deadline));
-    th.wcv.wait_until(lk, tp, [&] { return th.woken || stop_.load(); });
-    th.woken = false;
-  }
-}
+}  // namespace
 
 std::string Scheduler::runRealtime(TimeNs until) {
+  State& s = *st_;
   // Channels wake the threads whose on-data tasks they trigger.
-  for (auto* c : channels_) {
+  for (auto* c : s.channels) {
     std::vector<Thread*> subs;
-    for (auto& tp : tasks_) {
+    for (auto& tp : s.tasks) {
       if (tp->spec.on == c) {
-        Thread* th = threads_[tp->thread].get();
+        Thread* th = s.threads[tp->thread].get();
         if (std::find(subs.begin(), subs.end(), th) == subs.end()) subs.push_back(th);
       }
     }
@@ -482,23 +469,72 @@ std::string Scheduler::runRealtime(TimeNs until) {
       }
     });
   }
-  for (auto& tp : threads_) {
+  const auto* rt = static_cast<const RealtimeClock*>(s.clock.get());
+  for (auto& tp : s.threads) {
     Thread* th = tp.get();
     if (th->tasks.empty()) continue;
-    th->th = std::thread([this, th, until] { realtimeLoop(*th, until); });
+    th->th = std::thread([&s, th, until, rt, self = this] {
+      pthread_setname_np(pthread_self(), th->spec.name.substr(0, 15).c_str());
+      applyThreadAttributes(*th);
+      while (!s.stop.load()) {
+        TimeNs now = s.clock->now();
+        if (now >= until) break;
+        for (int ti : th->tasks) {
+          Task& task = *s.tasks[ti];
+          if (s.stop.load()) break;
+          if (task.spec.trigger == Trigger::Periodic) {
+            const TimeNs due = s.dueTime(task, task.k);
+            if (due > now) continue;
+            s.runTask(task, now, due, self);
+            s.advancePeriodic(task, now);
+          } else {
+            const std::uint64_t v = task.spec.on->version();
+            if (v <= task.seen_version) continue;
+            task.seen_version = v;
+            s.runTask(task, now, now, self);
+          }
+          if (s.config.trace) {
+            std::lock_guard<std::mutex> lk(s.trace_mutex);
+            s.trace.push_back({now, task.index, task.runs - 1});
+          }
+          now = s.clock->now();
+        }
+        // Sleep until the next deadline, or until a channel of ours has data.
+        TimeNs deadline = std::min(until, now + 100 * kMillisecond);  // re-check stop
+        bool data_pending = false;
+        for (int ti : th->tasks) {
+          const Task& task = *s.tasks[ti];
+          if (task.spec.trigger == Trigger::Periodic) {
+            deadline = std::min(deadline, s.dueTime(task, task.k));
+          } else if (task.spec.on->version() > task.seen_version) {
+            data_pending = true;
+          }
+        }
+        if (data_pending) continue;
+        if (!th->has_on_data) {
+          s.clock->sleepUntil(deadline);
+          continue;
+        }
+        std::unique_lock<std::mutex> lk(th->wm);
+        const auto tp = std::chrono::steady_clock::time_point(
+            std::chrono::nanoseconds(rt->epochMonotonicNs() + deadline));
+        th->wcv.wait_until(lk, tp, [&] { return th->woken || s.stop.load(); });
+        th->woken = false;
+      }
+    });
   }
-  for (auto& tp : threads_) {
+  for (auto& tp : s.threads) {
     if (tp->th.joinable()) tp->th.join();
   }
-  for (auto* c : channels_) c->setNotifier(nullptr);
-  std::lock_guard<std::mutex> lk(stop_mutex_);
-  return stop_reason_;
+  for (auto* c : s.channels) c->setNotifier(nullptr);
+  std::lock_guard<std::mutex> lk(s.stop_mutex);
+  return s.stop_reason;
 }
 
 std::vector<TaskPerf> Scheduler::perf() const {
   std::vector<TaskPerf> out;
-  out.reserve(tasks_.size());
-  for (const auto& t : tasks_) {
+  out.reserve(st_->tasks.size());
+  for (const auto& t : st_->tasks) {
     std::lock_guard<std::mutex> lk(t->perf_mutex);
     out.push_back(t->perf);
   }
@@ -506,8 +542,8 @@ std::vector<TaskPerf> Scheduler::perf() const {
 }
 
 bool Scheduler::alive(std::string* why) const {
-  const TimeNs now = clock_->now();
-  for (const auto& tp : tasks_) {
+  const TimeNs now = st_->clock->now();
+  for (const auto& tp : st_->tasks) {
     const Task& t = *tp;
     const TimeNs since = t.running_since.load();
     const DurationNs stall_limit = std::max<DurationNs>(10 * t.spec.budget_ns, 2 * kSecond);
@@ -520,8 +556,10 @@ bool Scheduler::alive(std::string* why) const {
       const auto limit = std::max<DurationNs>(static_cast<DurationNs>(3 * t.period_ns), kSecond);
       const TimeNs ref = last >= 0 ? last : 0;
       if (now - ref > limit) {
-        if (why) *why = "task '" + t.spec.name + "' has not run for " +
-                        std::to_string((now - ref) / kMillisecond) + " ms";
+        if (why) {
+          *why = "task '" + t.spec.name + "' has not run for " +
+                 std::to_string((now - ref) / kMillisecond) + " ms";
+        }
         return false;
       }
     }

@@ -18,13 +18,11 @@
 #pragma once
 
 #include <atomic>
-#include <condition_variable>
 #include <functional>
 #include <limits>
 #include <memory>
 #include <mutex>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "scheduler/channel.h"
@@ -47,10 +45,10 @@ class Scheduler;
 // What a task run knows about its time. Handed to the task body; valid during the run only.
 class TickContext {
  public:
-  TimeNs now = 0;          // start of this run on the scheduler clock
-  TimeNs due = 0;          // when this run was due (periodic) or its data committed (on-data)
-  std::uint64_t run = 0;   // 0-based index of this run of the task
-  DurationNs period = 0;   // 0 for on-data tasks
+  TimeNs now = 0;         // start of this run on the scheduler clock
+  TimeNs due = 0;         // when this run was due (periodic) or its data committed (on-data)
+  std::uint64_t run = 0;  // 0-based index of this run of the task
+  DurationNs period = 0;  // 0 for on-data tasks
 
   // Lockstep: declares the simulated execution time of this run (its thread is busy that long).
   // Ignored in realtime, where execution takes the time it takes.
@@ -69,17 +67,17 @@ struct TaskSpec {
   std::string name;
   std::string thread;
   Trigger trigger = Trigger::Periodic;
-  double rate_hz = 0;             // periodic tasks
-  ChannelBase* on = nullptr;      // on-data tasks: new writes to this channel trigger a run
-  DurationNs budget_ns = 0;       // 0 = no budget
+  double rate_hz = 0;         // periodic tasks
+  ChannelBase* on = nullptr;  // on-data tasks: new writes to this channel trigger a run
+  DurationNs budget_ns = 0;   // 0 = no budget
   std::function<void(TickContext&)> fn;
 };
 
 struct SchedulerConfig {
   ClockKind clock = ClockKind::Lockstep;
-  double tick_hz = 1000;          // lockstep quantum; on-data tasks run one tick after a commit
-  double stall_timeout_s = 60;    // lockstep: a tick longer than this (wall) stops the run
-  bool trace = false;             // record every run in trace()
+  double tick_hz = 1000;        // lockstep quantum; on-data tasks run one tick after a commit
+  double stall_timeout_s = 60;  // lockstep: a tick longer than this (wall) stops the run
+  bool trace = false;           // record every run in trace()
 };
 
 struct TraceEvent {
@@ -107,43 +105,28 @@ class Scheduler {
   // Runs until clock time `until` or stop(). Returns the stop reason ("" when time ran out).
   std::string run(TimeNs until = std::numeric_limits<TimeNs>::max());
   void stop(const std::string& reason = "stop requested");
-  bool stopping() const { return stop_.load(); }
+  bool stopping() const;
 
-  const Clock& clock() const { return *clock_; }
-  TimeNs now() const { return clock_->now(); }
-  ClockKind kind() const { return config_.clock; }
+  const Clock& clock() const;
+  TimeNs now() const { return clock().now(); }
+  ClockKind kind() const;
 
   std::vector<TaskPerf> perf() const;
-  const std::vector<TraceEvent>& trace() const { return trace_; }
-  const std::vector<std::string>& taskNames() const { return task_names_; }
+  // Every run in order (lockstep: tick, then table order). Empty unless config.trace.
+  const std::vector<TraceEvent>& trace() const;
+  const std::vector<std::string>& taskNames() const;
 
   // True while every task is alive: periodic tasks ran within max(3 periods, 1 s) and no task
   // has been inside one run for longer than max(10 budgets, 2 s). `why` names the first culprit.
   bool alive(std::string* why = nullptr) const;
 
  private:
-  struct Task;
-  struct Thread;
-  void runTask(Task& task, TimeNs now, TimeNs due);
+  // Everything the worker threads touch lives in State, shared with them, so that a thread
+  // stuck inside a task (a lockstep stall) never outlives what it reads.
+  struct State;
   std::string runLockstep(TimeNs until);
   std::string runRealtime(TimeNs until);
-  void realtimeLoop(Thread& th, TimeNs until);
-  void applyThreadAttributes(const Thread& th);
-  TimeNs dueTime(const Task& t, std::uint64_t k) const;
-
-  SchedulerConfig config_;
-  std::unique_ptr<Clock> clock_;
-  LockstepClock* lockstep_clock_ = nullptr;
-  std::vector<std::unique_ptr<Thread>> threads_;
-  std::vector<std::unique_ptr<Task>> tasks_;
-  std::vector<std::string> task_names_;
-  std::vector<ChannelBase*> channels_;
-  std::vector<TraceEvent> trace_;
-  std::mutex trace_mutex_;
-  std::atomic<bool> stop_{false};
-  std::mutex stop_mutex_;
-  std::string stop_reason_;
-  bool ran_ = false;
+  std::shared_ptr<State> st_;
 };
 
 }  // namespace vantage::sched

@@ -14,8 +14,8 @@
 namespace vantage {
 
 struct SectorConfig {
-  int count = 8;          // M
-  double radius_m = 3.0;  // r, measured from the object's footprint (its box in x/y)
+  int count = 8;              // M
+  double radius_m = 3.0;      // r, measured from the object's footprint (its box in x/y)
   double min_radius_m = 0.5;  // closer than this to the footprint is not a usable view
 
   template <class V>

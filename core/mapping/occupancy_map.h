@@ -36,13 +36,13 @@ struct CellKeyHash {
 
 struct OccupancyConfig {
   double resolution_m = 0.1;
-  double prob_hit = 0.7;             // OctoMap default
-  double prob_miss = 0.4;            // OctoMap default
-  double clamp_min = 0.1192;         // OctoMap default clamping thresholds
+  double prob_hit = 0.7;      // OctoMap default
+  double prob_miss = 0.4;     // OctoMap default
+  double clamp_min = 0.1192;  // OctoMap default clamping thresholds
   double clamp_max = 0.971;
-  double occupied_threshold = 0.5;   // occupied above, free below (at exactly 0.5: unknown)
-  double max_range_m = 8.0;          // effective mapping range: longer rays clear up to it only
-  double min_range_m = 0.3;          // returns closer than this (the robot itself) are ignored
+  double occupied_threshold = 0.5;  // occupied above, free below (at exactly 0.5: unknown)
+  double max_range_m = 8.0;         // effective mapping range: longer rays clear up to it only
+  double min_range_m = 0.3;         // returns closer than this (the robot itself) are ignored
   std::size_t journal_capacity = 1 << 22;  // cell changes kept for changesSince()
 
   template <class V>

@@ -15,8 +15,8 @@ namespace vantage {
 
 struct CameraFrame {
   TimeNs stamp = 0;
-  cv::Mat bgr;          // CV_8UC3, model.height × model.width
-  PanoramaModel model;  // Eq. 1-2 parameters of this image
+  cv::Mat bgr;                      // CV_8UC3, model.height × model.width
+  PanoramaModel model;              // Eq. 1-2 parameters of this image
   Pose3 T_B_C = Pose3::Identity();  // camera mount on the body
 };
 

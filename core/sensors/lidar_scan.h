@@ -20,9 +20,9 @@ struct LidarScan {
   std::vector<std::uint8_t> column_valid;  // [columns] 1 = column received and valid
   std::vector<TimeNs> column_time_ns;      // [columns] firing time of each column
   // [rows * columns], row-major: index = row * columns + col.
-  std::vector<float> range_m;          // first-return range; 0 = no return
-  std::vector<Vec3f> S_points;         // first-return point in the sensor frame (m); 0 = none
-  std::vector<std::uint16_t> signal;   // photons (may be empty for profiles without it)
+  std::vector<float> range_m;              // first-return range; 0 = no return
+  std::vector<Vec3f> S_points;             // first-return point in the sensor frame (m); 0 = none
+  std::vector<std::uint16_t> signal;       // photons (may be empty for profiles without it)
   std::vector<std::uint8_t> reflectivity;  // calibrated reflectivity (may be empty)
 
   TimeNs stamp() const { return column_time_ns.empty() ? 0 : column_time_ns.front(); }

@@ -21,8 +21,8 @@ struct Odometry {
 // and turning (Spot): forward speed and yaw rate in the body frame.
 struct VelocityCommand {
   TimeNs stamp = 0;
-  double v_mps = 0.0;      // forward, m/s (negative = backwards)
-  double w_radps = 0.0;    // yaw rate, rad/s (counter-clockwise positive)
+  double v_mps = 0.0;    // forward, m/s (negative = backwards)
+  double w_radps = 0.0;  // yaw rate, rad/s (counter-clockwise positive)
 };
 
 }  // namespace vantage

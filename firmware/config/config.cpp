@@ -159,8 +159,8 @@ const std::string& Source::fileOf(const std::string& path) const {
 
 std::string Source::where(const std::string& path, const YAML::Node& node) const {
   for (const auto& [p, a] : overrides_) {
-    if (path == p || (path.size() > p.size() && path.compare(0, p.size(), p) == 0 &&
-                      path[p.size()] == '.')) {
+    if (path == p ||
+        (path.size() > p.size() && path.compare(0, p.size(), p) == 0 && path[p.size()] == '.')) {
       return "--set " + a;
     }
   }

@@ -86,8 +86,7 @@ class Reader {
       : src_(src), path_(std::move(path)), node_(std::move(node)) {}
 
   template <class T>
-  void field(const char* key, T& value, const char* help, Range range = {},
-             const char* unit = "") {
+  void field(const char* key, T& value, const char* help, Range range = {}, const char* unit = "") {
     (void)help;
     seen_.insert(key);
     if (!node_ || !node_.IsMap()) return;
@@ -97,8 +96,7 @@ class Reader {
     readValue(p, n, value, range, unit);
   }
 
-  void field(const char* key, std::string& value, const char* help,
-             const Choices& choices = {}) {
+  void field(const char* key, std::string& value, const char* help, const Choices& choices = {}) {
     (void)help;
     seen_.insert(key);
     if (!node_ || !node_.IsMap()) return;
@@ -113,7 +111,8 @@ class Reader {
       if (!ok) {
         std::string list;
         for (const auto& c : choices) list += (list.empty() ? "" : ", ") + c;
-        std::string msg = std::string(key) + " = '" + value + "' is not allowed: use one of " + list;
+        std::string msg =
+            std::string(key) + " = '" + value + "' is not allowed: use one of " + list;
         const std::string near = closestMatch(value, choices);
         if (!near.empty()) msg += " (did you mean '" + near + "'?)";
         fail(p, n, msg);
@@ -191,7 +190,8 @@ class Reader {
                  ", got '" + detail::scalarText(n) + "'");
       }
       if constexpr (std::is_integral_v<T>) {
-        if (d != std::floor(d)) fail(p, n, key + ": expected a whole number, got '" + n.Scalar() + "'");
+        if (d != std::floor(d))
+          fail(p, n, key + ": expected a whole number, got '" + n.Scalar() + "'");
       }
       if (d < range.min || d > range.max) {
         fail(p, n,
@@ -307,6 +307,8 @@ T loadFile(const std::string& file, const std::vector<std::string>& overrides = 
 template <class T>
 std::string dump(T& cfg) {
   YAML::Emitter e;
+  e.SetDoublePrecision(15);
+  e.SetFloatPrecision(7);
   e << YAML::BeginMap;
   Writer w(e);
   cfg.visit(w);
