@@ -187,7 +187,12 @@ Scheduler::~Scheduler() {
     if (!t->th.joinable()) continue;
     // A thread stuck inside a task (lockstep stall) cannot be joined: it keeps its own
     // reference to the state and frees it when (if ever) it returns.
-    if (t->has_work) {
+    bool busy = false;
+    {
+      std::lock_guard<std::mutex> lk(t->m);
+      busy = t->has_work;
+    }
+    if (busy) {
       t->th.detach();
     } else {
       t->th.join();
