@@ -1,0 +1,169 @@
+#include "firmware/dds/dds_node.h"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <condition_variable>
+#include <mutex>
+#include <thread>
+
+#include "ros_types.h"
+
+namespace vantage::dds {
+namespace {
+
+// A domain per test (ctest runs tests in parallel processes), away from domain 0 where a ROS 2
+// system nearby would be.
+DdsConfig loopback() {
+  DdsConfig c;
+  const std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  c.domain_id = 100 + static_cast<int>(std::hash<std::string>{}(name) % 100);
+  c.config_file = std::string(VANTAGE_SOURCE_DIR) + "/config/dds/loopback.xml";
+  return c;
+}
+
+// Waits until pred() or 10 s; DDS discovery on loopback takes milliseconds.
+template <class F>
+bool waitFor(F pred) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (!pred()) {
+    if (std::chrono::steady_clock::now() > end) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return true;
+}
+
+TEST(DdsTypes, UseRos2NamesSoRos2NodesMatch) {
+  EXPECT_STREQ(nav_msgs_msg_dds__Odometry__desc.m_typename, "nav_msgs::msg::dds_::Odometry_");
+  EXPECT_STREQ(geometry_msgs_msg_dds__Twist__desc.m_typename, "geometry_msgs::msg::dds_::Twist_");
+  EXPECT_STREQ(sensor_msgs_msg_dds__PointCloud2__desc.m_typename,
+               "sensor_msgs::msg::dds_::PointCloud2_");
+  EXPECT_STREQ(sensor_msgs_msg_dds__CompressedImage__desc.m_typename,
+               "sensor_msgs::msg::dds_::CompressedImage_");
+  EXPECT_STREQ(nav_msgs_msg_dds__Path__desc.m_typename, "nav_msgs::msg::dds_::Path_");
+  EXPECT_EQ(typeNameOf(topics::kCmdVel), "geometry_msgs::msg::dds_::Twist_");
+  EXPECT_EQ(typeNameOf("nope"), "");
+}
+
+TEST(DdsNode, RejectsAMissingConfigFile) {
+  DdsConfig c = loopback();
+  c.config_file = "/nonexistent/cyclone.xml";
+  EXPECT_THROW(Node n(c), std::runtime_error);
+}
+
+class DdsLoopback : public ::testing::Test {
+ protected:
+  DdsLoopback()
+      : pub_(loopback(), TimeMapping{1'000'000'000}),
+        sub_(loopback(), TimeMapping{1'000'000'000}) {}
+  Node pub_;
+  Node sub_;
+};
+
+TEST_F(DdsLoopback, OdometryRoundTripsWithStampAndCovariance) {
+  std::mutex m;
+  std::vector<Odometry> got;
+  sub_.onOdometry([&](const Odometry& o) {
+    std::lock_guard<std::mutex> lk(m);
+    got.push_back(o);
+  });
+  Odometry o;
+  o.stamp = 123'456'789;
+  o.T_W_B = poseFromXyzRpy(1.5, -2.0, 0.1, 0.0, 0.0, 0.7);
+  o.B_v = Vec3(0.8, 0.0, 0.0);
+  o.B_w = Vec3(0.0, 0.0, 0.3);
+  o.pose_covariance(0, 0) = 0.01;
+  o.twist_covariance(5, 5) = 0.02;
+  ASSERT_TRUE(waitFor([&] {
+    pub_.publishOdometry(o);
+    std::lock_guard<std::mutex> lk(m);
+    return !got.empty();
+  }));
+  std::lock_guard<std::mutex> lk(m);
+  const Odometry& r = got.front();
+  EXPECT_EQ(r.stamp, o.stamp);
+  EXPECT_TRUE(r.T_W_B.isApprox(o.T_W_B, 1e-12));
+  EXPECT_DOUBLE_EQ(r.B_v.x(), 0.8);
+  EXPECT_DOUBLE_EQ(r.B_w.z(), 0.3);
+  EXPECT_DOUBLE_EQ(r.pose_covariance(0, 0), 0.01);
+  EXPECT_DOUBLE_EQ(r.twist_covariance(5, 5), 0.02);
+}
+
+TEST_F(DdsLoopback, CmdVelStatusAndCommandArrive) {
+  std::mutex m;
+  std::vector<VelocityCommand> cmds;
+  std::vector<StatusMessage> statuses;
+  std::vector<std::string> commands;
+  sub_.onCmdVel([&](const VelocityCommand& c) {
+    std::lock_guard<std::mutex> lk(m);
+    cmds.push_back(c);
+  });
+  sub_.onStatus([&](const StatusMessage& s) {
+    std::lock_guard<std::mutex> lk(m);
+    statuses.push_back(s);
+  });
+  sub_.onCommand([&](const std::string& c) {
+    std::lock_guard<std::mutex> lk(m);
+    commands.push_back(c);
+  });
+  StatusMessage st;
+  st.mission_state = "exploring";
+  st.saesm_state = "executing";
+  st.map_completeness = 0.42;
+  st.recoveries = 3;
+  ASSERT_TRUE(waitFor([&] {
+    pub_.publishCmdVel({0, 0.5, -0.25});
+    pub_.publishStatus(st);
+    pub_.publishCommand("abort", 0);
+    std::lock_guard<std::mutex> lk(m);
+    return !cmds.empty() && !statuses.empty() && !commands.empty();
+  }));
+  std::lock_guard<std::mutex> lk(m);
+  EXPECT_DOUBLE_EQ(cmds.front().v_mps, 0.5);
+  EXPECT_DOUBLE_EQ(cmds.front().w_radps, -0.25);
+  EXPECT_EQ(statuses.front().mission_state, "exploring");
+  EXPECT_EQ(statuses.front().saesm_state, "executing");
+  EXPECT_DOUBLE_EQ(statuses.front().map_completeness, 0.42);
+  EXPECT_EQ(statuses.front().recoveries, 3u);
+  EXPECT_EQ(commands.front(), "abort");
+}
+
+TEST_F(DdsLoopback, PointCloudAndImageRoundTrip) {
+  std::mutex m;
+  std::vector<StampedCloud> clouds;
+  std::vector<CameraFrame> frames;
+  sub_.onCloud(
+      [&](const StampedCloud& c) {
+        std::lock_guard<std::mutex> lk(m);
+        clouds.push_back(c);
+      },
+      topics::kMap);
+  sub_.onImage([&](const CameraFrame& f) {
+    std::lock_guard<std::mutex> lk(m);
+    frames.push_back(f);
+  });
+  StampedCloud cloud;
+  cloud.stamp = 5;
+  for (int i = 0; i < 1000; ++i) cloud.points.emplace_back(i * 0.01f, -1.0f, 2.0f);
+  CameraFrame frame;
+  frame.stamp = 7;
+  frame.bgr = cv::Mat(88, 192, CV_8UC3, cv::Scalar(10, 200, 30));
+  ASSERT_TRUE(waitFor([&] {
+    pub_.publishCloud(cloud);
+    pub_.publishImage(frame);
+    std::lock_guard<std::mutex> lk(m);
+    return !clouds.empty() && !frames.empty();
+  }));
+  std::lock_guard<std::mutex> lk(m);
+  ASSERT_EQ(clouds.front().points.size(), 1000u);
+  EXPECT_FLOAT_EQ(clouds.front().points[500].x(), 5.0f);
+  EXPECT_EQ(clouds.front().frame_id, "map");
+  EXPECT_EQ(clouds.front().stamp, 5);
+  EXPECT_EQ(frames.front().bgr.cols, 192);
+  EXPECT_EQ(frames.front().bgr.rows, 88);
+  const cv::Vec3b px = frames.front().bgr.at<cv::Vec3b>(40, 100);
+  EXPECT_NEAR(px[1], 200, 4);  // JPEG is lossy
+}
+
+}  // namespace
+}  // namespace vantage::dds
