@@ -1,0 +1,133 @@
+#include "core/control/path_follower.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+
+namespace vantage::control {
+
+VelocityCommand limitCommand(const VelocityCommand& want, const VelocityCommand& last,
+                             const RobotProfile& robot, double dt_s) {
+  VelocityCommand out = want;
+  const double vmax = robot.linear_speed_max_mps;
+  const double wmax = robot.angular_speed_max_radps;
+  out.v_mps = std::clamp(out.v_mps, -vmax, vmax);
+  out.w_radps = std::clamp(out.w_radps, -wmax, wmax);
+  const double dv = robot.linear_accel_mps2 * dt_s;
+  const double dw = robot.angular_accel_radps2 * dt_s;
+  out.v_mps = std::clamp(out.v_mps, last.v_mps - dv, last.v_mps + dv);
+  out.w_radps = std::clamp(out.w_radps, last.w_radps - dw, last.w_radps + dw);
+  return out;
+}
+
+PathFollower::PathFollower(const FollowerConfig& config, const RobotProfile& robot)
+    : config_(config), robot_(robot) {}
+
+void PathFollower::setPath(std::vector<Vec2> W_path, bool reverse) {
+  path_ = std::move(W_path);
+  reverse_ = reverse;
+  segment_ = 0;
+  cumulative_.assign(path_.size(), 0.0);
+  for (std::size_t i = 1; i < path_.size(); ++i) {
+    cumulative_[i] = cumulative_[i - 1] + (path_[i] - path_[i - 1]).norm();
+  }
+}
+
+void PathFollower::clear() {
+  path_.clear();
+  cumulative_.clear();
+  segment_ = 0;
+}
+
+FollowResult PathFollower::step(const Pose2& W_pose, const VelocityCommand& last, double dt_s,
+                                double speed_limit_mps) {
+  FollowResult r;
+  r.cmd.stamp = last.stamp;
+  if (path_.empty()) {
+    r.cmd = limitCommand({last.stamp, 0.0, 0.0}, last, robot_, dt_s);
+    r.reached = true;
+    return r;
+  }
+  const Vec2 p(W_pose.x, W_pose.y);
+  const double heading = reverse_ ? wrapAngle(W_pose.yaw + kPi) : W_pose.yaw;
+
+  // Progress along the path never goes back: search the current and following segments for
+  // the closest point.
+  double best_d = std::numeric_limits<double>::max();
+  double best_s = cumulative_.empty() ? 0.0 : cumulative_[segment_];
+  std::size_t best_seg = segment_;
+  const std::size_t last_seg = path_.size() >= 2 ? path_.size() - 2 : 0;
+  for (std::size_t i = segment_; i <= last_seg && path_.size() >= 2; ++i) {
+    const Vec2 a = path_[i], b = path_[i + 1];
+    const Vec2 ab = b - a;
+    const double len2 = ab.squaredNorm();
+    const double t = len2 > 1e-12 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+    const double d = (a + t * ab - p).norm();
+    if (d < best_d - 1e-9) {
+      best_d = d;
+      best_seg = i;
+      best_s = cumulative_[i] + t * std::sqrt(len2);
+    }
+    // Stop once segments are clearly further away than the best one (path loops back later).
+    if (d > best_d + 2.0 * config_.lookahead_m) break;
+  }
+  if (path_.size() == 1) best_d = (path_[0] - p).norm();
+  segment_ = best_seg;
+  r.segment = segment_;
+  r.cross_track_m = best_d;
+  const double total = cumulative_.back();
+  const double dist_goal = (path_.back() - p).norm();
+  r.remaining_m = std::max(total - best_s, dist_goal);
+
+  if (dist_goal <= config_.goal_tolerance_m && total - best_s <= config_.goal_tolerance_m) {
+    r.reached = true;
+    r.cmd = limitCommand({last.stamp, 0.0, 0.0}, last, robot_, dt_s);
+    return r;
+  }
+
+  // Lookahead point: arc length best_s + L, shorter when slow.
+  const double v_cruise = speed_limit_mps > 0
+                              ? std::min(speed_limit_mps, robot_.linear_speed_max_mps)
+                              : robot_.linear_speed_max_mps;
+  const double L = std::clamp(
+      config_.lookahead_m * std::abs(last.v_mps) / std::max(1e-3, robot_.linear_speed_max_mps) +
+          config_.min_lookahead_m,
+      config_.min_lookahead_m, config_.lookahead_m);
+  Vec2 target = path_.back();
+  const double s_target = best_s + L;
+  for (std::size_t i = segment_; i + 1 < path_.size(); ++i) {
+    if (cumulative_[i + 1] >= s_target) {
+      const double seg = cumulative_[i + 1] - cumulative_[i];
+      const double t = seg > 1e-12 ? (s_target - cumulative_[i]) / seg : 0.0;
+      target = path_[i] + t * (path_[i + 1] - path_[i]);
+      break;
+    }
+  }
+  if ((target - p).norm() < 1e-6) target = path_.back();
+  const Vec2 to = target - p;
+  const double alpha = wrapAngle(std::atan2(to.y(), to.x()) - heading);
+  const double dir = reverse_ ? -1.0 : 1.0;
+
+  VelocityCommand want{last.stamp, 0.0, 0.0};
+  const double wmax = robot_.angular_speed_max_radps;
+  if (std::abs(alpha) > config_.turn_in_place_deg * kPi / 180.0 && robot_.can_turn_in_place) {
+    // Turn on the spot first: driving with a large heading error sweeps the body sideways.
+    want.v_mps = 0.0;
+    want.w_radps = std::clamp(config_.heading_gain * alpha, -wmax, wmax);
+  } else {
+    const double dist = std::max(to.norm(), 1e-3);
+    const double kappa = 2.0 * std::sin(alpha) / dist;
+    double v = v_cruise * std::max(0.2, std::cos(alpha));
+    // Respect the yaw-rate limit on curves and slow down before the goal.
+    if (std::abs(kappa) > 1e-6) v = std::min(v, wmax / std::abs(kappa));
+    const double ramp = std::clamp(r.remaining_m / config_.slow_down_distance_m, 0.0, 1.0);
+    v = std::min(v, std::max(robot_.linear_speed_min_mps * 0.5, v_cruise * ramp));
+    v = std::min(v, std::sqrt(2.0 * robot_.linear_accel_mps2 * r.remaining_m));
+    want.v_mps = dir * v;
+    want.w_radps = std::clamp(kappa * v, -wmax, wmax);
+  }
+  r.cmd = limitCommand(want, last, robot_, dt_s);
+  return r;
+}
+
+}  // namespace vantage::control

@@ -1,0 +1,79 @@
+// Path following for the safety task: pure pursuit on the planned polyline with heading control,
+// turning in place where the heading error is large, within the robot profile's speed and
+// acceleration limits. Forwards, or backwards along a path for backward recovery (SAESM).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/common/config_fields.h"
+#include "core/geometry/types.h"
+#include "core/robot/profile.h"
+#include "core/sensors/odometry.h"
+
+namespace vantage::control {
+
+struct FollowerConfig {
+  double lookahead_m = 0.8;  // pure-pursuit lookahead at cruise speed
+  double min_lookahead_m = 0.4;
+  double goal_tolerance_m = 0.15;     // the path's end counts as reached within this distance
+  double turn_in_place_deg = 50;      // heading errors above this turn on the spot first
+  double heading_gain = 2.0;          // yaw rate per rad of heading error when turning in place
+  double slow_down_distance_m = 1.0;  // ramp down over this distance before the goal
+
+  template <class V>
+  void visit(V& v) {
+    v.field("lookahead_m", lookahead_m, "pure pursuit lookahead", cfg::Range{0.1, 5}, "m");
+    v.field("min_lookahead_m", min_lookahead_m, "smallest lookahead", cfg::Range{0.05, 5}, "m");
+    v.field("goal_tolerance_m", goal_tolerance_m, "goal reached within", cfg::Range{0.02, 2}, "m");
+    v.field("turn_in_place_deg", turn_in_place_deg, "turn on the spot above this heading error",
+            cfg::Range{5, 180}, "deg");
+    v.field("heading_gain", heading_gain, "yaw rate per heading error", cfg::Range{0.1, 20}, "1/s");
+    v.field("slow_down_distance_m", slow_down_distance_m, "deceleration distance before goal",
+            cfg::Range{0.05, 10}, "m");
+  }
+  std::string validate() const {
+    return min_lookahead_m <= lookahead_m ? "" : "min_lookahead_m must not exceed lookahead_m";
+  }
+};
+
+struct FollowResult {
+  VelocityCommand cmd;
+  bool reached = false;      // within goal tolerance of the path's end
+  std::size_t segment = 0;   // index of the path segment the robot is on
+  double remaining_m = 0;    // path length left
+  double cross_track_m = 0;  // distance from the path
+};
+
+class PathFollower {
+ public:
+  PathFollower(const FollowerConfig& config, const RobotProfile& robot);
+
+  // Starts a new path (world x/y waypoints). reverse = drive it backwards (body facing away
+  // from the direction of travel). A path of one point is a goal to turn towards and reach.
+  void setPath(std::vector<Vec2> W_path, bool reverse = false);
+  void clear();
+  bool active() const { return !path_.empty(); }
+  const std::vector<Vec2>& path() const { return path_; }
+  bool reverse() const { return reverse_; }
+
+  // One control step: the command for the next dt_s given the current pose and the command
+  // sent last step (for acceleration limits). speed_limit_mps caps the forward speed (e.g. the
+  // safety task slows down in tight places); <= 0 means the profile's cruise speed.
+  FollowResult step(const Pose2& W_pose, const VelocityCommand& last, double dt_s,
+                    double speed_limit_mps = 0.0);
+
+ private:
+  FollowerConfig config_;
+  RobotProfile robot_;
+  std::vector<Vec2> path_;
+  std::vector<double> cumulative_;  // arc length at each waypoint
+  std::size_t segment_ = 0;
+  bool reverse_ = false;
+};
+
+// Clamps a command to the profile's limits and the acceleration limits over dt_s.
+VelocityCommand limitCommand(const VelocityCommand& want, const VelocityCommand& last,
+                             const RobotProfile& robot, double dt_s);
+
+}  // namespace vantage::control

@@ -1,0 +1,135 @@
+#include "core/control/path_follower.h"
+
+#include <gtest/gtest.h>
+
+namespace vantage::control {
+namespace {
+
+RobotProfile husky() {
+  RobotProfile r;
+  r.linear_speed_min_mps = 0.5;
+  r.linear_speed_max_mps = 2.2;
+  r.angular_speed_min_radps = 0.5;
+  r.angular_speed_max_radps = 1.2;
+  r.linear_accel_mps2 = 1.0;
+  r.angular_accel_radps2 = 2.0;
+  return r;
+}
+
+// Integrates unicycle kinematics over the follower's commands, checking limits every step.
+struct Drive {
+  Pose2 pose;
+  VelocityCommand last;
+  int steps = 0;
+  bool reached = false;
+  double max_v = 0, max_w = 0, max_dv = 0, min_v = 0;
+  void run(PathFollower& f, const RobotProfile& r, double dt, int max_steps) {
+    for (; steps < max_steps; ++steps) {
+      const FollowResult res = f.step(pose, last, dt);
+      max_dv = std::max(max_dv, std::abs(res.cmd.v_mps - last.v_mps) / dt);
+      max_v = std::max(max_v, std::abs(res.cmd.v_mps));
+      min_v = std::min(min_v, res.cmd.v_mps);
+      max_w = std::max(max_w, std::abs(res.cmd.w_radps));
+      last = res.cmd;
+      if (res.reached && std::abs(last.v_mps) < 1e-9) {
+        reached = true;
+        return;
+      }
+      pose.x += last.v_mps * std::cos(pose.yaw) * dt;
+      pose.y += last.v_mps * std::sin(pose.yaw) * dt;
+      pose.yaw = wrapAngle(pose.yaw + last.w_radps * dt);
+    }
+    (void)r;
+  }
+};
+
+TEST(PathFollower, DrivesAStraightPathAtCruiseSpeedAndStopsAtTheEnd) {
+  const RobotProfile r = husky();
+  PathFollower f(FollowerConfig{}, r);
+  f.setPath({Vec2(0, 0), Vec2(10, 0)});
+  Drive d;
+  d.run(f, r, 0.01, 3000);
+  ASSERT_TRUE(d.reached);
+  EXPECT_NEAR(d.pose.x, 10.0, 0.15);
+  EXPECT_NEAR(d.pose.y, 0.0, 0.01);
+  EXPECT_NEAR(d.max_v, 2.2, 0.05);  // reached cruise speed on the way
+  EXPECT_LE(d.max_dv, 1.0 + 1e-9);  // never beyond the acceleration limit
+  EXPECT_LT(d.steps, 800);          // ~ 10 m at 2.2 m/s with ramps
+}
+
+TEST(PathFollower, TurnsInPlaceBeforeDrivingToAGoalBehind) {
+  const RobotProfile r = husky();
+  PathFollower f(FollowerConfig{}, r);
+  f.setPath({Vec2(0, 0), Vec2(-3, 0)});
+  Drive d;
+  const FollowResult first = f.step(d.pose, d.last, 0.01);
+  EXPECT_DOUBLE_EQ(first.cmd.v_mps, 0.0);
+  EXPECT_GT(std::abs(first.cmd.w_radps), 0.0);
+  d.run(f, r, 0.01, 3000);
+  ASSERT_TRUE(d.reached);
+  EXPECT_NEAR(d.pose.x, -3.0, 0.15);
+  EXPECT_LE(d.max_w, 1.2 + 1e-9);
+  EXPECT_GE(d.min_v, -1e-9);  // never reversed to get there
+}
+
+TEST(PathFollower, FollowsACornerWithinTheYawRateLimit) {
+  const RobotProfile r = husky();
+  PathFollower f(FollowerConfig{}, r);
+  f.setPath({Vec2(0, 0), Vec2(5, 0), Vec2(5, 5)});
+  Drive d;
+  d.run(f, r, 0.01, 4000);
+  ASSERT_TRUE(d.reached);
+  EXPECT_NEAR(d.pose.x, 5.0, 0.15);
+  EXPECT_NEAR(d.pose.y, 5.0, 0.15);
+  EXPECT_LE(d.max_w, 1.2 + 1e-9);
+}
+
+TEST(PathFollower, DrivesBackwardsAlongAPathInReverseMode) {
+  const RobotProfile r = husky();
+  PathFollower f(FollowerConfig{}, r);
+  // Facing +x, retreat to x = -2 without turning around.
+  f.setPath({Vec2(0, 0), Vec2(-2, 0)}, /*reverse=*/true);
+  Drive d;
+  d.run(f, r, 0.01, 3000);
+  ASSERT_TRUE(d.reached);
+  EXPECT_NEAR(d.pose.x, -2.0, 0.15);
+  EXPECT_NEAR(std::abs(d.pose.yaw), 0.0, 0.05);  // still facing +x
+  EXPECT_LT(d.min_v, -0.3);
+}
+
+TEST(PathFollower, SpeedLimitCapsForwardSpeed) {
+  const RobotProfile r = husky();
+  PathFollower f(FollowerConfig{}, r);
+  f.setPath({Vec2(0, 0), Vec2(20, 0)});
+  Pose2 pose;
+  VelocityCommand last;
+  double vmax = 0;
+  for (int i = 0; i < 500; ++i) {
+    last = f.step(pose, last, 0.01, 0.7).cmd;
+    vmax = std::max(vmax, last.v_mps);
+    pose.x += last.v_mps * 0.01;
+  }
+  EXPECT_NEAR(vmax, 0.7, 1e-9);
+}
+
+TEST(LimitCommand, ClampsToProfileAndAcceleration) {
+  const RobotProfile r = husky();
+  const VelocityCommand out = limitCommand({0, 5.0, -5.0}, {0, 0.0, 0.0}, r, 0.1);
+  EXPECT_DOUBLE_EQ(out.v_mps, 0.1);  // 1 m/s² × 0.1 s
+  EXPECT_DOUBLE_EQ(out.w_radps, -0.2);
+  const VelocityCommand fast = limitCommand({0, 5.0, 5.0}, {0, 2.2, 1.2}, r, 0.1);
+  EXPECT_DOUBLE_EQ(fast.v_mps, 2.2);
+  EXPECT_DOUBLE_EQ(fast.w_radps, 1.2);
+}
+
+TEST(PathFollower, EmptyPathBrakesToAStop) {
+  const RobotProfile r = husky();
+  PathFollower f(FollowerConfig{}, r);
+  const FollowResult res = f.step(Pose2{}, {0, 1.0, 0.5}, 0.1);
+  EXPECT_TRUE(res.reached);
+  EXPECT_DOUBLE_EQ(res.cmd.v_mps, 0.9);
+  EXPECT_DOUBLE_EQ(res.cmd.w_radps, 0.3);
+}
+
+}  // namespace
+}  // namespace vantage::control
