@@ -106,3 +106,21 @@ TEST(Report, EmbedsFiguresImagesAndEscapesText) {
 
 }  // namespace
 }  // namespace vantage::out
+
+#include "firmware/output/sha256.h"
+
+namespace vantage::out {
+namespace {
+
+TEST(Sha256, MatchesFips180Vectors) {
+  EXPECT_EQ(sha256Hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+  EXPECT_EQ(sha256Hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+  EXPECT_EQ(sha256Hex("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq"),
+            "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
+  Sha256 h;
+  for (int i = 0; i < 1000; ++i) h.update(std::string(1000, 'a'));
+  EXPECT_EQ(h.hex(), "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
+}
+
+}  // namespace
+}  // namespace vantage::out
