@@ -337,6 +337,7 @@ void decodeLidarPacket(const LidarPacketView& view, LidarPacketColumns& out);
 
 // One IMU sample in SI units, in the IMU frame.
 struct ImuSample {
+  std::int64_t receive_time_ns = 0;  // set by the driver from the datagram, not on the wire
   std::uint64_t sys_timestamp_ns = 0;
   std::uint64_t accel_timestamp_ns = 0;
   std::uint64_t gyro_timestamp_ns = 0;
