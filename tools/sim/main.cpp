@@ -2,26 +2,33 @@
 // ground truth of a scene, or run the simulated robot in real time for hardware-in-the-loop.
 #include <CLI/CLI.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
+#include <atomic>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
 
+#include "tools/sim/hil.h"
 #include "tools/sim/render.h"
 #include "tools/sim/scene.h"
+#include "tools/sim/simulator.h"
 
 using namespace vantage;
 using namespace vantage::sim;
 
 namespace {
 
+std::atomic<bool> g_stop{false};
+
 Pose2 parsePose(const std::string& s) {
   Pose2 p;
   char c1 = 0, c2 = 0;
   std::istringstream in(s);
   if (!(in >> p.x >> c1 >> p.y >> c2 >> p.yaw) || c1 != ',' || c2 != ',') {
-    throw CLI::ValidationError("--pose", "expected x,y,yaw (m, m, deg), got '" + s + "'");
+    throw std::runtime_error("--pose: expected x,y,yaw (m, m, deg), got '" + s + "'");
   }
   p.yaw *= kPi / 180.0;
   return p;
@@ -32,54 +39,147 @@ std::string stem(const std::string& out) {
   return (p.parent_path() / p.stem()).string();
 }
 
+double msSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+struct Common {
+  std::string scene = "office";
+  std::string robot;  // "" = the scene's default
+  double range_m = 0;  // 0 = the scene's default
+  std::uint64_t seed = 1;
+};
+
+void addCommon(CLI::App* app, Common& c) {
+  app->add_option("--scene", c.scene, "scene name (config/scenes) or scene YAML")->required();
+  app->add_option("--robot", c.robot, "robot profile name or YAML (default: the scene's)");
+  app->add_option("--range", c.range_m, "effective mapping range, m (default: the scene's)");
+  app->add_option("--seed", c.seed, "simulation seed");
+}
+
+SimConfig simConfig(const Common& c) {
+  const LoadedScene scene = loadScene(c.scene);
+  SimConfig cfg;
+  cfg.scene = scene.file;
+  cfg.robot = loadRobotProfile(c.robot.empty() ? scene.config.robot : c.robot);
+  cfg.ground_truth.effective_range_m = c.range_m > 0 ? c.range_m : scene.config.effective_range_m;
+  return cfg;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"vantage-sim: the vantage simulator"};
   app.require_subcommand(1);
-  std::string scene_name = "office", out, pose_text;
-  double px_per_m = 20.0;
-  int width = 1920, height = 880;
-  double cam_z = 1.0;
+  Common common;
+  std::string out, pose_text, dest = "127.0.0.1";
+  double px_per_m = 20.0, duration_s = 0;
+  int width = 1920, height = 880, port = 7502;
+  bool reachable = false;
 
   auto* render = app.add_subcommand("render", "render the panorama (RGB + instance image)");
-  render->add_option("--scene", scene_name, "scene name or YAML file")->required();
+  addCommon(render, common);
   render->add_option("--pose", pose_text, "x,y,yaw (m, m, deg); default: the scene's start");
-  render->add_option("--out", out, "output PNG")->required();
-  render->add_option("--width", width, "panorama width (px)");
-  render->add_option("--height", height, "panorama height (px)");
-  render->add_option("--camera-z", cam_z, "camera height above the floor (m)");
+  render->add_option("--out", out, "output PNG (the instance image goes to <out>_instances.png)")
+      ->required();
+  render->add_option("--width", width, "panorama width, px");
+  render->add_option("--height", height, "panorama height, px");
 
   auto* topdown = app.add_subcommand("topdown", "plan view with the targets labelled");
-  topdown->add_option("--scene", scene_name, "scene name or YAML file")->required();
+  addCommon(topdown, common);
   topdown->add_option("--out", out, "output PNG")->required();
-  topdown->add_option("--px-per-m", px_per_m, "scale");
+  topdown->add_option("--px-per-m", px_per_m, "scale, px per m");
+  topdown->add_flag("--reachable", reachable, "tint the floor the robot can reach (green)");
+
+  auto* gt = app.add_subcommand("gt", "compute (or load from the cache) the ground truth");
+  addCommon(gt, common);
+
+  auto* hil = app.add_subcommand("hil", "real time: LiDAR packets over UDP, the base on a bridge");
+  addCommon(hil, common);
+  hil->add_option("--dest", dest, "LiDAR packet destination (IPv4)");
+  hil->add_option("--port", port, "LiDAR UDP port");
+  hil->add_option("--duration", duration_s, "seconds to run (0 = until Ctrl-C)");
 
   CLI11_PARSE(app, argc, argv);
   try {
-    const LoadedScene scene = loadScene(scene_name);
+    const SimConfig cfg = simConfig(common);
     const auto t0 = std::chrono::steady_clock::now();
-    const World world = buildWorld(scene);
-    const double build_ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    Simulator sim(cfg, common.seed);
+    const World& world = sim.world();
     std::printf("scene %s: %zu triangles, %zu instances, %zu targets, built in %.0f ms\n",
-                scene.config.name.c_str(), world.triangles().size(), world.instances().size(),
-                world.targets().size(), build_ms);
+                common.scene.c_str(), world.triangles().size(), world.instances().size(),
+                world.targets().size(), msSince(t0));
     if (render->parsed()) {
       const Pose2 p = pose_text.empty() ? world.start() : parsePose(pose_text);
       PanoramaModel model;
       model.width = width;
       model.height = height;
       const auto t1 = std::chrono::steady_clock::now();
-      const Panorama pano = renderPanorama(world, model, toPose3(p, cam_z));
-      std::printf("rendered %dx%d in %.0f ms\n", width, height,
-                  std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count());
-      cv::imwrite(out, pano.bgr);
+      const Panorama pano = renderPanorama(world, model, toPose3(p) * cfg.robot.camera.pose());
+      std::printf("rendered %dx%d in %.0f ms\n", width, height, msSince(t1));
+      const DetectionFrame det = detectInstances(world, pano.instances, cfg.camera.detector, 1, 0, 0);
+      for (const Detection& d : det.detections) {
+        std::printf("  detection %-18s %-13s box %4d,%4d %4dx%-4d %6d px\n",
+                    world.instance(d.track_id).name.c_str(), d.label.c_str(), d.box.x, d.box.y,
+                    d.box.width, d.box.height, d.area());
+      }
+      if (!cv::imwrite(out, pano.bgr)) throw std::runtime_error("cannot write " + out);
       cv::imwrite(stem(out) + "_instances.png", colorizeInstances(pano.instances));
     } else if (topdown->parsed()) {
       TopdownOptions opt;
       opt.px_per_m = px_per_m;
-      cv::imwrite(out, renderTopdown(world, opt));
+      cv::Mat mask;
+      if (reachable) {
+        const ReachableFloor f = computeReachableFloor(world, sim.groundTruthSettings());
+        mask = cv::Mat(f.rows, f.cols, CV_8U, const_cast<std::uint8_t*>(f.reachable.data())).clone();
+        opt.reachable = &mask;
+        opt.reachable_origin_x = f.origin_x;
+        opt.reachable_origin_y = f.origin_y;
+        opt.reachable_res_m = f.resolution_m;
+      }
+      if (!cv::imwrite(out, renderTopdown(world, opt))) throw std::runtime_error("cannot write " + out);
+    } else if (gt->parsed()) {
+      const auto t1 = std::chrono::steady_clock::now();
+      const GroundTruth& g = sim.groundTruth();
+      std::printf("ground truth (%s) in %.1f s: key %016llx\n",
+                  g.from_cache ? "loaded from the cache" : "computed", msSince(t1) / 1000.0,
+                  static_cast<unsigned long long>(g.key));
+      std::printf("  reachable floor %.1f m^2, %zu sensor poses, range %.1f m\n",
+                  g.reachableCells() * g.floor_resolution_m * g.floor_resolution_m, g.sensor_poses,
+                  cfg.ground_truth.effective_range_m);
+      std::printf("  observable voxels %zu (occupied %zu) at %.2f m\n", g.observable.size(),
+                  g.observable_occupied.size(), g.resolution_m);
+      std::printf("  background surface points %zu (keep fraction %.4f of %.0f mm spacing)\n",
+                  g.background_points.size(), g.background_keep_fraction,
+                  g.surface_spacing_m * 1000);
+      int expected = 0;
+      for (const auto& o : g.objects) {
+        int e = 0;
+        std::string sectors;
+        for (auto x : o.sector_expected) {
+          e += x;
+          sectors += x ? '#' : '.';
+        }
+        expected += e;
+        std::printf("  %-18s %-13s sectors %s (%d)  %7zu surface points\n", o.name.c_str(),
+                    o.label.c_str(), sectors.c_str(), e, o.points.size());
+      }
+      std::printf("  %zu targets, %d expected sectors\n", g.objects.size(), expected);
+    } else if (hil->parsed()) {
+      std::signal(SIGINT, [](int) { g_stop = true; });
+      std::signal(SIGTERM, [](int) { g_stop = true; });
+      HilOptions opt;
+      opt.dest_host = dest;
+      opt.lidar_port = port;
+      opt.duration_s = duration_s;
+      LidarOnlyBridge bridge;  // camera, odometry and cmd_vel over DDS come with the [dds] issue
+      std::printf("hil: OS-1-128 %dx%d packets to %s:%d\n", cfg.lidar.columns, cfg.lidar.rate_hz,
+                  dest.c_str(), port);
+      const HilStats st = runHil(sim, opt, bridge, g_stop);
+      std::printf("hil: %.1f s, %llu packets sent, %llu send errors, %llu late ticks\n",
+                  st.sim_seconds, static_cast<unsigned long long>(st.packets_sent),
+                  static_cast<unsigned long long>(st.send_errors),
+                  static_cast<unsigned long long>(st.late_ticks));
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "vantage-sim: %s\n", e.what());
