@@ -1,0 +1,778 @@
+// Occupancy map: hashed dense blocks, a per-scan marking window, a shared change journal.
+// How a scan is integrated (insertScan):
+//   1. each ray is checked and, if longer than max_range_m, cut to it (OctoMap's arithmetic);
+//   2. the rays are walked (Amanatides–Woo) through a dense byte grid covering their bounding
+//      box: 1 = crossed, then 2 = end point (so a hit wins); this is the per-scan deduplication
+//      and costs one store per cell crossed, with no hashing in the inner loop;
+//   3. the marked blocks of that grid are collected as bit sets per map block, then applied
+//      once each: one log-odds update per marked cell, state changes go to the journal.
+// A scan wider than the window budget is walked in several windows; step 3 merges their marks,
+// so the result is the same.
+#include "core/mapping/occupancy_map.h"
+
+#include <octomap/OcTree.h>
+
+#include <atomic>
+#include <bit>
+#include <cassert>
+#include <cmath>
+#include <cstring>
+#include <deque>
+#include <limits>
+#include <ostream>
+#include <stdexcept>
+
+#include "core/mapping/voxel_block_table.h"
+
+namespace vantage::mapping {
+namespace {
+
+constexpr int kShift = OccupancyMap::kBlockShift;
+constexpr int kSize = OccupancyMap::kBlockSize;
+constexpr int kCells = OccupancyMap::kBlockCells;
+constexpr int kMask = kSize - 1;
+constexpr float kUnknown = std::numeric_limits<float>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// Cell coordinates a ray may use: packable blocks, with headroom for index arithmetic.
+constexpr double kMaxCellCoord = static_cast<double>(VoxelBlockTable::kAxisBias) * kSize - 2.0;
+
+// The same conversion as octomap::logodds, so that thresholds compare bit for bit.
+float logOddsOf(double p) { return static_cast<float>(std::log(p / (1.0 - p))); }
+
+int localIndex(int x, int y, int z) {
+  return (x & kMask) | ((y & kMask) << kShift) | ((z & kMask) << (2 * kShift));
+}
+
+struct Block {
+  Block() { std::fill(std::begin(lo), std::end(lo), kUnknown); }
+  float lo[kCells];  // log-odds, NaN = unknown; index = localIndex()
+};
+
+struct JournalEntry {
+  CellChange change;
+  std::uint64_t version;
+};
+
+// Fixed-size, never reallocated: a snapshot may read entries below its end while the writer
+// appends further entries into the same chunk.
+struct JournalChunk {
+  explicit JournalChunk(std::size_t n) : entries(new JournalEntry[n]) {}
+  std::unique_ptr<JournalEntry[]> entries;
+};
+
+// Append-only log of state changes, trimmed by whole chunks from the oldest end. Entry with
+// sequence number s lives in chunk s / chunk_size.
+struct Journal {
+  std::size_t chunk_size = 0;
+  std::size_t capacity = 0;
+  std::deque<std::shared_ptr<JournalChunk>> chunks;
+  std::uint64_t first_seq = 0;      // sequence number of chunks.front()->entries[0]
+  std::uint64_t end_seq = 0;        // one past the newest entry
+  std::uint64_t floor_version = 0;  // versions ≥ this are complete in the journal
+
+  void append(const CellChange& c, std::uint64_t version) {
+    const std::size_t offset = end_seq % chunk_size;
+    if (offset == 0) chunks.push_back(std::make_shared<JournalChunk>(chunk_size));
+    chunks.back()->entries[offset] = JournalEntry{c, version};
+    ++end_seq;
+    // Keep at least `capacity` entries: drop the oldest chunk only when the rest suffice.
+    while (end_seq - first_seq >= capacity + chunk_size) {
+      floor_version = chunks.front()->entries[chunk_size - 1].version;
+      chunks.pop_front();
+      first_seq += chunk_size;
+    }
+  }
+  const JournalEntry& at(std::uint64_t seq) const {
+    return chunks[(seq - first_seq) / chunk_size]->entries[seq % chunk_size];
+  }
+  // A writer's copy must not append into a chunk it shares: the newest chunk is duplicated.
+  void detachTail() {
+    if (chunks.empty() || end_seq % chunk_size == 0) return;
+    auto copy = std::make_shared<JournalChunk>(chunk_size);
+    std::copy_n(chunks.back()->entries.get(), end_seq % chunk_size, copy->entries.get());
+    chunks.back() = std::move(copy);
+  }
+};
+
+// A block's marks from the current scan, merged over windows.
+struct PendingBlock {
+  std::uint64_t key;
+  std::uint64_t miss[kCells / 64];
+  std::uint64_t hit[kCells / 64];
+};
+
+struct PreparedRay {
+  float o[3];
+  float e[3];
+  bool hit;
+};
+
+// Amanatides–Woo walk of one prepared ray, initialised as octomap's computeRayKeys (float
+// direction, double t) so that both visit the same cells. An axis stops once it has reached the
+// end cell's index; this keeps every step inside the ray's box and ends the walk in the end
+// cell (OctoMap instead stops by distance, which differs only when rounding puts the walk into a
+// corner-adjacent cell).
+struct RayWalk {
+  int ko[3], ke[3], step[3];
+  int remaining[3];
+  double t[3], dt[3];
+  int steps = 0;  // free cells = steps (the origin cell and every cell before the end cell)
+
+  static int keyOf(float c, double inv_res) {
+    return static_cast<int>(std::floor(inv_res * static_cast<double>(c)));
+  }
+  // False when the ray starts and ends in one cell (no free cell).
+  bool init(const PreparedRay& r, double res, double inv_res) {
+    for (int a = 0; a < 3; ++a) ko[a] = keyOf(r.o[a], inv_res), ke[a] = keyOf(r.e[a], inv_res);
+    if (ko[0] == ke[0] && ko[1] == ke[1] && ko[2] == ke[2]) return false;
+    float dir[3] = {r.e[0] - r.o[0], r.e[1] - r.o[1], r.e[2] - r.o[2]};
+    const float length = static_cast<float>(
+        std::sqrt(static_cast<double>(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2])));
+    const double half = res * 0.5;
+    for (int a = 0; a < 3; ++a) {
+      dir[a] /= length;
+      remaining[a] = std::abs(ke[a] - ko[a]);
+      step[a] = ke[a] > ko[a] ? 1 : -1;
+      if (remaining[a] == 0 || dir[a] == 0.0f) {
+        remaining[a] = 0;
+        t[a] = dt[a] = kInf;
+        continue;
+      }
+      double border = (static_cast<double>(ko[a]) + 0.5) * res;
+      border += static_cast<float>(step[a] * half);
+      t[a] = (border - static_cast<double>(r.o[a])) / static_cast<double>(dir[a]);
+      dt[a] = res / std::fabs(static_cast<double>(dir[a]));
+      steps += remaining[a];
+    }
+    return true;
+  }
+  // Moves to the next cell and returns the axis it stepped along (OctoMap's tie-breaking).
+  int advance() {
+    int dim = t[0] < t[1] ? 0 : 1;
+    if (!(t[dim] < t[2])) dim = 2;
+    t[dim] += dt[dim];
+    if (--remaining[dim] == 0) t[dim] = kInf;
+    return dim;
+  }
+};
+
+struct ScanScratch {
+  std::vector<std::uint8_t> window;  // all zero between scans
+  std::vector<PreparedRay> rays;
+  VoxelBlockTable pending_table;
+  std::vector<PendingBlock> pending;
+};
+
+}  // namespace
+
+struct OccupancyMap::Impl {
+  OccupancyConfig config;
+  double res = 0.1;
+  double inv_res = 10.0;
+  float hit_lo = 0, miss_lo = 0, clamp_min_lo = 0, clamp_max_lo = 0, threshold_lo = 0;
+
+  VoxelBlockTable table;  // packed block key → index into keys/blocks
+  std::vector<Eigen::Vector3i> block_keys;
+  std::vector<std::shared_ptr<Block>> blocks;  // shared copy-on-write with copies/snapshots
+
+  std::uint64_t version = 0;
+  std::size_t num_free = 0;
+  std::size_t num_occupied = 0;
+  Eigen::Vector3i known_min = Eigen::Vector3i::Constant(std::numeric_limits<int>::max());
+  Eigen::Vector3i known_max = Eigen::Vector3i::Constant(std::numeric_limits<int>::min());
+  Journal journal;
+  ScanStats stats;
+
+  std::unique_ptr<ScanScratch> scratch;  // insertScan's working memory, never copied
+
+  explicit Impl(const OccupancyConfig& c) : config(c) {
+    const std::string err = c.validate();
+    if (!err.empty()) throw std::invalid_argument("OccupancyConfig: " + err);
+    if (!(c.resolution_m > 0.0) || !(c.prob_hit > 0.5 && c.prob_hit < 1.0) ||
+        !(c.prob_miss > 0.0 && c.prob_miss < 0.5) || !(c.clamp_min > 0.0) || !(c.clamp_max < 1.0) ||
+        !(c.occupied_threshold > 0.0 && c.occupied_threshold < 1.0) || c.journal_capacity < 1 ||
+        c.scan_window_cells < static_cast<std::size_t>(kCells)) {
+      throw std::invalid_argument(
+          "OccupancyConfig: resolution_m must be > 0, prob_hit in (0.5, 1), prob_miss in (0, "
+          "0.5), clamps in (0, 1), occupied_threshold in (0, 1), journal_capacity ≥ 1, "
+          "scan_window_cells ≥ 512");
+    }
+    res = c.resolution_m;
+    inv_res = 1.0 / res;
+    hit_lo = logOddsOf(c.prob_hit);
+    miss_lo = logOddsOf(c.prob_miss);
+    clamp_min_lo = logOddsOf(c.clamp_min);
+    clamp_max_lo = logOddsOf(c.clamp_max);
+    threshold_lo = logOddsOf(c.occupied_threshold);
+    journal.capacity = c.journal_capacity;
+    journal.chunk_size = std::min<std::size_t>(c.journal_capacity, 16384);
+  }
+
+  Impl(const Impl& o)
+      : config(o.config),
+        res(o.res),
+        inv_res(o.inv_res),
+        hit_lo(o.hit_lo),
+        miss_lo(o.miss_lo),
+        clamp_min_lo(o.clamp_min_lo),
+        clamp_max_lo(o.clamp_max_lo),
+        threshold_lo(o.threshold_lo),
+        table(o.table),
+        block_keys(o.block_keys),
+        blocks(o.blocks),
+        version(o.version),
+        num_free(o.num_free),
+        num_occupied(o.num_occupied),
+        known_min(o.known_min),
+        known_max(o.known_max),
+        journal(o.journal),
+        stats(o.stats) {}
+
+  Occupancy classify(float lo) const {
+    // NaN (unknown) compares false both ways; so does exactly the threshold (the contract).
+    return lo > threshold_lo ? Occupancy::Occupied
+                             : (lo < threshold_lo ? Occupancy::Free : Occupancy::Unknown);
+  }
+
+  const Block* findBlock(int bx, int by, int bz) const {
+    if (!VoxelBlockTable::packable(bx, by, bz)) return nullptr;
+    const std::uint32_t i = table.find(VoxelBlockTable::pack(bx, by, bz));
+    return i == VoxelBlockTable::kNone ? nullptr : blocks[i].get();
+  }
+  float cellLogOdds(const CellKey& k) const {
+    const Block* b = findBlock(k.x() >> kShift, k.y() >> kShift, k.z() >> kShift);
+    return b ? b->lo[localIndex(k.x(), k.y(), k.z())] : kUnknown;
+  }
+
+  // A block this map may write: created if absent, copied if shared.
+  Block& writableBlock(std::uint64_t packed) {
+    std::uint32_t i = table.find(packed);
+    if (i == VoxelBlockTable::kNone) {
+      i = static_cast<std::uint32_t>(blocks.size());
+      int bx, by, bz;
+      VoxelBlockTable::unpack(packed, bx, by, bz);
+      table.insert(packed, i);
+      block_keys.emplace_back(bx, by, bz);
+      blocks.push_back(std::make_shared<Block>());
+      return *blocks.back();
+    }
+    std::shared_ptr<Block>& b = blocks[i];
+    if (b.use_count() != 1) {
+      b = std::make_shared<Block>(*b);
+    } else {
+      // The last other owner may just have released it on another thread: order its reads
+      // before our writes (the release happened in the reference count decrement).
+      std::atomic_thread_fence(std::memory_order_acquire);
+    }
+    return *b;
+  }
+
+  void insertScan(std::span<const Vec3f> origins, std::span<const Vec3f> points);
+  void prepareRays(std::span<const Vec3f> origins, std::span<const Vec3f> points);
+  void markWindow(std::size_t begin, std::size_t end);  // counts stats.windows
+  void markRayDirect(const PreparedRay& r);
+  PendingBlock& pendingBlock(std::uint64_t key);
+  void applyPending();
+};
+
+// ---------------------------------------------------------------------------------------------
+// Scan insertion
+
+void OccupancyMap::Impl::prepareRays(std::span<const Vec3f> origins,
+                                     std::span<const Vec3f> points) {
+  std::vector<PreparedRay>& rays = scratch->rays;
+  rays.clear();
+  rays.reserve(points.size());
+  const double max_range = config.max_range_m;
+  const double min_range = config.min_range_m;
+  const float max_range_f = static_cast<float>(max_range);
+  const double limit = kMaxCellCoord * res;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Vec3f& o = origins[i];
+    const Vec3f& p = points[i];
+    if (!o.allFinite() || !p.allFinite()) continue;
+    const float dx = p.x() - o.x(), dy = p.y() - o.y(), dz = p.z() - o.z();
+    // octomath::Vector3::norm(): float sum of squares, double square root.
+    const double len = std::sqrt(static_cast<double>(dx * dx + dy * dy + dz * dz));
+    if (len < min_range) continue;
+    PreparedRay r;
+    r.o[0] = o.x(), r.o[1] = o.y(), r.o[2] = o.z();
+    if (len <= max_range) {
+      r.e[0] = p.x(), r.e[1] = p.y(), r.e[2] = p.z();
+      r.hit = true;
+    } else {
+      // OctoMap: origin + (p - origin).normalized() * (float) maxrange, in float.
+      const float l = static_cast<float>(len);
+      r.e[0] = o.x() + (dx / l) * max_range_f;
+      r.e[1] = o.y() + (dy / l) * max_range_f;
+      r.e[2] = o.z() + (dz / l) * max_range_f;
+      r.hit = false;
+      ++stats.truncated;
+    }
+    bool inside = true;
+    for (int a = 0; a < 3; ++a) {
+      inside = inside && std::abs(r.o[a]) < limit && std::abs(r.e[a]) < limit;
+    }
+    if (inside) rays.push_back(r);
+  }
+}
+
+// Walks rays [begin, end) through a window covering their bounding box, then moves the window's
+// marks into the pending blocks and leaves the window zeroed.
+void OccupancyMap::Impl::markWindow(std::size_t begin, std::size_t end) {
+  ++stats.windows;
+  const std::vector<PreparedRay>& rays = scratch->rays;
+  int lo[3] = {std::numeric_limits<int>::max(), std::numeric_limits<int>::max(),
+               std::numeric_limits<int>::max()};
+  int hi[3] = {std::numeric_limits<int>::min(), std::numeric_limits<int>::min(),
+               std::numeric_limits<int>::min()};
+  auto keyOf = [&](float c) { return RayWalk::keyOf(c, inv_res); };
+  for (std::size_t i = begin; i < end; ++i) {
+    for (int a = 0; a < 3; ++a) {
+      const int ko = keyOf(rays[i].o[a]), ke = keyOf(rays[i].e[a]);
+      lo[a] = std::min({lo[a], ko, ke});
+      hi[a] = std::max({hi[a], ko, ke});
+    }
+  }
+  // Block-aligned window: every block row (8 cells along x) is 8 consecutive bytes.
+  int w0[3];
+  std::int64_t n[3];
+  for (int a = 0; a < 3; ++a) {
+    w0[a] = lo[a] & ~kMask;
+    n[a] = ((static_cast<std::int64_t>(hi[a]) - w0[a]) | kMask) + 1;
+  }
+  const std::int64_t sx = 1, sy = n[0], sz = n[0] * n[1];
+  const std::size_t cells = static_cast<std::size_t>(n[0] * n[1] * n[2]);
+  std::vector<std::uint8_t>& window = scratch->window;
+  if (window.size() < cells) window.assign(cells, 0);
+  std::uint8_t* w = window.data();
+  auto indexOf = [&](int x, int y, int z) {
+    return (x - w0[0]) * sx + (y - w0[1]) * sy + (z - w0[2]) * sz;
+  };
+
+  for (std::size_t i = begin; i < end; ++i) {
+    RayWalk rw;
+    if (!rw.init(rays[i], res, inv_res)) continue;
+    stats.cells_walked += static_cast<std::size_t>(rw.steps);
+    const std::int64_t stride[3] = {rw.step[0] * sx, rw.step[1] * sy, rw.step[2] * sz};
+    std::int64_t idx = indexOf(rw.ko[0], rw.ko[1], rw.ko[2]);
+    for (int steps = rw.steps; steps > 0; --steps) {
+      w[idx] = 1;
+      const int dim = rw.advance();
+      idx += stride[dim];
+    }
+  }
+  for (std::size_t i = begin; i < end; ++i) {
+    const PreparedRay& r = rays[i];
+    if (r.hit) w[indexOf(keyOf(r.e[0]), keyOf(r.e[1]), keyOf(r.e[2]))] = 2;
+  }
+
+  // Collect the marks block by block.
+  for (std::int64_t bz = 0; bz < n[2]; bz += kSize) {
+    for (std::int64_t by = 0; by < n[1]; by += kSize) {
+      for (std::int64_t bx = 0; bx < n[0]; bx += kSize) {
+        std::uint8_t* base = w + bx * sx + by * sy + bz * sz;
+        std::uint64_t any = 0;
+        std::uint64_t rows[kSize * kSize];
+        for (int z = 0; z < kSize; ++z) {
+          for (int y = 0; y < kSize; ++y) {
+            std::uint64_t row;
+            std::memcpy(&row, base + y * sy + z * sz, sizeof(row));
+            rows[y + kSize * z] = row;
+            any |= row;
+          }
+        }
+        if (any == 0) continue;
+        const std::uint64_t key = VoxelBlockTable::pack(static_cast<int>((w0[0] + bx) >> kShift),
+                                                        static_cast<int>((w0[1] + by) >> kShift),
+                                                        static_cast<int>((w0[2] + bz) >> kShift));
+        PendingBlock& pb = pendingBlock(key);
+        for (int row = 0; row < kSize * kSize; ++row) {
+          const std::uint64_t v = rows[row];
+          if (v == 0) continue;
+          for (int x = 0; x < kSize; ++x) {
+            const unsigned mark = (v >> (8 * x)) & 0xFF;
+            if (mark == 0) continue;
+            const int c = row * kSize + x;  // == localIndex(x, y, z)
+            const std::uint64_t bit = std::uint64_t{1} << (c & 63);
+            if (mark == 2) {
+              pb.hit[c >> 6] |= bit;
+            } else {
+              pb.miss[c >> 6] |= bit;
+            }
+          }
+          std::memset(base + (row % kSize) * sy + (row / kSize) * sz, 0, kSize);
+        }
+      }
+    }
+  }
+}
+
+PendingBlock& OccupancyMap::Impl::pendingBlock(std::uint64_t key) {
+  std::uint32_t pi = scratch->pending_table.find(key);
+  if (pi == VoxelBlockTable::kNone) {
+    pi = static_cast<std::uint32_t>(scratch->pending.size());
+    scratch->pending_table.insert(key, pi);
+    scratch->pending.push_back(PendingBlock{key, {}, {}});
+  }
+  return scratch->pending[pi];
+}
+
+// The same walk as markWindow() for a ray too long for any window: cell keys instead of window
+// indices, marks straight into the pending blocks. Slow, and only for absurd rays (e.g. 200 m
+// at 2 cm).
+void OccupancyMap::Impl::markRayDirect(const PreparedRay& r) {
+  auto mark = [&](const int* k, bool hit) {
+    PendingBlock& pb =
+        pendingBlock(VoxelBlockTable::pack(k[0] >> kShift, k[1] >> kShift, k[2] >> kShift));
+    const int c = localIndex(k[0], k[1], k[2]);
+    (hit ? pb.hit : pb.miss)[c >> 6] |= std::uint64_t{1} << (c & 63);
+  };
+  RayWalk rw;
+  if (rw.init(r, res, inv_res)) {
+    int k[3] = {rw.ko[0], rw.ko[1], rw.ko[2]};
+    stats.cells_walked += static_cast<std::size_t>(rw.steps);
+    for (int steps = rw.steps; steps > 0; --steps) {
+      mark(k, false);
+      const int dim = rw.advance();
+      k[dim] += rw.step[dim];
+    }
+  }
+  if (r.hit) mark(rw.ke, true);
+}
+
+void OccupancyMap::Impl::applyPending() {
+  for (const PendingBlock& pb : scratch->pending) {
+    Block& block = writableBlock(pb.key);
+    int bx, by, bz;
+    VoxelBlockTable::unpack(pb.key, bx, by, bz);
+    for (int wi = 0; wi < kCells / 64; ++wi) {
+      for (int kind = 0; kind < 2; ++kind) {
+        const bool is_hit = kind == 0;
+        std::uint64_t bits = is_hit ? pb.hit[wi] : (pb.miss[wi] & ~pb.hit[wi]);
+        const float update = is_hit ? hit_lo : miss_lo;
+        while (bits != 0) {
+          ++stats.cells_updated;
+          const int c = wi * 64 + std::countr_zero(bits);
+          bits &= bits - 1;
+          float& cell = block.lo[c];
+          const float old = cell;
+          // OctoMap: a new node starts at log-odds 0; updateNodeLogOdds adds, then clamps.
+          float v = std::isnan(old) ? 0.0f : old;
+          v += update;
+          if (v < clamp_min_lo) {
+            v = clamp_min_lo;
+          } else if (v > clamp_max_lo) {
+            v = clamp_max_lo;
+          }
+          cell = v;
+          const Occupancy before = classify(old);
+          const Occupancy after = classify(v);
+          if (before == after) continue;
+          const CellKey key((bx << kShift) | (c & kMask), (by << kShift) | ((c >> kShift) & kMask),
+                            (bz << kShift) | (c >> (2 * kShift)));
+          if (before == Occupancy::Free) --num_free;
+          if (before == Occupancy::Occupied) --num_occupied;
+          if (after == Occupancy::Free) ++num_free;
+          if (after == Occupancy::Occupied) ++num_occupied;
+          known_min = known_min.cwiseMin(key);
+          known_max = known_max.cwiseMax(key);
+          journal.append(CellChange{key, before, after}, version);
+          ++stats.changes;
+        }
+      }
+    }
+  }
+  scratch->pending.clear();
+  scratch->pending_table.clear();
+}
+
+void OccupancyMap::Impl::insertScan(std::span<const Vec3f> origins, std::span<const Vec3f> points) {
+  if (origins.size() != points.size()) {
+    throw std::invalid_argument("OccupancyMap::insertScan: " + std::to_string(origins.size()) +
+                                " origins for " + std::to_string(points.size()) + " points");
+  }
+  ++version;
+  stats = ScanStats{};
+  stats.rays = points.size();
+  if (!scratch) scratch = std::make_unique<ScanScratch>();
+  prepareRays(origins, points);
+  stats.skipped = points.size() - scratch->rays.size();
+
+  // Split into windows within the cell budget; consecutive rays are close (one sweep), so a
+  // normal scan is one window. Windowed rays are [begin, i), except those walked directly.
+  const double budget = static_cast<double>(config.scan_window_cells);
+  auto windowCells = [&](const float* a, const float* b) {
+    double cells = 1.0;
+    for (int k = 0; k < 3; ++k) cells *= std::floor((b[k] - a[k]) * inv_res) + 2.0 + 2 * kSize;
+    return cells;
+  };
+  std::vector<PreparedRay>& list = scratch->rays;
+  std::size_t begin = 0;
+  std::size_t kept = 0;  // rays of the current window, compacted to [begin, begin + kept)
+  float lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const PreparedRay r = list[i];
+    float rlo[3], rhi[3];
+    for (int a = 0; a < 3; ++a)
+      rlo[a] = std::min(r.o[a], r.e[a]), rhi[a] = std::max(r.o[a], r.e[a]);
+    if (windowCells(rlo, rhi) > budget) {
+      markRayDirect(r);
+      ++stats.direct_rays;
+      continue;
+    }
+    float nlo[3], nhi[3];
+    for (int a = 0; a < 3; ++a) {
+      nlo[a] = kept == 0 ? rlo[a] : std::min(lo[a], rlo[a]);
+      nhi[a] = kept == 0 ? rhi[a] : std::max(hi[a], rhi[a]);
+    }
+    if (kept > 0 && windowCells(nlo, nhi) > budget) {
+      markWindow(begin, begin + kept);
+      begin += kept;
+      kept = 0;
+      std::copy_n(rlo, 3, nlo);
+      std::copy_n(rhi, 3, nhi);
+    }
+    list[begin + kept++] = r;
+    std::copy_n(nlo, 3, lo);
+    std::copy_n(nhi, 3, hi);
+  }
+  if (kept > 0) markWindow(begin, begin + kept);
+  applyPending();
+}
+
+// ---------------------------------------------------------------------------------------------
+// OccupancyMap
+
+OccupancyMap::OccupancyMap(const OccupancyConfig& config) : impl_(std::make_shared<Impl>(config)) {}
+OccupancyMap::OccupancyMap(std::shared_ptr<Impl> impl) : impl_(std::move(impl)) {}
+OccupancyMap::~OccupancyMap() = default;
+
+OccupancyMap::OccupancyMap(const OccupancyMap& other)
+    : impl_(std::make_shared<Impl>(*other.impl_)) {
+  impl_->journal.detachTail();
+}
+
+OccupancyMap& OccupancyMap::operator=(const OccupancyMap& other) {
+  if (this != &other) {
+    auto impl = std::make_shared<Impl>(*other.impl_);
+    impl->journal.detachTail();
+    impl_ = std::move(impl);
+  }
+  return *this;
+}
+
+const OccupancyConfig& OccupancyMap::config() const { return impl_->config; }
+double OccupancyMap::resolution() const { return impl_->res; }
+
+void OccupancyMap::insertScan(std::span<const Vec3f> W_origins, std::span<const Vec3f> W_points) {
+  impl_->insertScan(W_origins, W_points);
+}
+const ScanStats& OccupancyMap::lastScanStats() const { return impl_->stats; }
+
+Occupancy OccupancyMap::state(const CellKey& key) const {
+  return impl_->classify(impl_->cellLogOdds(key));
+}
+
+float OccupancyMap::logOdds(const CellKey& key) const {
+  const float lo = impl_->cellLogOdds(key);
+  return std::isnan(lo) ? 0.0f : lo;
+}
+
+CellKey OccupancyMap::keyOf(const Vec3& W_p) const {
+  const double f = impl_->inv_res;
+  auto k = [f](double c) {
+    const double v = std::floor(f * c);
+    return static_cast<int>(std::clamp(v, -kMaxCellCoord, kMaxCellCoord));
+  };
+  return CellKey(k(W_p.x()), k(W_p.y()), k(W_p.z()));
+}
+
+Vec3 OccupancyMap::centerOf(const CellKey& key) const {
+  return (key.cast<double>().array() + 0.5).matrix() * impl_->res;
+}
+
+std::uint64_t OccupancyMap::version() const { return impl_->version; }
+std::uint64_t OccupancyMap::journalFloor() const { return impl_->journal.floor_version; }
+
+bool OccupancyMap::changesSince(std::uint64_t version, std::vector<CellChange>& out) const {
+  const Journal& j = impl_->journal;
+  if (version >= impl_->version) return true;
+  if (version < j.floor_version) return false;
+  // Entries are in version order: find the first one newer than `version`.
+  std::uint64_t lo = j.first_seq, hi = j.end_seq;
+  while (lo < hi) {
+    const std::uint64_t mid = lo + (hi - lo) / 2;
+    if (j.at(mid).version <= version) {
+      lo = mid + 1;
+    } else {
+      hi = mid;
+    }
+  }
+  out.reserve(out.size() + (j.end_seq - lo));
+  for (std::uint64_t s = lo; s < j.end_seq; ++s) out.push_back(j.at(s).change);
+  return true;
+}
+
+std::shared_ptr<const OccupancyMap> OccupancyMap::snapshot() const {
+  // Shares the blocks and the journal chunks (a snapshot never appends).
+  return std::shared_ptr<const OccupancyMap>(new OccupancyMap(std::make_shared<Impl>(*impl_)));
+}
+
+bool OccupancyMap::isFrontier(const CellKey& key) const {
+  if (state(key) != Occupancy::Free) return false;
+  Accessor acc(*this);
+  for (int a = 0; a < 3; ++a) {
+    for (int s = -1; s <= 1; s += 2) {
+      CellKey n = key;
+      n[a] += s;
+      if (acc.state(n) == Occupancy::Unknown) return true;
+    }
+  }
+  return false;
+}
+
+namespace {
+// Frontier test of a free cell at local index c of block `cells`, reading in-block neighbours
+// directly and the others through the accessor.
+bool hasUnknownNeighbour(const float* cells, const CellKey& key, int c,
+                         OccupancyMap::Accessor& acc) {
+  const int local[3] = {key.x() & kMask, key.y() & kMask, key.z() & kMask};
+  constexpr int kStride[3] = {1, kSize, kSize * kSize};
+  for (int a = 0; a < 3; ++a) {
+    for (int s = -1; s <= 1; s += 2) {
+      const int l = local[a] + s;
+      float lo;
+      if (l >= 0 && l < kSize) {
+        lo = cells[c + s * kStride[a]];
+        if (std::isnan(lo)) return true;
+        continue;
+      }
+      CellKey n = key;
+      n[a] += s;
+      if (acc.state(n) == Occupancy::Unknown) return true;
+    }
+  }
+  return false;
+}
+}  // namespace
+
+std::vector<CellKey> OccupancyMap::frontierCells() const {
+  Aabb3 all;
+  all.min = Vec3::Constant(-std::numeric_limits<double>::infinity());
+  all.max = Vec3::Constant(std::numeric_limits<double>::infinity());
+  return frontierCells(all);
+}
+
+std::vector<CellKey> OccupancyMap::frontierCells(const Aabb3& W_box) const {
+  std::vector<CellKey> out;
+  const Impl& m = *impl_;
+  Accessor acc(*this);
+  const double block_edge = kSize * m.res;
+  for (std::size_t b = 0; b < m.blocks.size(); ++b) {
+    const Eigen::Vector3i& bk = m.block_keys[b];
+    const Vec3 lo = bk.cast<double>() * block_edge;
+    const Aabb3 box{lo, lo + Vec3::Constant(block_edge)};
+    if (intersection(box, W_box).empty()) continue;
+    const float* cells = m.blocks[b]->lo;
+    for (int c = 0; c < kCells; ++c) {
+      if (m.classify(cells[c]) != Occupancy::Free) continue;
+      const CellKey key((bk.x() << kShift) | (c & kMask),
+                        (bk.y() << kShift) | ((c >> kShift) & kMask),
+                        (bk.z() << kShift) | (c >> (2 * kShift)));
+      if (!hasUnknownNeighbour(cells, key, c, acc)) continue;
+      if (W_box.contains(centerOf(key))) out.push_back(key);
+    }
+  }
+  return out;
+}
+
+std::optional<CellKey> OccupancyMap::firstAlong(const Vec3& W_a, const Vec3& W_b,
+                                                unsigned stop_mask) const {
+  Accessor acc(*this);
+  for (VoxelRay ray(W_a, W_b, impl_->res); !ray.done(); ray.next()) {
+    if (stop_mask & (1u << static_cast<unsigned>(acc.state(ray.key())))) return ray.key();
+  }
+  return std::nullopt;
+}
+
+std::size_t OccupancyMap::numFree() const { return impl_->num_free; }
+std::size_t OccupancyMap::numOccupied() const { return impl_->num_occupied; }
+std::size_t OccupancyMap::numBlocks() const { return impl_->blocks.size(); }
+
+std::size_t OccupancyMap::memoryBytes() const {
+  const Impl& m = *impl_;
+  return m.blocks.size() * (sizeof(Block) + sizeof(std::shared_ptr<Block>) +
+                            sizeof(Eigen::Vector3i) + 16 /* control block */) +
+         m.table.bytes();
+}
+
+Aabb3 OccupancyMap::knownBounds() const {
+  const Impl& m = *impl_;
+  if ((m.known_max.array() < m.known_min.array()).any()) return Aabb3{};
+  return Aabb3{m.known_min.cast<double>() * m.res,
+               (m.known_max.cast<double>().array() + 1.0).matrix() * m.res};
+}
+
+void OccupancyMap::forEachKnown(const std::function<void(const CellKey&, Occupancy)>& fn) const {
+  const Impl& m = *impl_;
+  for (std::size_t b = 0; b < m.blocks.size(); ++b) {
+    const Eigen::Vector3i& bk = m.block_keys[b];
+    const float* cells = m.blocks[b]->lo;
+    for (int c = 0; c < kCells; ++c) {
+      const Occupancy s = m.classify(cells[c]);
+      if (s == Occupancy::Unknown) continue;
+      fn(CellKey((bk.x() << kShift) | (c & kMask), (bk.y() << kShift) | ((c >> kShift) & kMask),
+                 (bk.z() << kShift) | (c >> (2 * kShift))),
+         s);
+    }
+  }
+}
+
+void OccupancyMap::states(std::span<const CellKey> keys, std::span<Occupancy> out) const {
+  assert(keys.size() == out.size());
+  Accessor acc(*this);
+  const std::size_t n = std::min(keys.size(), out.size());
+  for (std::size_t i = 0; i < n; ++i) out[i] = acc.state(keys[i]);
+}
+
+void OccupancyMap::writeBinaryOctomap(std::ostream& out) const {
+  const Impl& m = *impl_;
+  octomap::OcTree tree(m.res);
+  tree.setProbHit(m.config.prob_hit);
+  tree.setProbMiss(m.config.prob_miss);
+  tree.setClampingThresMin(m.config.clamp_min);
+  tree.setClampingThresMax(m.config.clamp_max);
+  tree.setOccupancyThres(m.config.occupied_threshold);
+  // Our cell k is OctoMap's key k + 2^15 (same grid); cells OctoMap cannot address are left out.
+  constexpr int kOctoOffset = 32768;
+  forEachKnown([&](const CellKey& k, Occupancy) {
+    for (int a = 0; a < 3; ++a) {
+      if (k[a] < -kOctoOffset || k[a] >= kOctoOffset) return;
+    }
+    const octomap::OcTreeKey key(static_cast<octomap::key_type>(k.x() + kOctoOffset),
+                                 static_cast<octomap::key_type>(k.y() + kOctoOffset),
+                                 static_cast<octomap::key_type>(k.z() + kOctoOffset));
+    tree.setNodeValue(key, m.cellLogOdds(k), /*lazy_eval=*/true);
+  });
+  tree.updateInnerOccupancy();
+  tree.toMaxLikelihood();
+  tree.prune();
+  tree.writeBinaryConst(out);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Accessor
+
+OccupancyMap::Accessor::Accessor(const OccupancyMap& map)
+    : map_(&map),
+      threshold_(map.impl_->threshold_lo),
+      // Any key's block index is within ±2^28, so this never matches before the first query.
+      block_(Eigen::Vector3i::Constant(std::numeric_limits<int>::min())) {}
+
+const float* OccupancyMap::blockCells(const Eigen::Vector3i& block) const {
+  const Block* b = impl_->findBlock(block.x(), block.y(), block.z());
+  return b ? b->lo : nullptr;
+}
+
+}  // namespace vantage::mapping
