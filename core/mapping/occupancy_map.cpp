@@ -17,12 +17,19 @@
 #include <cassert>
 #include <cmath>
 #include <cstring>
-#include <deque>
 #include <limits>
 #include <ostream>
 #include <stdexcept>
 
+#include "core/mapping/occupancy_journal.h"
 #include "core/mapping/voxel_block_table.h"
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#define VANTAGE_OCCUPANCY_AVX2 1
+#include <immintrin.h>
+#else
+#define VANTAGE_OCCUPANCY_AVX2 0
+#endif
 
 namespace vantage::mapping {
 namespace {
@@ -32,7 +39,6 @@ constexpr int kSize = OccupancyMap::kBlockSize;
 constexpr int kCells = OccupancyMap::kBlockCells;
 constexpr int kMask = kSize - 1;
 constexpr float kUnknown = std::numeric_limits<float>::quiet_NaN();
-constexpr double kInf = std::numeric_limits<double>::infinity();
 // Cell coordinates a ray may use: packable blocks, with headroom for index arithmetic.
 constexpr double kMaxCellCoord = static_cast<double>(VoxelBlockTable::kAxisBias) * kSize - 2.0;
 
@@ -46,52 +52,6 @@ int localIndex(int x, int y, int z) {
 struct Block {
   Block() { std::fill(std::begin(lo), std::end(lo), kUnknown); }
   float lo[kCells];  // log-odds, NaN = unknown; index = localIndex()
-};
-
-struct JournalEntry {
-  CellChange change;
-  std::uint64_t version;
-};
-
-// Fixed-size, never reallocated: a snapshot may read entries below its end while the writer
-// appends further entries into the same chunk.
-struct JournalChunk {
-  explicit JournalChunk(std::size_t n) : entries(new JournalEntry[n]) {}
-  std::unique_ptr<JournalEntry[]> entries;
-};
-
-// Append-only log of state changes, trimmed by whole chunks from the oldest end. Entry with
-// sequence number s lives in chunk s / chunk_size.
-struct Journal {
-  std::size_t chunk_size = 0;
-  std::size_t capacity = 0;
-  std::deque<std::shared_ptr<JournalChunk>> chunks;
-  std::uint64_t first_seq = 0;      // sequence number of chunks.front()->entries[0]
-  std::uint64_t end_seq = 0;        // one past the newest entry
-  std::uint64_t floor_version = 0;  // versions ≥ this are complete in the journal
-
-  void append(const CellChange& c, std::uint64_t version) {
-    const std::size_t offset = end_seq % chunk_size;
-    if (offset == 0) chunks.push_back(std::make_shared<JournalChunk>(chunk_size));
-    chunks.back()->entries[offset] = JournalEntry{c, version};
-    ++end_seq;
-    // Keep at least `capacity` entries: drop the oldest chunk only when the rest suffice.
-    while (end_seq - first_seq >= capacity + chunk_size) {
-      floor_version = chunks.front()->entries[chunk_size - 1].version;
-      chunks.pop_front();
-      first_seq += chunk_size;
-    }
-  }
-  const JournalEntry& at(std::uint64_t seq) const {
-    return chunks[(seq - first_seq) / chunk_size]->entries[seq % chunk_size];
-  }
-  // A writer's copy must not append into a chunk it shares: the newest chunk is duplicated.
-  void detachTail() {
-    if (chunks.empty() || end_seq % chunk_size == 0) return;
-    auto copy = std::make_shared<JournalChunk>(chunk_size);
-    std::copy_n(chunks.back()->entries.get(), end_seq % chunk_size, copy->entries.get());
-    chunks.back() = std::move(copy);
-  }
 };
 
 // A block's marks from the current scan, merged over windows.
@@ -108,18 +68,33 @@ struct PreparedRay {
 };
 
 // Amanatides–Woo walk of one prepared ray, initialised as octomap's computeRayKeys (float
-// direction, double t) so that both visit the same cells. An axis stops once it has reached the
-// end cell's index; this keeps every step inside the ray's box and ends the walk in the end
-// cell (OctoMap instead stops by distance, which differs only when rounding puts the walk into a
-// corner-adjacent cell).
+// direction, double t) so that both visit the same cells, then stepped in fixed point
+// (metres × 2^40, exact integer sums): branch-free with short dependency chains, where a
+// double-precision walk spends most of its time on mispredicted axis choices. Fixed point
+// rounds differently from OctoMap's doubles only when two crossings are within ~1e-10 m.
+//
+// The walk takes exactly as many steps as the end cell is away (Σ|Δkey|), so it always ends
+// next to or in the end cell: when rounding at a corner makes one axis step once too often,
+// another steps once too few (OctoMap then stops by distance instead). So an axis never moves
+// more than one cell beyond the ray's box, and the window has a one-cell margin for it.
 struct RayWalk {
+  static constexpr double kScale = 1099511627776.0;              // 2^40 per metre
+  static constexpr std::uint64_t kCap = std::uint64_t{1} << 56;  // beyond any windowed ray
+  static constexpr std::uint64_t kNever = std::uint64_t{1} << 62;
+
   int ko[3], ke[3], step[3];
-  int remaining[3];
-  double t[3], dt[3];
+  std::uint64_t t[3], dt[3];
   int steps = 0;  // free cells = steps (the origin cell and every cell before the end cell)
 
   static int keyOf(float c, double inv_res) {
-    return static_cast<int>(std::floor(inv_res * static_cast<double>(c)));
+    // floor() without a libm call (baseline x86-64 has no roundsd); exact for ray coordinates,
+    // which prepareRays() keeps far inside int range.
+    const double v = inv_res * static_cast<double>(c);
+    const int i = static_cast<int>(v);
+    return i - (v < i ? 1 : 0);
+  }
+  static std::uint64_t fixed(double v) {
+    return v <= 0.0 ? 0 : (v >= kCap / kScale ? kCap : static_cast<std::uint64_t>(v * kScale));
   }
   // False when the ray starts and ends in one cell (no free cell).
   bool init(const PreparedRay& r, double res, double inv_res) {
@@ -131,30 +106,156 @@ struct RayWalk {
     const double half = res * 0.5;
     for (int a = 0; a < 3; ++a) {
       dir[a] /= length;
-      remaining[a] = std::abs(ke[a] - ko[a]);
+      const int remaining = std::abs(ke[a] - ko[a]);
       step[a] = ke[a] > ko[a] ? 1 : -1;
-      if (remaining[a] == 0 || dir[a] == 0.0f) {
-        remaining[a] = 0;
-        t[a] = dt[a] = kInf;
+      if (remaining == 0 || dir[a] == 0.0f) {
+        t[a] = kNever;
+        dt[a] = 0;
         continue;
       }
       double border = (static_cast<double>(ko[a]) + 0.5) * res;
       border += static_cast<float>(step[a] * half);
-      t[a] = (border - static_cast<double>(r.o[a])) / static_cast<double>(dir[a]);
-      dt[a] = res / std::fabs(static_cast<double>(dir[a]));
-      steps += remaining[a];
+      t[a] = fixed((border - static_cast<double>(r.o[a])) / static_cast<double>(dir[a]));
+      dt[a] = fixed(res / std::fabs(static_cast<double>(dir[a])));
+      steps += remaining;
     }
     return true;
   }
-  // Moves to the next cell and returns the axis it stepped along (OctoMap's tie-breaking).
+  // All-ones masks of the axis to step along next, with OctoMap's tie-breaking:
+  // t0 < t1 ? (t0 < t2 ? x : z) : (t1 < t2 ? y : z). Values are < 2^63, so the sign of a
+  // difference is the comparison.
+  static void choose(std::uint64_t t0, std::uint64_t t1, std::uint64_t t2, std::uint64_t& mx,
+                     std::uint64_t& my, std::uint64_t& mz) {
+    const std::uint64_t lt01 = static_cast<std::uint64_t>(static_cast<std::int64_t>(t0 - t1) >> 63);
+    const std::uint64_t lt02 = static_cast<std::uint64_t>(static_cast<std::int64_t>(t0 - t2) >> 63);
+    const std::uint64_t lt12 = static_cast<std::uint64_t>(static_cast<std::int64_t>(t1 - t2) >> 63);
+    mx = lt01 & lt02;
+    my = ~lt01 & lt12;
+    mz = ~(mx | my);
+  }
+  // Steps once; returns the axis (for callers that track keys rather than indices).
   int advance() {
-    int dim = t[0] < t[1] ? 0 : 1;
-    if (!(t[dim] < t[2])) dim = 2;
-    t[dim] += dt[dim];
-    if (--remaining[dim] == 0) t[dim] = kInf;
-    return dim;
+    std::uint64_t mx, my, mz;
+    choose(t[0], t[1], t[2], mx, my, mz);
+    t[0] += dt[0] & mx;
+    t[1] += dt[1] & my;
+    t[2] += dt[2] & mz;
+    return mx ? 0 : (my ? 1 : 2);
   }
 };
+
+// One ray being walked through a window: its fixed-point state and its cell's window index.
+struct WindowLane {
+  std::uint64_t t0, t1, t2, d0, d1, d2;
+  std::uint64_t s0, s1, s2;  // index change per step along each axis (two's complement)
+  std::uint64_t i;
+  int steps;
+
+  void start(const RayWalk& rw, std::int64_t idx, const std::int64_t* strides) {
+    t0 = rw.t[0], t1 = rw.t[1], t2 = rw.t[2];
+    d0 = rw.dt[0], d1 = rw.dt[1], d2 = rw.dt[2];
+    s0 = static_cast<std::uint64_t>(rw.step[0] * strides[0]);
+    s1 = static_cast<std::uint64_t>(rw.step[1] * strides[1]);
+    s2 = static_cast<std::uint64_t>(rw.step[2] * strides[2]);
+    i = static_cast<std::uint64_t>(idx);
+    steps = rw.steps;
+  }
+};
+
+// Marks the next n free cells of a lane (n ≤ its steps).
+inline void walkLane(WindowLane& l, int n, std::uint8_t* w) {
+  std::uint64_t t0 = l.t0, t1 = l.t1, t2 = l.t2, i = l.i;
+  for (; n > 0; --n) {
+    w[i] = 1;
+    std::uint64_t mx, my, mz;
+    RayWalk::choose(t0, t1, t2, mx, my, mz);
+    t0 += l.d0 & mx;
+    t1 += l.d1 & my;
+    t2 += l.d2 & mz;
+    i += (l.s0 & mx) | (l.s1 & my) | (l.s2 & mz);
+  }
+  l.t0 = t0, l.t1 = t1, l.t2 = t2, l.i = i;
+}
+
+// Walks every lane `feed(lane)` provides (it returns false when it has no more), one at a time.
+template <class Feed>
+void walkFeedScalar(Feed& feed, std::uint8_t* w) {
+  WindowLane lane;
+  while (feed(lane)) walkLane(lane, lane.steps, w);
+}
+
+#if VANTAGE_OCCUPANCY_AVX2
+// The same walk, four rays at a time in AVX2 registers: the integer steps of walkLane() on
+// 4 × 64-bit lanes, so the marked cells are identical. A step is a short chain of one-cycle
+// vector operations plus four byte stores, where the scalar walk is bound by its chain.
+template <class Feed>
+__attribute__((target("avx2"))) void walkFeedAvx2(Feed& feed, std::uint8_t* w) {
+  alignas(32) std::uint64_t t0[4], t1[4], t2[4], d0[4], d1[4], d2[4], s0[4], s1[4], s2[4], ix[4];
+  int steps[4];
+  bool active[4];
+  auto load = [&](int l) {
+    WindowLane lane;
+    if (!feed(lane)) return false;
+    t0[l] = lane.t0, t1[l] = lane.t1, t2[l] = lane.t2;
+    d0[l] = lane.d0, d1[l] = lane.d1, d2[l] = lane.d2;
+    s0[l] = lane.s0, s1[l] = lane.s1, s2[l] = lane.s2;
+    ix[l] = lane.i;
+    steps[l] = lane.steps;
+    return true;
+  };
+#define VANTAGE_LD(p) _mm256_load_si256(reinterpret_cast<const __m256i*>(p))
+#define VANTAGE_ST(p, v) _mm256_store_si256(reinterpret_cast<__m256i*>(p), v)
+  int n_active = 0;
+  for (int l = 0; l < 4; ++l) n_active += (active[l] = load(l)) ? 1 : 0;
+  const __m256i ones = _mm256_set1_epi64x(-1);
+  while (n_active == 4) {
+    const int n = std::min(std::min(steps[0], steps[1]), std::min(steps[2], steps[3]));
+    __m256i T0 = VANTAGE_LD(t0), T1 = VANTAGE_LD(t1), T2 = VANTAGE_LD(t2), I = VANTAGE_LD(ix);
+    const __m256i D0 = VANTAGE_LD(d0), D1 = VANTAGE_LD(d1), D2 = VANTAGE_LD(d2);
+    const __m256i S0 = VANTAGE_LD(s0), S1 = VANTAGE_LD(s1), S2 = VANTAGE_LD(s2);
+    for (int k = 0; k < n; ++k) {
+      VANTAGE_ST(ix, I);
+      w[ix[0]] = 1;
+      w[ix[1]] = 1;
+      w[ix[2]] = 1;
+      w[ix[3]] = 1;
+      const __m256i lt01 = _mm256_cmpgt_epi64(T1, T0);
+      const __m256i lt02 = _mm256_cmpgt_epi64(T2, T0);
+      const __m256i lt12 = _mm256_cmpgt_epi64(T2, T1);
+      const __m256i mx = _mm256_and_si256(lt01, lt02);
+      const __m256i my = _mm256_andnot_si256(lt01, lt12);
+      const __m256i mz = _mm256_andnot_si256(_mm256_or_si256(mx, my), ones);
+      T0 = _mm256_add_epi64(T0, _mm256_and_si256(D0, mx));
+      T1 = _mm256_add_epi64(T1, _mm256_and_si256(D1, my));
+      T2 = _mm256_add_epi64(T2, _mm256_and_si256(D2, mz));
+      I = _mm256_add_epi64(
+          I, _mm256_or_si256(_mm256_or_si256(_mm256_and_si256(S0, mx), _mm256_and_si256(S1, my)),
+                             _mm256_and_si256(S2, mz)));
+    }
+    VANTAGE_ST(t0, T0);
+    VANTAGE_ST(t1, T1);
+    VANTAGE_ST(t2, T2);
+    VANTAGE_ST(ix, I);
+    for (int l = 0; l < 4; ++l) {
+      steps[l] -= n;
+      if (steps[l] == 0 && !(active[l] = load(l))) --n_active;
+    }
+  }
+  // The feed is empty: finish the lanes still walking one by one.
+  for (int l = 0; l < 4; ++l) {
+    if (!active[l]) continue;
+    WindowLane lane{t0[l], t1[l], t2[l], d0[l], d1[l], d2[l], s0[l], s1[l], s2[l], ix[l], steps[l]};
+    walkLane(lane, lane.steps, w);
+  }
+#undef VANTAGE_LD
+#undef VANTAGE_ST
+}
+
+bool cpuHasAvx2() {
+  static const bool has = __builtin_cpu_supports("avx2");
+  return has;
+}
+#endif
 
 struct ScanScratch {
   std::vector<std::uint8_t> window;  // all zero between scans
@@ -180,7 +281,7 @@ struct OccupancyMap::Impl {
   std::size_t num_occupied = 0;
   Eigen::Vector3i known_min = Eigen::Vector3i::Constant(std::numeric_limits<int>::max());
   Eigen::Vector3i known_max = Eigen::Vector3i::Constant(std::numeric_limits<int>::min());
-  Journal journal;
+  OccupancyJournal journal;
   ScanStats stats;
 
   std::unique_ptr<ScanScratch> scratch;  // insertScan's working memory, never copied
@@ -204,8 +305,7 @@ struct OccupancyMap::Impl {
     clamp_min_lo = logOddsOf(c.clamp_min);
     clamp_max_lo = logOddsOf(c.clamp_max);
     threshold_lo = logOddsOf(c.occupied_threshold);
-    journal.capacity = c.journal_capacity;
-    journal.chunk_size = std::min<std::size_t>(c.journal_capacity, 16384);
+    journal = OccupancyJournal(c.journal_capacity);
   }
 
   Impl(const Impl& o)
@@ -269,7 +369,8 @@ struct OccupancyMap::Impl {
 
   void insertScan(std::span<const Vec3f> origins, std::span<const Vec3f> points);
   void prepareRays(std::span<const Vec3f> origins, std::span<const Vec3f> points);
-  void markWindow(std::size_t begin, std::size_t end);  // counts stats.windows
+  // Rays [begin, end) lie in the box W_lo–W_hi (metres).
+  void markWindow(std::size_t begin, std::size_t end, const float* W_lo, const float* W_hi);
   void markRayDirect(const PreparedRay& r);
   PendingBlock& pendingBlock(std::uint64_t key);
   void applyPending();
@@ -319,27 +420,21 @@ void OccupancyMap::Impl::prepareRays(std::span<const Vec3f> origins,
 
 // Walks rays [begin, end) through a window covering their bounding box, then moves the window's
 // marks into the pending blocks and leaves the window zeroed.
-void OccupancyMap::Impl::markWindow(std::size_t begin, std::size_t end) {
+void OccupancyMap::Impl::markWindow(std::size_t begin, std::size_t end, const float* W_lo,
+                                    const float* W_hi) {
   ++stats.windows;
   const std::vector<PreparedRay>& rays = scratch->rays;
-  int lo[3] = {std::numeric_limits<int>::max(), std::numeric_limits<int>::max(),
-               std::numeric_limits<int>::max()};
-  int hi[3] = {std::numeric_limits<int>::min(), std::numeric_limits<int>::min(),
-               std::numeric_limits<int>::min()};
   auto keyOf = [&](float c) { return RayWalk::keyOf(c, inv_res); };
-  for (std::size_t i = begin; i < end; ++i) {
-    for (int a = 0; a < 3; ++a) {
-      const int ko = keyOf(rays[i].o[a]), ke = keyOf(rays[i].e[a]);
-      lo[a] = std::min({lo[a], ko, ke});
-      hi[a] = std::max({hi[a], ko, ke});
-    }
-  }
-  // Block-aligned window: every block row (8 cells along x) is 8 consecutive bytes.
+  // Keys are monotonic in the coordinate: the box's keys bound every ray's keys.
+  int lo[3], hi[3];
+  for (int a = 0; a < 3; ++a) lo[a] = keyOf(W_lo[a]), hi[a] = keyOf(W_hi[a]);
+  // Block-aligned window with a one-cell margin (see RayWalk): every block row (8 cells along
+  // x) is 8 consecutive bytes.
   int w0[3];
   std::int64_t n[3];
   for (int a = 0; a < 3; ++a) {
-    w0[a] = lo[a] & ~kMask;
-    n[a] = ((static_cast<std::int64_t>(hi[a]) - w0[a]) | kMask) + 1;
+    w0[a] = (lo[a] - 1) & ~kMask;
+    n[a] = ((static_cast<std::int64_t>(hi[a]) + 1 - w0[a]) | kMask) + 1;
   }
   const std::int64_t sx = 1, sy = n[0], sz = n[0] * n[1];
   const std::size_t cells = static_cast<std::size_t>(n[0] * n[1] * n[2]);
@@ -350,18 +445,28 @@ void OccupancyMap::Impl::markWindow(std::size_t begin, std::size_t end) {
     return (x - w0[0]) * sx + (y - w0[1]) * sy + (z - w0[2]) * sz;
   };
 
-  for (std::size_t i = begin; i < end; ++i) {
-    RayWalk rw;
-    if (!rw.init(rays[i], res, inv_res)) continue;
-    stats.cells_walked += static_cast<std::size_t>(rw.steps);
-    const std::int64_t stride[3] = {rw.step[0] * sx, rw.step[1] * sy, rw.step[2] * sz};
-    std::int64_t idx = indexOf(rw.ko[0], rw.ko[1], rw.ko[2]);
-    for (int steps = rw.steps; steps > 0; --steps) {
-      w[idx] = 1;
-      const int dim = rw.advance();
-      idx += stride[dim];
+  const std::int64_t strides[3] = {sx, sy, sz};
+  std::size_t next = begin;
+  // Loads the next ray with at least one free cell into a lane; false when none is left.
+  auto refill = [&](WindowLane& lane) {
+    while (next < end) {
+      RayWalk rw;
+      if (!rw.init(rays[next++], res, inv_res)) continue;
+      stats.cells_walked += static_cast<std::size_t>(rw.steps);
+      lane.start(rw, indexOf(rw.ko[0], rw.ko[1], rw.ko[2]), strides);
+      return true;
     }
+    return false;
+  };
+#if VANTAGE_OCCUPANCY_AVX2
+  if (cpuHasAvx2()) {
+    walkFeedAvx2(refill, w);
+  } else {
+    walkFeedScalar(refill, w);
   }
+#else
+  walkFeedScalar(refill, w);
+#endif
   for (std::size_t i = begin; i < end; ++i) {
     const PreparedRay& r = rays[i];
     if (r.hit) w[indexOf(keyOf(r.e[0]), keyOf(r.e[1]), keyOf(r.e[2]))] = 2;
@@ -446,6 +551,7 @@ void OccupancyMap::Impl::applyPending() {
     Block& block = writableBlock(pb.key);
     int bx, by, bz;
     VoxelBlockTable::unpack(pb.key, bx, by, bz);
+    bool group_open = false;
     for (int wi = 0; wi < kCells / 64; ++wi) {
       for (int kind = 0; kind < 2; ++kind) {
         const bool is_hit = kind == 0;
@@ -469,15 +575,23 @@ void OccupancyMap::Impl::applyPending() {
           const Occupancy before = classify(old);
           const Occupancy after = classify(v);
           if (before == after) continue;
-          const CellKey key((bx << kShift) | (c & kMask), (by << kShift) | ((c >> kShift) & kMask),
-                            (bz << kShift) | (c >> (2 * kShift)));
           if (before == Occupancy::Free) --num_free;
           if (before == Occupancy::Occupied) --num_occupied;
           if (after == Occupancy::Free) ++num_free;
           if (after == Occupancy::Occupied) ++num_occupied;
-          known_min = known_min.cwiseMin(key);
-          known_max = known_max.cwiseMax(key);
-          journal.append(CellChange{key, before, after}, version);
+          if (before == Occupancy::Unknown) {
+            const CellKey key((bx << kShift) | (c & kMask),
+                              (by << kShift) | ((c >> kShift) & kMask),
+                              (bz << kShift) | (c >> (2 * kShift)));
+            known_min = known_min.cwiseMin(key);
+            known_max = known_max.cwiseMax(key);
+          }
+          if (!group_open) {
+            journal.beginGroup(pb.key, version);
+            group_open = true;
+          }
+          journal.add(OccupancyJournal::encode(c, static_cast<unsigned>(before),
+                                               static_cast<unsigned>(after)));
           ++stats.changes;
         }
       }
@@ -485,6 +599,7 @@ void OccupancyMap::Impl::applyPending() {
   }
   scratch->pending.clear();
   scratch->pending_table.clear();
+  journal.trim();
 }
 
 void OccupancyMap::Impl::insertScan(std::span<const Vec3f> origins, std::span<const Vec3f> points) {
@@ -504,9 +619,15 @@ void OccupancyMap::Impl::insertScan(std::span<const Vec3f> origins, std::span<co
   const double budget = static_cast<double>(config.scan_window_cells);
   auto windowCells = [&](const float* a, const float* b) {
     double cells = 1.0;
-    for (int k = 0; k < 3; ++k) cells *= std::floor((b[k] - a[k]) * inv_res) + 2.0 + 2 * kSize;
+    for (int k = 0; k < 3; ++k) cells *= (b[k] - a[k]) * inv_res + 5.0 + 2 * kSize;
     return cells;
   };
+  // No ray is longer than max_range_m: if such a ray fits, the per-ray check can be skipped.
+  const double longest = config.max_range_m * 1.001;
+  const float longest_box[3] = {static_cast<float>(longest), static_cast<float>(longest),
+                                static_cast<float>(longest)};
+  const float zero[3] = {0, 0, 0};
+  const bool every_ray_fits = windowCells(zero, longest_box) <= budget;
   std::vector<PreparedRay>& list = scratch->rays;
   std::size_t begin = 0;
   std::size_t kept = 0;  // rays of the current window, compacted to [begin, begin + kept)
@@ -516,7 +637,7 @@ void OccupancyMap::Impl::insertScan(std::span<const Vec3f> origins, std::span<co
     float rlo[3], rhi[3];
     for (int a = 0; a < 3; ++a)
       rlo[a] = std::min(r.o[a], r.e[a]), rhi[a] = std::max(r.o[a], r.e[a]);
-    if (windowCells(rlo, rhi) > budget) {
+    if (!every_ray_fits && windowCells(rlo, rhi) > budget) {
       markRayDirect(r);
       ++stats.direct_rays;
       continue;
@@ -527,7 +648,7 @@ void OccupancyMap::Impl::insertScan(std::span<const Vec3f> origins, std::span<co
       nhi[a] = kept == 0 ? rhi[a] : std::max(hi[a], rhi[a]);
     }
     if (kept > 0 && windowCells(nlo, nhi) > budget) {
-      markWindow(begin, begin + kept);
+      markWindow(begin, begin + kept, lo, hi);
       begin += kept;
       kept = 0;
       std::copy_n(rlo, 3, nlo);
@@ -537,7 +658,7 @@ void OccupancyMap::Impl::insertScan(std::span<const Vec3f> origins, std::span<co
     std::copy_n(nlo, 3, lo);
     std::copy_n(nhi, 3, hi);
   }
-  if (kept > 0) markWindow(begin, begin + kept);
+  if (kept > 0) markWindow(begin, begin + kept, lo, hi);
   applyPending();
 }
 
@@ -593,30 +714,27 @@ Vec3 OccupancyMap::centerOf(const CellKey& key) const {
 }
 
 std::uint64_t OccupancyMap::version() const { return impl_->version; }
-std::uint64_t OccupancyMap::journalFloor() const { return impl_->journal.floor_version; }
+std::uint64_t OccupancyMap::journalFloor() const { return impl_->journal.floorVersion(); }
 
 bool OccupancyMap::changesSince(std::uint64_t version, std::vector<CellChange>& out) const {
-  const Journal& j = impl_->journal;
   if (version >= impl_->version) return true;
-  if (version < j.floor_version) return false;
-  // Entries are in version order: find the first one newer than `version`.
-  std::uint64_t lo = j.first_seq, hi = j.end_seq;
-  while (lo < hi) {
-    const std::uint64_t mid = lo + (hi - lo) / 2;
-    if (j.at(mid).version <= version) {
-      lo = mid + 1;
-    } else {
-      hi = mid;
-    }
-  }
-  out.reserve(out.size() + (j.end_seq - lo));
-  for (std::uint64_t s = lo; s < j.end_seq; ++s) out.push_back(j.at(s).change);
-  return true;
+  return impl_->journal.forEachSince(version, [&](std::uint64_t block, std::uint16_t entry) {
+    int bx, by, bz, c;
+    unsigned before, after;
+    VoxelBlockTable::unpack(block, bx, by, bz);
+    OccupancyJournal::decode(entry, c, before, after);
+    out.push_back(
+        CellChange{CellKey((bx << kShift) | (c & kMask), (by << kShift) | ((c >> kShift) & kMask),
+                           (bz << kShift) | (c >> (2 * kShift))),
+                   static_cast<Occupancy>(before), static_cast<Occupancy>(after)});
+  });
 }
 
 std::shared_ptr<const OccupancyMap> OccupancyMap::snapshot() const {
   // Shares the blocks and the journal chunks (a snapshot never appends).
-  return std::shared_ptr<const OccupancyMap>(new OccupancyMap(std::make_shared<Impl>(*impl_)));
+  auto impl = std::make_shared<Impl>(*impl_);
+  impl->journal = impl_->journal.shared();
+  return std::shared_ptr<const OccupancyMap>(new OccupancyMap(std::move(impl)));
 }
 
 bool OccupancyMap::isFrontier(const CellKey& key) const {
