@@ -1,0 +1,230 @@
+#include "core/mapping/fusion.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <opencv2/core.hpp>
+
+namespace vantage::mapping {
+
+namespace {
+
+int wrapX(int x, int width) {
+  const int m = x % width;
+  return m < 0 ? m + width : m;
+}
+
+}  // namespace
+
+DepthGrid DepthGrid::around(const cv::Rect& box, int image_width, int image_height, int cell_px,
+                            double margin) {
+  DepthGrid g;
+  if (image_width <= 0 || image_height <= 0 || box.width <= 0 || box.height <= 0) return g;
+  g.cell_px = std::max(1, cell_px);
+  g.image_width = image_width;
+  const int gx = static_cast<int>(std::ceil(margin * box.width));
+  const int gy = static_cast<int>(std::ceil(margin * box.height));
+  int width = box.width + 2 * gx;
+  int x0 = box.x - gx;
+  if (width >= image_width) {
+    width = image_width;
+    x0 = 0;
+  }
+  const int y0 = std::clamp(box.y - gy, 0, image_height);
+  const int y1 = std::clamp(box.y + box.height + gy, 0, image_height);
+  g.x0 = wrapX(x0, image_width);
+  g.y0 = y0;
+  g.cols = (width + g.cell_px - 1) / g.cell_px;
+  g.rows = (y1 - y0 + g.cell_px - 1) / g.cell_px;
+  if (g.rows <= 0) g.cols = g.rows = 0;
+  g.range_m.assign(static_cast<std::size_t>(g.rows) * g.cols,
+                   std::numeric_limits<float>::infinity());
+  return g;
+}
+
+int DepthGrid::cellOf(double ix, double iy) const {
+  if (empty() || !(ix >= 0.0) || !(iy >= 0.0)) return -1;
+  double lx = ix - x0;
+  if (lx < 0) lx += image_width;
+  const double ly = iy - y0;
+  if (ly < 0) return -1;
+  const int cx = static_cast<int>(lx / cell_px);
+  const int cy = static_cast<int>(ly / cell_px);
+  if (cx >= cols || cy >= rows) return -1;
+  return cy * cols + cx;
+}
+
+void DepthGrid::add(double ix, double iy, float range) {
+  const int c = cellOf(ix, iy);
+  if (c >= 0) range_m[c] = std::min(range_m[c], range);
+}
+
+std::optional<float> DepthGrid::at(double ix, double iy) const {
+  const int c = cellOf(ix, iy);
+  if (c < 0 || !std::isfinite(range_m[c])) return std::nullopt;
+  return range_m[c];
+}
+
+bool maskContains(const cv::Rect& box, const cv::Mat& mask, int image_width, double ix, double iy) {
+  if (image_width <= 0 || !(ix >= 0.0) || !(iy >= 0.0)) return false;
+  const int py = static_cast<int>(iy);
+  const int ly = py - box.y;
+  if (ly < 0 || ly >= box.height || ly >= mask.rows) return false;
+  const int lx = wrapX(static_cast<int>(ix) - box.x, image_width);
+  if (lx >= box.width || lx >= mask.cols) return false;
+  return mask.at<std::uint8_t>(ly, lx) != 0;
+}
+
+cv::Mat cropWrapped(const cv::Mat& image, const cv::Rect& box) {
+  if (image.empty() || box.width <= 0 || box.height <= 0) return {};
+  const int W = image.cols;
+  const int y0 = std::clamp(box.y, 0, image.rows);
+  const int y1 = std::clamp(box.y + box.height, 0, image.rows);
+  if (y1 <= y0) return {};
+  const int width = std::min(box.width, W);
+  const int x0 = wrapX(box.x, W);
+  if (x0 + width <= W) return image(cv::Rect(x0, y0, width, y1 - y0)).clone();
+  cv::Mat out;
+  cv::hconcat(image(cv::Rect(x0, y0, W - x0, y1 - y0)),
+              image(cv::Rect(0, y0, width - (W - x0), y1 - y0)), out);
+  return out;
+}
+
+FusionResult fuse(const RegisteredScan& scan, const CameraFrame& frame,
+                  const DetectionFrame& detections, const PoseHistory& poses,
+                  const FusionConfig& config) {
+  FusionResult res;
+  const PanoramaModel& cam = frame.model;
+  if (detections.stamp != frame.stamp) {
+    res.status = FusionStatus::BadInput;
+    res.message = "detections stamped " + std::to_string(detections.stamp) +
+                  " ns do not belong to the frame stamped " + std::to_string(frame.stamp) + " ns";
+    return res;
+  }
+  if (cam.width <= 0 || cam.height <= 0) {
+    res.status = FusionStatus::BadInput;
+    res.message = "camera model has no size";
+    return res;
+  }
+  if (scan.empty()) {
+    res.status = FusionStatus::BadInput;
+    res.message = "scan has no registered points";
+    return res;
+  }
+  const DurationNs tolerance_ns = fromSec(config.time_tolerance_ms * 1e-3);
+  const DurationNs offset_ns = scan.timeOffset(frame.stamp);
+  if (offset_ns > tolerance_ns) {
+    res.status = FusionStatus::TimeMismatch;
+    res.message = "frame is " + std::to_string(toSec(offset_ns) * 1e3) +
+                  " ms from the sweep, tolerance " + std::to_string(config.time_tolerance_ms) +
+                  " ms";
+    return res;
+  }
+  const auto T_W_B = poses.at(frame.stamp);
+  if (!T_W_B) {
+    res.status = FusionStatus::NoPose;
+    res.message = "no pose at the frame time " + std::to_string(frame.stamp) + " ns";
+    return res;
+  }
+  const Pose3 T_W_C = *T_W_B * frame.T_B_C;
+  const Eigen::Matrix<float, 3, 4> T_C_W = T_W_C.inverse().matrix().topRows<3>().cast<float>();
+  const Vec3 W_cam = T_W_C.translation();
+  const double ground_z = T_W_B->translation().z() + config.ground_height_m;
+
+  struct Active {
+    const Detection* det;
+    DepthGrid depth;
+    std::vector<Vec3f> gathered;
+  };
+  std::vector<Active> active;
+  for (const Detection& d : detections.detections) {
+    if (!config.labels.empty() &&
+        std::find(config.labels.begin(), config.labels.end(), d.label) == config.labels.end()) {
+      continue;
+    }
+    if (d.score < config.min_detection_score) continue;
+    if (d.box.width <= 0 || d.box.height <= 0 || d.mask.type() != CV_8U ||
+        d.mask.rows != d.box.height || d.mask.cols != d.box.width) {
+      continue;  // malformed detection: the mask must be the box-sized crop
+    }
+    active.push_back(
+        {&d,
+         DepthGrid::around(d.box, cam.width, cam.height, config.depth_cell_px, config.depth_margin),
+         {}});
+  }
+  res.detections_used = static_cast<int>(active.size());
+  if (active.empty()) return res;
+
+  const float max_range = static_cast<float>(config.max_range_m);
+  for (std::size_t i = 0; i < scan.size(); ++i) {
+    if (scan.range_m[i] > max_range) continue;
+    const Vec3f& W_p = scan.W_points[i];
+    const Vec3f C_p = T_C_W.leftCols<3>() * W_p + T_C_W.col(3);
+    const auto px = cam.project(C_p.cast<double>());
+    if (!px) continue;
+    ++res.points_projected;
+    const float range = C_p.norm();
+    for (Active& a : active) {
+      a.depth.add(px->x(), px->y(), range);
+      if (maskContains(a.det->box, a.det->mask, cam.width, px->x(), px->y())) {
+        a.gathered.push_back(W_p);
+      }
+    }
+  }
+
+  for (Active& a : active) {
+    Measurement z;
+    z.gathered_points = static_cast<int>(a.gathered.size());
+    // Ground first: the floor would otherwise join an object to its neighbours in DBSCAN.
+    std::vector<Vec3f> above;
+    above.reserve(a.gathered.size());
+    for (const Vec3f& p : a.gathered) {
+      if (p.z() >= ground_z) above.push_back(p);
+    }
+    if (static_cast<int>(above.size()) < config.min_points) continue;
+    const DbscanResult db = dbscan(above, config.dbscan);
+    if (db.clusters == 0) continue;
+    std::vector<int> count(db.clusters, 0);
+    std::vector<Vec3> sum(db.clusters, Vec3::Zero());
+    for (std::size_t k = 0; k < above.size(); ++k) {
+      const int l = db.labels[k];
+      if (l == kNoise) continue;
+      ++count[l];
+      sum[l] += above[k].cast<double>();
+    }
+    const int largest = *std::max_element(count.begin(), count.end());
+    int best = -1;
+    double best_dist = std::numeric_limits<double>::max();
+    for (int l = 0; l < db.clusters; ++l) {
+      if (count[l] < config.min_cluster_share * largest) continue;
+      const double dist = (sum[l] / count[l] - W_cam).norm();
+      if (dist < best_dist) {
+        best_dist = dist;
+        best = l;
+      }
+    }
+    if (best < 0 || count[best] < config.min_points) continue;
+    z.W_points.reserve(count[best]);
+    for (std::size_t k = 0; k < above.size(); ++k) {
+      if (db.labels[k] == best) z.W_points.push_back(above[k]);
+    }
+    const Detection& d = *a.det;
+    z.stamp = frame.stamp;
+    z.label = d.label;
+    z.detector_score = d.score;
+    z.track_id = d.track_id;
+    z.box = d.box;
+    z.mask = d.mask.clone();
+    z.mask_area_px = cv::countNonZero(d.mask);
+    z.image = cropWrapped(frame.bgr, d.box);
+    z.camera = cam;
+    z.T_W_C = T_W_C;
+    z.ground_z_m = ground_z;
+    z.depth = std::move(a.depth);
+    res.measurements.push_back(std::move(z));
+  }
+  return res;
+}
+
+}  // namespace vantage::mapping

@@ -1,0 +1,127 @@
+// LiDAR–camera fusion of §IV-A: the registered scan is projected into the panorama (Eq. 1–2),
+// the points under each instance mask are gathered, ground-filtered and clustered (DBSCAN), and
+// the cluster nearest the camera becomes, with the mask and the pose, one measurement z.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+
+#include "core/common/config_fields.h"
+#include "core/common/time.h"
+#include "core/geometry/pose_history.h"
+#include "core/geometry/types.h"
+#include "core/mapping/dbscan.h"
+#include "core/mapping/registered_scan.h"
+#include "core/sensors/camera_frame.h"
+#include "core/sensors/panorama.h"
+
+namespace vantage::mapping {
+
+struct FusionConfig {
+  double time_tolerance_ms = 50.0;   // a frame fuses with a scan whose sweep is this close in time
+  double max_range_m = 8.0;          // effective range: farther returns are not gathered
+  double ground_height_m = 0.05;     // points below floor + this are ground (floor: under the body)
+  double min_detection_score = 0.0;  // detections the detector is less sure of are ignored
+  int min_points = 10;               // fewer points left in the nearest cluster: no measurement
+  double min_cluster_share = 0.1;    // clusters smaller than this share of the largest one are
+                                     // ignored when picking the nearest (stray edge points)
+  int depth_cell_px = 4;             // cell of the occlusion depth grid kept with a measurement
+  double depth_margin = 0.5;         // depth grid: box grown by this share of its size per side
+  std::vector<std::string> labels;   // target labels; empty = every label
+  DbscanConfig dbscan;
+
+  template <class V>
+  void visit(V& v) {
+    v.field("time_tolerance_ms", time_tolerance_ms,
+            "largest gap between a camera frame and the LiDAR sweep it is fused with",
+            cfg::Range{0, 1000}, "ms");
+    v.field("max_range_m", max_range_m, "farthest return gathered into a measurement",
+            cfg::Range{0.5, 200}, "m");
+    v.field("ground_height_m", ground_height_m,
+            "points lower than the floor under the robot plus this are ground", cfg::Range{-1, 2},
+            "m");
+    v.field("min_detection_score", min_detection_score, "lowest detector confidence used",
+            cfg::Range{0, 1}, "");
+    v.field("min_points", min_points, "fewest points of a measurement", cfg::Range{1, 1e6},
+            "points");
+    v.field("min_cluster_share", min_cluster_share,
+            "clusters below this share of the largest are not candidates", cfg::Range{0, 1}, "");
+    v.field("depth_cell_px", depth_cell_px, "cell of the occlusion depth grid", cfg::Range{1, 64},
+            "px");
+    v.field("depth_margin", depth_margin, "depth grid margin around the box, share of its size",
+            cfg::Range{0, 4}, "");
+    v.field("labels", labels, "target labels (empty = all)");
+    v.section("dbscan", dbscan);
+  }
+  std::string validate() const { return ""; }
+};
+
+// The nearest scan range (from the camera) per cell of a pixel grid around a detection box:
+// what the ray-cast back of §IV-B compares against to tell a hidden voxel from a missing one.
+struct DepthGrid {
+  int x0 = 0, y0 = 0;  // pixel of the grid's top-left corner (x wraps around the panorama)
+  int cell_px = 4;
+  int cols = 0, rows = 0;
+  int image_width = 0;
+  std::vector<float> range_m;  // [rows * cols], +inf where no return fell
+
+  // The grid covering `box` grown by `margin` of its size on each side, clipped to the image.
+  static DepthGrid around(const cv::Rect& box, int image_width, int image_height, int cell_px,
+                          double margin);
+  bool empty() const { return cols == 0 || rows == 0; }
+  // Cell index of pixel (ix, iy), or -1 outside the grid.
+  int cellOf(double ix, double iy) const;
+  void add(double ix, double iy, float range);
+  // Nearest range at (ix, iy); nullopt when outside the grid or no return fell in its cell.
+  std::optional<float> at(double ix, double iy) const;
+};
+
+// Whether pixel (ix, iy) is inside an instance mask whose box may wrap past the image width.
+bool maskContains(const cv::Rect& box, const cv::Mat& mask, int image_width, double ix, double iy);
+
+// One measurement z (§IV-A): mask + instance points + pose.
+struct Measurement {
+  TimeNs stamp = 0;  // camera frame time
+  std::string label;
+  float detector_score = 0.0f;
+  std::int32_t track_id = -1;
+  cv::Rect box;  // image pixels; x + width may exceed the image width (wraps)
+  cv::Mat mask;  // CV_8U, box-sized, nonzero = instance
+  int mask_area_px = 0;
+  cv::Mat image;  // BGR crop of the box: the keyframe picture (empty without an image)
+  PanoramaModel camera;
+  Pose3 T_W_C = Pose3::Identity();  // camera pose at the frame time
+  double ground_z_m = 0.0;          // world z below which points were taken as ground
+  std::vector<Vec3f> W_points;      // the instance's points (nearest cluster, ground removed)
+  int gathered_points = 0;          // points under the mask before ground removal/clustering
+  DepthGrid depth;
+
+  Vec3 W_from() const { return T_W_C.translation(); }
+};
+
+enum class FusionStatus { Ok, TimeMismatch, NoPose, BadInput };
+
+struct FusionResult {
+  FusionStatus status = FusionStatus::Ok;
+  std::string message;  // why, when status is not Ok
+  std::vector<Measurement> measurements;
+  int detections_used = 0;   // detections that passed the label and score filters
+  int points_projected = 0;  // scan points that landed in the image
+};
+
+// Fuses one camera frame (and the detections made on it) with a registered scan. The camera
+// pose is the body pose at the frame time times frame.T_B_C; the points are already placed with
+// the pose at their own column times. A frame farther than time_tolerance_ms from the sweep is
+// not fused (TimeMismatch).
+FusionResult fuse(const RegisteredScan& scan, const CameraFrame& frame,
+                  const DetectionFrame& detections, const PoseHistory& poses,
+                  const FusionConfig& config);
+
+// The BGR crop of a (possibly wrapping) box, for keyframe pictures; empty when there is no image.
+cv::Mat cropWrapped(const cv::Mat& image, const cv::Rect& box);
+
+}  // namespace vantage::mapping

@@ -1,0 +1,359 @@
+#include "core/mapping/object_model.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+namespace vantage::mapping {
+
+namespace {
+
+constexpr double kOccupied = 0.5;  // a voxel belongs to the object above this probability
+
+double bayes(double p, double hit) { return p * hit / (p * hit + (1.0 - p) * (1.0 - hit)); }
+
+bool betterKeyframe(double score, int area, const Keyframe& current) {
+  constexpr double kTie = 1e-9;
+  if (score > current.score + kTie) return true;
+  return std::abs(score - current.score) <= kTie && area > current.mask_area_px;
+}
+
+}  // namespace
+
+Keyframe Keyframe::from(const Measurement& z, double score) {
+  Keyframe k;
+  k.stamp = z.stamp;
+  k.score = score;
+  k.mask_area_px = z.mask_area_px;
+  k.detector_score = z.detector_score;
+  k.box = z.box;
+  k.mask = z.mask.clone();
+  k.image = z.image.clone();
+  k.camera = z.camera;
+  k.T_W_C = z.T_W_C;
+  k.depth = z.depth;
+  if (!k.mask.empty()) {
+    cv::Mat ones;
+    cv::compare(k.mask, 0, ones, cv::CMP_NE);  // 255 where inside
+    ones.convertTo(ones, CV_8U, 1.0 / 255.0);
+    cv::integral(ones, k.integral, CV_32S);
+  }
+  return k;
+}
+
+int Keyframe::maskPixelsNear(double u, double v, double r_px) const {
+  if (integral.empty() || camera.width <= 0) return 0;
+  const double W = camera.width;
+  const double w = box.width;
+  // The box may wrap: use the copy of u nearest to the box's span [0, w).
+  double lx = u - box.x;
+  double best = lx;
+  double best_gap = std::numeric_limits<double>::max();
+  for (double c : {lx - W, lx, lx + W}) {
+    const double gap = c < 0 ? -c : (c > w ? c - w : 0.0);
+    if (gap < best_gap) {
+      best_gap = gap;
+      best = c;
+    }
+  }
+  lx = best;
+  const double ly = v - box.y;
+  const int x0 = std::max(0, static_cast<int>(std::floor(lx - r_px)));
+  const int x1 = std::min(box.width - 1, static_cast<int>(std::floor(lx + r_px)));
+  const int y0 = std::max(0, static_cast<int>(std::floor(ly - r_px)));
+  const int y1 = std::min(box.height - 1, static_cast<int>(std::floor(ly + r_px)));
+  if (x0 > x1 || y0 > y1) return 0;
+  const auto I = [&](int y, int x) { return integral.at<std::int32_t>(y, x); };
+  return I(y1 + 1, x1 + 1) - I(y0, x1 + 1) - I(y1 + 1, x0) + I(y0, x0);
+}
+
+ObjectModel::ObjectModel(int id, std::string label, const ObjectModelConfig& config,
+                         const SectorConfig& sectors)
+    : id_(id),
+      label_(std::move(label)),
+      config_(config),
+      sectors_(sectors),
+      sets_(static_cast<std::size_t>(std::max(1, sectors.count))) {}
+
+CellKey ObjectModel::keyOf(const Vec3& W_p) const {
+  const double r = config_.resolution_m;
+  return CellKey(static_cast<int>(std::floor(W_p.x() / r)),
+                 static_cast<int>(std::floor(W_p.y() / r)),
+                 static_cast<int>(std::floor(W_p.z() / r)));
+}
+
+Vec3 ObjectModel::centerOf(const CellKey& key) const {
+  return (key.cast<double>() + Vec3::Constant(0.5)) * config_.resolution_m;
+}
+
+Aabb3 voxelBoxOf(const std::vector<Vec3f>& W_points, double resolution_m) {
+  Aabb3 b;
+  if (W_points.empty()) return b;
+  const auto key = [&](const Vec3f& p) {
+    return CellKey(static_cast<int>(std::floor(p.x() / resolution_m)),
+                   static_cast<int>(std::floor(p.y() / resolution_m)),
+                   static_cast<int>(std::floor(p.z() / resolution_m)));
+  };
+  CellKey lo = key(W_points.front()), hi = lo;
+  for (const Vec3f& p : W_points) {
+    const CellKey k = key(p);
+    lo = lo.cwiseMin(k);
+    hi = hi.cwiseMax(k);
+  }
+  return Aabb3::fromMinMax(lo.cast<double>() * resolution_m,
+                           (hi + CellKey::Ones()).cast<double>() * resolution_m);
+}
+
+Aabb3 ObjectModel::voxelBox(const std::vector<Vec3f>& W_points) const {
+  return voxelBoxOf(W_points, config_.resolution_m);
+}
+
+float ObjectModel::clampP(double p) const {
+  return static_cast<float>(std::clamp(p, config_.p_min, config_.p_max));
+}
+
+float ObjectModel::probability(const CellKey& key) const {
+  const auto it = voxels_.find(key);
+  return it == voxels_.end() ? 0.0f : it->second;
+}
+
+void ObjectModel::setProbability(const CellKey& key, float p) { voxels_[key] = clampP(p); }
+
+bool ObjectModel::keyframeKept(int sector) const {
+  if (sector < 0 || sector >= static_cast<int>(sets_.size())) return false;
+  const ObservationSet& s = sets_[sector];
+  return s.keyframe.has_value() && s.truePositive() > config_.t_p;
+}
+
+const Keyframe* ObjectModel::keyframe(int sector) const {
+  if (sector < 0 || sector >= static_cast<int>(sets_.size())) return nullptr;
+  const auto& k = sets_[sector].keyframe;
+  return k ? &*k : nullptr;
+}
+
+int ObjectModel::validObservations() const {
+  int n = 0;
+  for (const auto& s : sets_) n += s.valid;
+  return n;
+}
+
+Aabb3 ObjectModel::box() const {
+  bool any = false;
+  CellKey lo = CellKey::Zero(), hi = CellKey::Zero();
+  for (const auto& [key, p] : voxels_) {
+    if (p <= kOccupied) continue;
+    lo = any ? lo.cwiseMin(key) : key;
+    hi = any ? hi.cwiseMax(key) : key;
+    any = true;
+  }
+  if (!any) return Aabb3{};
+  const double r = config_.resolution_m;
+  return Aabb3::fromMinMax(lo.cast<double>() * r, (hi + CellKey::Ones()).cast<double>() * r);
+}
+
+Vec3 ObjectModel::centerOfMass() const {
+  // Mass = log-odds evidence: a voxel confirmed by many views weighs more than one seen once,
+  // which is what lets re-centring tell the object from a wrongly associated part.
+  Vec3 sum = Vec3::Zero();
+  double mass = 0.0;
+  for (const auto& [key, p] : voxels_) {
+    if (p <= kOccupied) continue;
+    const double w = std::log(p / (1.0 - p));
+    sum += w * centerOf(key);
+    mass += w;
+  }
+  return mass > 0.0 ? Vec3(sum / mass) : Vec3::Zero();
+}
+
+int ObjectModel::sectorFor(const Vec3& W_from) const {
+  const Aabb3 b = box();
+  const Vec3 c = b.center();
+  return sectorOf(Vec2(c.x(), c.y()), Vec2(W_from.x(), W_from.y()), static_cast<int>(sets_.size()));
+}
+
+ObjectModel::Update ObjectModel::addObservation(const Measurement& z) {
+  Update u;
+  if (z.W_points.empty()) return u;
+  const Aabb3 z_box = voxelBox(z.W_points);
+  Aabb3 m_box = box();
+  if (m_box.empty()) m_box = z_box;  // a new model: the measurement defines it
+  const Vec3 c = m_box.center();
+  const Vec3 from = z.W_from();
+  u.sector = sectorOf(Vec2(c.x(), c.y()), Vec2(from.x(), from.y()), static_cast<int>(sets_.size()));
+  // S_mask = IOMax(V_mask, V_model) · V_mask, relative to V_model: 1 for a measurement that
+  // covers the whole model, (V_mask / V_model)² for one that covers part of it.
+  const double v_model = m_box.volume();
+  u.score = v_model > 0.0 ? ioMax(z_box, m_box) * z_box.volume() / v_model : 0.0;
+
+  ObservationSet& set = sets_[u.sector];
+  ++set.total;
+  u.valid = u.score > config_.t_score;
+  if (u.valid) ++set.valid;
+  u.true_positive = set.truePositive();
+  if (!set.keyframe || betterKeyframe(u.score, z.mask_area_px, *set.keyframe)) {
+    set.keyframe = Keyframe::from(z, u.score);
+    u.keyframe = true;
+  }
+  u.accepted = u.valid && u.true_positive > config_.t_p;
+  if (!u.accepted) return u;
+
+  // One hit per voxel per observation, however many points fell in it.
+  std::vector<CellKey> keys;
+  keys.reserve(z.W_points.size());
+  for (const Vec3f& p : z.W_points) keys.push_back(keyOf(p.cast<double>()));
+  std::sort(keys.begin(), keys.end(), [](const CellKey& a, const CellKey& b) {
+    return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+  });
+  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+  for (const CellKey& k : keys) {
+    auto [it, inserted] = voxels_.try_emplace(k, 0.5f);
+    it->second = clampP(bayes(it->second, config_.p_hit));
+  }
+  ++accepted_;
+  ground_z_m_ += (z.ground_z_m - ground_z_m_) / accepted_;
+  if (observationSector(m_box, Vec2(from.x(), from.y()), sectors_) == u.sector) {
+    set.observed = true;
+    if (z.mask_area_px > set.best_area_px) {
+      set.best_area_px = z.mask_area_px;
+      set.best_stamp = z.stamp;
+      set.best_from = from;
+    }
+  }
+  return u;
+}
+
+void ObjectModel::raycastBack() {
+  if (voxels_.empty()) return;
+  const double half = 0.5 * config_.resolution_m;
+  const double margin = config_.occlusion_margin_m;
+  for (int m = 0; m < static_cast<int>(sets_.size()); ++m) {
+    if (!keyframeKept(m)) continue;
+    const Keyframe& kf = *sets_[m].keyframe;
+    const Pose3 T_C_W = kf.T_W_C.inverse();
+    // Pixels per radian; the panorama's pixels are square for the equirectangular model.
+    const double px_per_rad = std::max(kf.camera.width / (2.0 * kPi), kf.camera.fy());
+    for (auto& [key, p] : voxels_) {
+      const Vec3 C_c = T_C_W * centerOf(key);
+      const auto px = kf.camera.project(C_c);
+      if (!px) continue;
+      const double rho = std::hypot(C_c.x(), C_c.y());
+      const double dist = C_c.norm();
+      const double r_px = std::max(0.5, px_per_rad * std::atan(half / std::max(rho, 1e-3)));
+      const bool inside = kf.maskPixelsNear(px->x(), px->y(), r_px) > 0;
+      const auto depth = kf.depth.at(px->x(), px->y());
+      if (inside) {
+        // Inside the silhouette but clearly in front of what the LiDAR saw there: free space.
+        const bool in_front = depth && dist < *depth - margin;
+        p = clampP(in_front ? p - config_.p_dec : p + config_.p_inc);
+      } else {
+        if (!depth) continue;                  // nothing seen there: no evidence either way
+        if (dist > *depth + margin) continue;  // hidden behind something nearer: occluded
+        p = clampP(p - config_.p_dec);
+      }
+    }
+  }
+  std::erase_if(voxels_, [&](const auto& kv) { return kv.second < config_.p_prune; });
+}
+
+bool ObjectModel::recentre() {
+  bool changed = false;
+  const int axes = config_.recentre_horizontal ? 2 : 3;
+  for (int iter = 0; iter < 8; ++iter) {
+    const Aabb3 b = box();
+    if (b.empty()) break;
+    const Vec3 cog = b.center();
+    const Vec3 com = centerOfMass();
+    if ((com - cog).head(axes).norm() <= config_.t_doc_m) break;
+    // The model's boundary (its box) moves to be centred on the centre of mass; what falls
+    // outside it is discarded. A wrongly associated part far from the well-observed object
+    // drags the box, not the mass, so it ends up outside.
+    Vec3 lo = b.min, hi = b.max;
+    for (int a = 0; a < axes; ++a) {
+      lo[a] = b.min[a] + (com[a] - cog[a]);
+      hi[a] = b.max[a] + (com[a] - cog[a]);
+    }
+    const std::size_t before = voxels_.size();
+    std::erase_if(voxels_, [&](const auto& kv) {
+      const Vec3 c = centerOf(kv.first);
+      for (int a = 0; a < axes; ++a) {
+        if (c[a] < lo[a] || c[a] > hi[a]) return true;
+      }
+      return false;
+    });
+    if (voxels_.size() == before) break;
+    changed = true;
+  }
+  return changed;
+}
+
+void ObjectModel::absorb(const ObjectModel& other) {
+  for (const auto& [key, p] : other.voxels_) {
+    auto [it, inserted] = voxels_.try_emplace(key, p);
+    if (!inserted) it->second = clampP(0.5 * (static_cast<double>(it->second) + p));
+  }
+  const std::size_t n = std::min(sets_.size(), other.sets_.size());
+  for (std::size_t m = 0; m < n; ++m) {
+    ObservationSet& a = sets_[m];
+    const ObservationSet& b = other.sets_[m];
+    a.total += b.total;
+    a.valid += b.valid;
+    if (b.keyframe &&
+        (!a.keyframe || betterKeyframe(b.keyframe->score, b.keyframe->mask_area_px, *a.keyframe))) {
+      a.keyframe = b.keyframe;
+    }
+    if (b.observed) {
+      a.observed = true;
+      if (b.best_area_px > a.best_area_px) {
+        a.best_area_px = b.best_area_px;
+        a.best_stamp = b.best_stamp;
+        a.best_from = b.best_from;
+      }
+    }
+  }
+  const int total = accepted_ + other.accepted_;
+  if (total > 0) {
+    ground_z_m_ = (ground_z_m_ * accepted_ + other.ground_z_m_ * other.accepted_) / total;
+  }
+  accepted_ = total;
+}
+
+bool ObjectModel::confirmed() const {
+  if (accepted_ < config_.confirm_observations) return false;
+  for (int m = 0; m < static_cast<int>(sets_.size()); ++m) {
+    if (keyframeKept(m)) return true;
+  }
+  return false;
+}
+
+ObjectSummary ObjectModel::summary() const {
+  ObjectSummary s;
+  s.id = id_;
+  s.label = label_;
+  s.W_box = box();
+  s.W_center = centerOfMass();
+  std::vector<CellKey> keys;
+  for (const auto& [key, p] : voxels_) {
+    if (p > kOccupied) keys.push_back(key);
+  }
+  std::sort(keys.begin(), keys.end(), [](const CellKey& a, const CellKey& b) {
+    return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+  });
+  s.W_voxels.reserve(keys.size());
+  for (const CellKey& k : keys) s.W_voxels.push_back(centerOf(k).cast<float>());
+  s.sectors.resize(sets_.size());
+  for (std::size_t m = 0; m < sets_.size(); ++m) {
+    const ObservationSet& set = sets_[m];
+    SectorObservation& o = s.sectors[m];
+    o.observed = set.observed && keyframeKept(static_cast<int>(m));
+    o.best_score = set.best_area_px;
+    o.stamp = set.best_stamp;
+    o.W_from = set.best_from;
+    o.keyframe = keyframeKept(static_cast<int>(m)) ? static_cast<int>(m) : -1;
+  }
+  s.observations = accepted_;
+  s.confirmed = confirmed();
+  return s;
+}
+
+}  // namespace vantage::mapping

@@ -1,0 +1,41 @@
+// A LiDAR scan placed in the world once per sweep, each return with the pose at its own column
+// time (motion compensation); fusion, the dense clouds and the occupancy map all read it.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "core/common/time.h"
+#include "core/geometry/pose_history.h"
+#include "core/geometry/types.h"
+#include "core/sensors/lidar_scan.h"
+
+namespace vantage::mapping {
+
+struct RegisteredScan {
+  TimeNs t_begin_ns = 0;             // firing time of the first registered column
+  TimeNs t_end_ns = 0;               // firing time of the last registered column
+  std::vector<Vec3f> W_points;       // every return, world frame (m)
+  std::vector<Vec3f> W_origins;      // sensor origin at the return's own time (m)
+  std::vector<float> range_m;        // range of the return (sensor frame)
+  std::vector<std::uint32_t> pixel;  // index of the return in the LidarScan (row * cols + col)
+  int columns_without_pose = 0;      // valid columns dropped: no pose at their time
+
+  std::size_t size() const { return W_points.size(); }
+  bool empty() const { return W_points.empty(); }
+  // Distance in time from t to the sweep's span [t_begin_ns, t_end_ns] (0 inside it).
+  DurationNs timeOffset(TimeNs t) const {
+    if (t < t_begin_ns) return t_begin_ns - t;
+    if (t > t_end_ns) return t - t_end_ns;
+    return 0;
+  }
+};
+
+// Registers every return of `scan` (range in [min_range_m, ∞), valid column, pose known at the
+// column time) with T_W_S(t_col) = T_W_B(t_col) · T_B_S. Returns beyond any range are kept:
+// each consumer applies its own effective range.
+RegisteredScan registerScan(const LidarScan& scan, const PoseHistory& poses, const Pose3& T_B_S,
+                            double min_range_m = 0.3,
+                            DurationNs max_extrapolation_ns = 50 * kNsPerMs);
+
+}  // namespace vantage::mapping

@@ -1,0 +1,307 @@
+#include "core/mapping/fusion.h"
+
+#include <gtest/gtest.h>
+
+#include "tests/unit/core/mapping/synthetic_scene.h"
+
+namespace vantage::mapping {
+namespace {
+
+constexpr TimeNs kT0 = 1 * kNsPerSec;
+constexpr TimeNs kSweep = 100 * kNsPerMs;
+
+PanoramaModel camera() {
+  PanoramaModel cam;
+  cam.width = 960;
+  cam.height = 440;
+  return cam;
+}
+
+// A planar patch of points (normal x) centred at c: (2n+1)² points spaced `step`.
+std::vector<Vec3f> patch(const Vec3& c, int n, double step) {
+  std::vector<Vec3f> out;
+  for (int i = -n; i <= n; ++i) {
+    for (int j = -n; j <= n; ++j) out.push_back((c + Vec3(0, i * step, j * step)).cast<float>());
+  }
+  return out;
+}
+
+// A scan that measured the given world points, one column each, column k at time times[k],
+// from the body poses T_W_B_at(t).
+LidarScan scanOf(const std::vector<Vec3f>& W_pts, const std::vector<TimeNs>& times,
+                 const std::function<Pose3(TimeNs)>& T_W_B_at, const Pose3& T_B_S) {
+  LidarScan scan;
+  scan.resize(1, static_cast<int>(W_pts.size()));
+  for (std::size_t k = 0; k < W_pts.size(); ++k) {
+    scan.column_valid[k] = 1;
+    scan.column_time_ns[k] = times[k];
+    const Pose3 T_S_W = (T_W_B_at(times[k]) * T_B_S).inverse();
+    scan.S_points[k] = (T_S_W * W_pts[k].cast<double>()).cast<float>();
+    scan.range_m[k] = scan.S_points[k].norm();
+  }
+  return scan;
+}
+
+std::vector<TimeNs> spreadOverSweep(std::size_t n) {
+  std::vector<TimeNs> t(n);
+  for (std::size_t k = 0; k < n; ++k)
+    t[k] = kT0 + kSweep * static_cast<TimeNs>(k) / std::max<std::size_t>(1, n - 1);
+  return t;
+}
+
+struct Rig {
+  Pose3 T_B_S = poseFromXyzRpy(0, 0, 0.6, 0, 0, 0);
+  Pose3 T_B_C = poseFromXyzRpy(0.05, 0, 0.45, 0, 0, 0);
+  PanoramaModel cam = camera();
+  FusionConfig config;
+  Rig() {
+    config.dbscan = DbscanConfig{0.1, 4};
+    config.min_points = 10;
+  }
+};
+
+CameraFrame frameAt(TimeNs t, const Rig& rig) {
+  CameraFrame f;
+  f.stamp = t;
+  f.model = rig.cam;
+  f.T_B_C = rig.T_B_C;
+  return f;
+}
+
+TEST(Fusion, GathersThePointsInsideTheMaskOnly) {
+  Rig rig;
+  const auto object = patch(Vec3(3.0, 0.0, 0.5), 10, 0.02);  // 441 points
+  auto all = object;
+  const auto outside = patch(Vec3(3.0, 1.0, 0.5), 3, 0.02);  // 49 points, 18° to the left
+  all.insert(all.end(), outside.begin(), outside.end());
+  const auto still = [](TimeNs) { return Pose3::Identity(); };
+  const PoseHistory poses = synth::staticPoses(Pose3::Identity(), 0, 2 * kNsPerSec);
+  const RegisteredScan scan =
+      registerScan(scanOf(all, spreadOverSweep(all.size()), still, rig.T_B_S), poses, rig.T_B_S);
+  ASSERT_EQ(scan.size(), all.size());
+
+  const TimeNs t = kT0 + kSweep / 2;
+  DetectionFrame dets{t, {synth::boxDetection(object, rig.T_B_C, rig.cam, "chair")}};
+  const FusionResult r = fuse(scan, frameAt(t, rig), dets, poses, rig.config);
+  ASSERT_EQ(r.status, FusionStatus::Ok) << r.message;
+  ASSERT_EQ(r.measurements.size(), 1u);
+  const Measurement& z = r.measurements[0];
+  EXPECT_EQ(z.gathered_points, 441);
+  ASSERT_EQ(z.W_points.size(), 441u);
+  for (const Vec3f& p : z.W_points) {
+    EXPECT_NEAR(p.x(), 3.0, 1e-4);
+    EXPECT_LE(std::abs(p.y()), 0.2 + 1e-4);
+  }
+  EXPECT_EQ(z.label, "chair");
+  EXPECT_EQ(z.stamp, t);
+  EXPECT_EQ(z.mask_area_px, z.box.area());
+  EXPECT_TRUE(z.T_W_C.isApprox(rig.T_B_C));
+  // The depth grid holds the camera range of the object behind the box centre.
+  const auto depth = z.depth.at(z.box.x + z.box.width / 2.0, z.box.y + z.box.height / 2.0);
+  ASSERT_TRUE(depth.has_value());
+  EXPECT_NEAR(*depth, (Vec3(3.0, 0.0, 0.5) - rig.T_B_C.translation()).norm(), 0.03);
+}
+
+TEST(Fusion, DropsPointsBelowTheGround) {
+  Rig rig;
+  const auto object = patch(Vec3(3.0, 0.0, 0.5), 10, 0.02);
+  std::vector<Vec3f> floor;
+  for (int i = 0; i < 10; ++i) {
+    for (int j = -5; j <= 5; ++j) floor.emplace_back(2.8f + 0.02f * i, 0.02f * j, 0.02f);
+  }
+  auto all = object;
+  all.insert(all.end(), floor.begin(), floor.end());
+  const auto still = [](TimeNs) { return Pose3::Identity(); };
+  const PoseHistory poses = synth::staticPoses(Pose3::Identity(), 0, 2 * kNsPerSec);
+  const RegisteredScan scan =
+      registerScan(scanOf(all, spreadOverSweep(all.size()), still, rig.T_B_S), poses, rig.T_B_S);
+  const TimeNs t = kT0;
+  // The mask covers the object and the floor in front of it (a sloppy mask).
+  DetectionFrame dets{t, {synth::boxDetection(all, rig.T_B_C, rig.cam, "chair")}};
+  const FusionResult r = fuse(scan, frameAt(t, rig), dets, poses, rig.config);
+  ASSERT_EQ(r.status, FusionStatus::Ok) << r.message;
+  ASSERT_EQ(r.measurements.size(), 1u);
+  const Measurement& z = r.measurements[0];
+  EXPECT_EQ(z.gathered_points, static_cast<int>(all.size()));
+  EXPECT_EQ(z.W_points.size(), object.size());
+  EXPECT_DOUBLE_EQ(z.ground_z_m, 0.05);
+  for (const Vec3f& p : z.W_points) EXPECT_GE(p.z(), 0.05f);
+}
+
+TEST(Fusion, KeepsTheClusterNearestTheCamera) {
+  Rig rig;
+  const auto object = patch(Vec3(3.0, 0.0, 0.5), 10, 0.02);  // 441 points at 3 m
+  const auto wall = patch(Vec3(4.5, 0.0, 0.5), 15, 0.02);    // 961 points at 4.5 m, behind
+  auto all = object;
+  all.insert(all.end(), wall.begin(), wall.end());
+  const auto still = [](TimeNs) { return Pose3::Identity(); };
+  const PoseHistory poses = synth::staticPoses(Pose3::Identity(), 0, 2 * kNsPerSec);
+  const RegisteredScan scan =
+      registerScan(scanOf(all, spreadOverSweep(all.size()), still, rig.T_B_S), poses, rig.T_B_S);
+  const TimeNs t = kT0;
+  DetectionFrame dets{t, {synth::boxDetection(object, rig.T_B_C, rig.cam, "chair")}};
+  const FusionResult r = fuse(scan, frameAt(t, rig), dets, poses, rig.config);
+  ASSERT_EQ(r.measurements.size(), 1u);
+  const Measurement& z = r.measurements[0];
+  EXPECT_GT(z.gathered_points, 441);  // wall points behind the object fall in the mask too
+  ASSERT_EQ(z.W_points.size(), 441u);
+  for (const Vec3f& p : z.W_points) EXPECT_NEAR(p.x(), 3.0, 1e-4);
+}
+
+TEST(Fusion, RespectsTheTimeTolerance) {
+  Rig rig;
+  rig.config.time_tolerance_ms = 50;
+  const auto object = patch(Vec3(3.0, 0.0, 0.5), 10, 0.02);
+  const auto still = [](TimeNs) { return Pose3::Identity(); };
+  const PoseHistory poses = synth::staticPoses(Pose3::Identity(), 0, 3 * kNsPerSec);
+  const RegisteredScan scan = registerScan(
+      scanOf(object, spreadOverSweep(object.size()), still, rig.T_B_S), poses, rig.T_B_S);
+  ASSERT_EQ(scan.t_begin_ns, kT0);
+  ASSERT_EQ(scan.t_end_ns, kT0 + kSweep);
+  const auto fuseAt = [&](TimeNs t) {
+    DetectionFrame dets{t, {synth::boxDetection(object, rig.T_B_C, rig.cam, "chair")}};
+    return fuse(scan, frameAt(t, rig), dets, poses, rig.config);
+  };
+  EXPECT_EQ(fuseAt(kT0 + kSweep / 2).status, FusionStatus::Ok);
+  EXPECT_EQ(fuseAt(kT0 + kSweep + 40 * kNsPerMs).status, FusionStatus::Ok);
+  EXPECT_EQ(fuseAt(kT0 - 50 * kNsPerMs).status, FusionStatus::Ok);
+  const FusionResult late = fuseAt(kT0 + kSweep + 60 * kNsPerMs);
+  EXPECT_EQ(late.status, FusionStatus::TimeMismatch);
+  EXPECT_TRUE(late.measurements.empty());
+  EXPECT_NE(late.message.find("60.0"), std::string::npos) << late.message;
+  EXPECT_EQ(fuseAt(kT0 - 51 * kNsPerMs).status, FusionStatus::TimeMismatch);
+}
+
+TEST(Fusion, PlacesEachPointWithThePoseAtItsColumnTime) {
+  Rig rig;
+  // The robot drives at 2 m/s sideways during the sweep: 0.2 m of motion.
+  const auto moving = [](TimeNs t) {
+    return poseFromXyzRpy(0.0, 2.0 * toSec(t - kT0), 0.0, 0.0, 0.0, 0.0);
+  };
+  PoseHistory poses;
+  for (TimeNs t = kT0 - 100 * kNsPerMs; t <= kT0 + 300 * kNsPerMs; t += 10 * kNsPerMs) {
+    poses.push(t, moving(t));
+  }
+  const auto object = patch(Vec3(3.0, 0.1, 0.5), 10, 0.02);
+  const LidarScan raw = scanOf(object, spreadOverSweep(object.size()), moving, rig.T_B_S);
+  const RegisteredScan scan = registerScan(raw, poses, rig.T_B_S);
+  ASSERT_EQ(scan.size(), object.size());
+  double max_err = 0.0;
+  for (std::size_t i = 0; i < object.size(); ++i) {
+    max_err = std::max(max_err, static_cast<double>((scan.W_points[i] - object[i]).norm()));
+  }
+  EXPECT_LT(max_err, 1e-4);
+  // A single pose for the whole sweep would be up to 0.1 m off.
+  const Pose3 T_W_S_mid = moving(kT0 + kSweep / 2) * rig.T_B_S;
+  const double naive_err =
+      (T_W_S_mid * raw.S_points.front().cast<double>() - object.front().cast<double>()).norm();
+  EXPECT_GT(naive_err, 0.09);
+
+  const TimeNs t = kT0 + kSweep;  // the frame is taken at the end of the sweep
+  const Pose3 T_W_C = moving(t) * rig.T_B_C;
+  DetectionFrame dets{t, {synth::boxDetection(object, T_W_C, rig.cam, "chair")}};
+  const FusionResult r = fuse(scan, frameAt(t, rig), dets, poses, rig.config);
+  ASSERT_EQ(r.status, FusionStatus::Ok) << r.message;
+  ASSERT_EQ(r.measurements.size(), 1u);
+  EXPECT_EQ(r.measurements[0].W_points.size(), object.size());
+  EXPECT_TRUE(r.measurements[0].T_W_C.isApprox(T_W_C, 1e-9));
+}
+
+TEST(Fusion, ProjectsThroughTheLidarToCameraExtrinsic) {
+  Rig rig;
+  rig.T_B_C = poseFromXyzRpy(0.0, 0.0, 0.6, 0.0, 0.0, kPi / 2);  // camera faces the body's left
+  const auto object = patch(Vec3(3.0, 0.0, 0.6), 4, 0.02);       // straight ahead of the body
+  const auto still = [](TimeNs) { return Pose3::Identity(); };
+  const PoseHistory poses = synth::staticPoses(Pose3::Identity(), 0, 2 * kNsPerSec);
+  const RegisteredScan scan = registerScan(
+      scanOf(object, spreadOverSweep(object.size()), still, rig.T_B_S), poses, rig.T_B_S);
+  // In C the object is at (0, -3, 0): Eq. 1 gives I_x = W (π/2 + π) / 2π = 0.75 W, Eq. 2 the
+  // principal row.
+  const Detection right = synth::boxDetection(object, rig.T_B_C, rig.cam, "chair");
+  EXPECT_NEAR(right.box.x + right.box.width / 2.0, 0.75 * rig.cam.width, 2.0);
+  EXPECT_NEAR(right.box.y + right.box.height / 2.0, rig.cam.y0(), 2.0);
+  Detection wrong = right;  // where an identity extrinsic would put it: I_x = W / 2
+  wrong.box.x = rig.cam.width / 2 - right.box.width / 2;
+  const TimeNs t = kT0;
+  const FusionResult hit =
+      fuse(scan, frameAt(t, rig), DetectionFrame{t, {right}}, poses, rig.config);
+  ASSERT_EQ(hit.measurements.size(), 1u);
+  EXPECT_EQ(hit.measurements[0].W_points.size(), object.size());
+  const FusionResult miss =
+      fuse(scan, frameAt(t, rig), DetectionFrame{t, {wrong}}, poses, rig.config);
+  EXPECT_TRUE(miss.measurements.empty());
+}
+
+TEST(Fusion, GathersAnObjectAcrossThePanoramaSeam) {
+  Rig rig;
+  rig.T_B_C = poseFromXyzRpy(0.0, 0.0, 0.6, 0.0, 0.0, 0.0);
+  const auto object = patch(Vec3(-3.0, 0.0, 0.6), 8, 0.02);  // behind: azimuth ±180°
+  const auto still = [](TimeNs) { return Pose3::Identity(); };
+  const PoseHistory poses = synth::staticPoses(Pose3::Identity(), 0, 2 * kNsPerSec);
+  const RegisteredScan scan = registerScan(
+      scanOf(object, spreadOverSweep(object.size()), still, rig.T_B_S), poses, rig.T_B_S);
+  const Detection d = synth::boxDetection(object, rig.T_B_C, rig.cam, "chair");
+  ASSERT_GT(d.box.x + d.box.width, rig.cam.width) << "the box must wrap for this test";
+  const FusionResult r = fuse(scan, frameAt(kT0, rig), DetectionFrame{kT0, {d}}, poses, rig.config);
+  ASSERT_EQ(r.measurements.size(), 1u);
+  EXPECT_EQ(r.measurements[0].W_points.size(), object.size());
+  EXPECT_EQ(r.measurements[0].image.empty(), true);  // no picture in this frame
+}
+
+TEST(Fusion, IgnoresUntargetedLabelsUnsureDetectionsAndMismatchedStamps) {
+  Rig rig;
+  rig.config.labels = {"chair"};
+  rig.config.min_detection_score = 0.5;
+  const auto object = patch(Vec3(3.0, 0.0, 0.5), 10, 0.02);
+  const auto still = [](TimeNs) { return Pose3::Identity(); };
+  const PoseHistory poses = synth::staticPoses(Pose3::Identity(), 0, 2 * kNsPerSec);
+  const RegisteredScan scan = registerScan(
+      scanOf(object, spreadOverSweep(object.size()), still, rig.T_B_S), poses, rig.T_B_S);
+  Detection table = synth::boxDetection(object, rig.T_B_C, rig.cam, "table");
+  Detection unsure = synth::boxDetection(object, rig.T_B_C, rig.cam, "chair");
+  unsure.score = 0.3f;
+  const FusionResult r =
+      fuse(scan, frameAt(kT0, rig), DetectionFrame{kT0, {table, unsure}}, poses, rig.config);
+  EXPECT_EQ(r.status, FusionStatus::Ok);
+  EXPECT_EQ(r.detections_used, 0);
+  EXPECT_TRUE(r.measurements.empty());
+  const FusionResult bad =
+      fuse(scan, frameAt(kT0, rig), DetectionFrame{kT0 + 1, {unsure}}, poses, rig.config);
+  EXPECT_EQ(bad.status, FusionStatus::BadInput);
+  const FusionResult no_pose =
+      fuse(scan, frameAt(kT0, rig), DetectionFrame{kT0, {unsure}}, PoseHistory{}, rig.config);
+  EXPECT_EQ(no_pose.status, FusionStatus::NoPose);
+}
+
+TEST(Fusion, CropsTheKeyframePictureAcrossTheSeam) {
+  cv::Mat img(4, 10, CV_8UC3);
+  for (int x = 0; x < 10; ++x) img.col(x).setTo(cv::Scalar(x, 0, 0));
+  const cv::Mat crop = cropWrapped(img, cv::Rect(8, 1, 4, 2));
+  ASSERT_EQ(crop.cols, 4);
+  ASSERT_EQ(crop.rows, 2);
+  EXPECT_EQ(crop.at<cv::Vec3b>(0, 0)[0], 8);
+  EXPECT_EQ(crop.at<cv::Vec3b>(0, 1)[0], 9);
+  EXPECT_EQ(crop.at<cv::Vec3b>(0, 2)[0], 0);
+  EXPECT_EQ(crop.at<cv::Vec3b>(1, 3)[0], 1);
+}
+
+TEST(Fusion, RegistersOnlyValidColumnsWithAPose) {
+  Rig rig;
+  const auto object = patch(Vec3(3.0, 0.0, 0.5), 2, 0.02);  // 25 points
+  const auto still = [](TimeNs) { return Pose3::Identity(); };
+  LidarScan raw = scanOf(object, spreadOverSweep(object.size()), still, rig.T_B_S);
+  raw.column_valid[3] = 0;
+  raw.S_points[4] = Vec3f::Zero();  // no return
+  raw.range_m[4] = 0.0f;
+  PoseHistory poses;  // poses only up to the middle of the sweep
+  poses.push(kT0 - kSweep, Pose3::Identity());
+  poses.push(kT0 + kSweep / 2, Pose3::Identity());
+  const RegisteredScan scan = registerScan(raw, poses, rig.T_B_S, 0.3, 0);
+  EXPECT_EQ(scan.columns_without_pose, 12);
+  EXPECT_EQ(scan.size(), 25u - 12u - 2u);
+  EXPECT_EQ(scan.t_begin_ns, kT0);
+  EXPECT_LE(scan.t_end_ns, kT0 + kSweep / 2);
+}
+
+}  // namespace
+}  // namespace vantage::mapping

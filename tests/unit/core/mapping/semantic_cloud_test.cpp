@@ -1,0 +1,76 @@
+#include "core/mapping/semantic_cloud.h"
+
+#include <gtest/gtest.h>
+
+#include "tests/unit/core/mapping/synthetic_scene.h"
+
+namespace vantage::mapping {
+namespace {
+
+Measurement chairMeasurement(const std::vector<Vec3f>& pts, int sector, TimeNs t) {
+  Measurement z;
+  z.stamp = t;
+  z.label = "chair";
+  z.W_points = pts;
+  const Vec2 d = sectorDirection(sector, 8);
+  z.T_W_C.translation() = Vec3(0.3 + 2 * d.x(), 0.3 + 2 * d.y(), 0.5);
+  z.ground_z_m = 0.05;
+  z.mask_area_px = 1000;
+  return z;
+}
+
+TEST(SemanticCloud, SplitsTheDenseCloudIntoBackgroundAndObjectsByVoxelOwner) {
+  const auto chair = synth::boxSurface(Vec3(0.05, 0.05, 0.06), Vec3(0.55, 0.55, 0.85), 0.02);
+  std::vector<Vec3f> floor;
+  for (int i = 0; i < 100; ++i) {
+    for (int j = 0; j < 100; ++j) floor.emplace_back(-1.0f + 0.03f * i, -1.0f + 0.03f * j, 0.01f);
+  }
+  DenseCloud dense(DenseCloudConfig{.max_points_per_voxel = 4096, .min_points_per_voxel = 1});
+  dense.insert(chair);
+  dense.insert(floor);
+
+  ObjectMapper objects;
+  std::vector<Measurement> zs;
+  for (int m = 0; m < 3; ++m) {
+    const Measurement z = chairMeasurement(chair, m, m);
+    objects.integrate(std::span<const Measurement>(&z, 1));
+  }
+  ASSERT_EQ(objects.models().size(), 1u);
+  ASSERT_TRUE(objects.models()[0].confirmed());
+  EXPECT_DOUBLE_EQ(objects.models()[0].groundZ(), 0.05);
+
+  const LabelledCloud cloud = extractSceneCloud(dense, objects);
+  ASSERT_EQ(cloud.labels, (std::vector<std::string>{"background", "chair"}));
+  ASSERT_EQ(cloud.size(), chair.size() + floor.size());
+  const LabelledCloud obj = cloud.subset(0);
+  EXPECT_EQ(obj.size(), chair.size());
+  for (std::size_t i = 0; i < obj.size(); ++i) {
+    EXPECT_EQ(obj.label[i], 1);
+    EXPECT_GE(obj.points[i].z(), 0.05f);
+  }
+  // The floor under the chair shares the chair's bottom voxels but lies below the ground cut.
+  const LabelledCloud bg = cloud.subset(kBackgroundInstance);
+  EXPECT_EQ(bg.size(), floor.size());
+  for (std::size_t i = 0; i < bg.size(); ++i) EXPECT_EQ(bg.label[i], 0);
+
+  // Without the ground cut those floor points go to the chair.
+  const LabelledCloud raw = extractSceneCloud(dense, objects, {.drop_object_ground = false});
+  EXPECT_GT(raw.subset(0).size(), chair.size());
+}
+
+TEST(SemanticCloud, LeavesUnconfirmedModelsInTheBackground) {
+  const auto chair = synth::boxSurface(Vec3(0.05, 0.05, 0.06), Vec3(0.55, 0.55, 0.85), 0.02);
+  DenseCloud dense(DenseCloudConfig{.min_points_per_voxel = 1});
+  dense.insert(chair);
+  ObjectMapper objects;
+  const Measurement z = chairMeasurement(chair, 0, 0);
+  objects.integrate(std::span<const Measurement>(&z, 1));
+  ASSERT_FALSE(objects.models()[0].confirmed());
+  const LabelledCloud confirmed_only = extractSceneCloud(dense, objects);
+  EXPECT_EQ(confirmed_only.subset(kBackgroundInstance).size(), confirmed_only.size());
+  const LabelledCloud all = extractSceneCloud(dense, objects, {.confirmed_only = false});
+  EXPECT_EQ(all.subset(0).size(), all.size());
+}
+
+}  // namespace
+}  // namespace vantage::mapping
