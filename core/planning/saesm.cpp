@@ -1,0 +1,370 @@
+// Safe Aggressive Exploration State Machine (see saesm.h).
+#include "core/planning/saesm.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+namespace vantage::planning {
+
+const char* toString(SaesmState s) {
+  switch (s) {
+    case SaesmState::Exploring:
+      return "exploring";
+    case SaesmState::Executing:
+      return "executing";
+    case SaesmState::Recovering:
+      return "recovering";
+  }
+  return "?";
+}
+
+const char* toString(PlanStatus s) {
+  switch (s) {
+    case PlanStatus::Path:
+      return "path";
+    case PlanStatus::NoPath:
+      return "no_path";
+    case PlanStatus::Complete:
+      return "complete";
+  }
+  return "?";
+}
+
+namespace {
+
+std::string fmt(const char* f, double a, double b = 0.0, double c = 0.0) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, f, a, b, c);
+  return buf;
+}
+
+double pathLength(const std::vector<Vec2>& p) {
+  double l = 0.0;
+  for (std::size_t i = 1; i < p.size(); ++i) l += (p[i] - p[i - 1]).norm();
+  return l;
+}
+
+}  // namespace
+
+Saesm::Saesm(const SaesmConfig& config, const RobotProfile& robot)
+    : config_(config), robot_(robot) {
+  front_m_ = 0.5 * robot_.length_m + config_.safe_distance_m;
+}
+
+void Saesm::onPlan(const Plan& plan) {
+  pending_ = plan;
+  has_plan_ = true;
+}
+
+void Saesm::transition(SaesmState to, TimeNs now, std::string reason, SaesmOutput& out) {
+  out.events.push_back(SaesmEvent{now, state_, to, std::move(reason)});
+  if (to == SaesmState::Recovering && state_ != SaesmState::Recovering) ++recoveries_;
+  state_ = to;
+  stalled_since_ = -1;
+}
+
+void Saesm::recordTrail(const Vec2& p) {
+  if (!trail_.empty() && (trail_.back() - p).norm() < config_.trail_spacing_m) return;
+  trail_.push_back(p);
+  const std::size_t keep =
+      static_cast<std::size_t>(config_.trail_length_m / config_.trail_spacing_m) + 1;
+  while (trail_.size() > keep) trail_.pop_front();
+}
+
+void Saesm::buildCorridor(Corridor& c, const std::vector<Vec2>& path,
+                          const mapping::OccupancyMap& map, const Vec2& robot) {
+  const double res = map.resolution();
+  band_lo_ =
+      static_cast<int>(std::ceil((config_.floor_z_m + config_.obstacle_min_height_m) / res - 1e-6));
+  band_hi_ = std::max(
+      band_lo_, static_cast<int>(std::floor((config_.floor_z_m + robot_.height_m) / res - 1e-6)));
+  const int band = band_hi_ - band_lo_ + 1;
+  min_free_cells_ =
+      config_.verified_free_fraction <= 0.0
+          ? 0
+          : std::max(1, static_cast<int>(std::ceil(config_.verified_free_fraction * band - 1e-9)));
+  c = Corridor{};
+  c.path = path;
+  c.s.assign(path.size(), 0.0);
+  for (std::size_t i = 1; i < path.size(); ++i)
+    c.s[i] = c.s[i - 1] + (path[i] - path[i - 1]).norm();
+  const double half_w = 0.5 * robot_.width_m + config_.safe_distance_m + 0.5 * res;
+  const double front = front_m_ + 0.5 * res;
+  const double turn =
+      std::hypot(0.5 * robot_.length_m, 0.5 * robot_.width_m) + config_.safe_distance_m + 0.5 * res;
+  auto add = [&](int x, int y, double s) {
+    auto [it, inserted] = c.columns.try_emplace(columnKey(x, y));
+    if (inserted || s < it->second.s) it->second.s = s;
+  };
+  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+    const Vec2 a = path[i], b = path[i + 1];
+    const double len = (b - a).norm();
+    const Vec2 u = len > 1e-9 ? Vec2((b - a) / len) : Vec2(1, 0);
+    const Vec2 lo = a.cwiseMin(b) - Vec2::Constant(front + half_w);
+    const Vec2 hi = a.cwiseMax(b) + Vec2::Constant(front + half_w);
+    for (int y = static_cast<int>(std::floor(lo.y() / res));
+         y <= static_cast<int>(std::floor(hi.y() / res)); ++y) {
+      for (int x = static_cast<int>(std::floor(lo.x() / res));
+           x <= static_cast<int>(std::floor(hi.x() / res)); ++x) {
+        const Vec2 q((x + 0.5) * res, (y + 0.5) * res);
+        const Vec2 d = q - a;
+        const double along = d.dot(u);
+        const double lateral = std::abs(d.x() * u.y() - d.y() * u.x());
+        if (lateral > half_w || along < -front || along > len + front) continue;
+        add(x, y, c.s[i] + std::clamp(along, 0.0, len));
+      }
+    }
+  }
+  // Where the path turns the robot turns on the spot: its whole turning circle is needed.
+  for (std::size_t i = 1; i + 1 < path.size(); ++i) {
+    const Vec2 v = path[i];
+    const int r = static_cast<int>(std::ceil(turn / res));
+    const int vx = static_cast<int>(std::floor(v.x() / res)),
+              vy = static_cast<int>(std::floor(v.y() / res));
+    for (int y = vy - r; y <= vy + r; ++y) {
+      for (int x = vx - r; x <= vx + r; ++x) {
+        if ((Vec2((x + 0.5) * res, (y + 0.5) * res) - v).norm() <= turn) add(x, y, c.s[i]);
+      }
+    }
+  }
+  // Band counts from the map.
+  for (auto& [key, col] : c.columns) {
+    const int x = static_cast<int>(static_cast<std::int32_t>(key >> 32));
+    const int y = static_cast<int>(static_cast<std::int32_t>(key & 0xffffffffu));
+    for (int z = band_lo_; z <= band_hi_; ++z) {
+      const auto st = map.state(mapping::CellKey(x, y, z));
+      col.occupied += st == mapping::Occupancy::Occupied;
+      col.free += st == mapping::Occupancy::Free;
+    }
+  }
+  // Under the robot and along where it drove the body itself proved the space free.
+  auto markDriven = [&](const Vec2& p) {
+    const double r = 0.5 * robot_.width_m;
+    const int rr = static_cast<int>(std::ceil(r / res));
+    const int px = static_cast<int>(std::floor(p.x() / res)),
+              py = static_cast<int>(std::floor(p.y() / res));
+    for (int y = py - rr; y <= py + rr; ++y) {
+      for (int x = px - rr; x <= px + rr; ++x) {
+        if ((Vec2((x + 0.5) * res, (y + 0.5) * res) - p).norm() > r) continue;
+        const auto it = c.columns.find(columnKey(x, y));
+        if (it != c.columns.end()) it->second.driven = true;
+      }
+    }
+  };
+  markDriven(robot);
+  for (const Vec2& t : trail_) markDriven(t);
+  c.map_version = map.version();
+  c.valid = path.size() >= 2;
+}
+
+void Saesm::syncCorridor(Corridor& c, const mapping::OccupancyMap& map) {
+  if (!c.valid || map.version() == c.map_version) return;
+  changes_.clear();
+  if (!map.changesSince(c.map_version, changes_)) {
+    // The journal no longer reaches back: recount every column.
+    for (auto& [key, col] : c.columns) {
+      const int x = static_cast<int>(static_cast<std::int32_t>(key >> 32));
+      const int y = static_cast<int>(static_cast<std::int32_t>(key & 0xffffffffu));
+      col.occupied = col.free = 0;
+      for (int z = band_lo_; z <= band_hi_; ++z) {
+        const auto st = map.state(mapping::CellKey(x, y, z));
+        col.occupied += st == mapping::Occupancy::Occupied;
+        col.free += st == mapping::Occupancy::Free;
+      }
+    }
+  } else {
+    for (const mapping::CellChange& ch : changes_) {
+      if (ch.key.z() < band_lo_ || ch.key.z() > band_hi_) continue;
+      const auto it = c.columns.find(columnKey(ch.key.x(), ch.key.y()));
+      if (it == c.columns.end()) continue;
+      Column& col = it->second;
+      col.occupied +=
+          (ch.after == mapping::Occupancy::Occupied) - (ch.before == mapping::Occupancy::Occupied);
+      col.free += (ch.after == mapping::Occupancy::Free) - (ch.before == mapping::Occupancy::Free);
+    }
+  }
+  c.map_version = map.version();
+}
+
+double Saesm::progressOn(const Corridor& c, const Vec2& p) const {
+  double best_d = std::numeric_limits<double>::infinity(), best_s = 0.0;
+  for (std::size_t i = 0; i + 1 < c.path.size(); ++i) {
+    const Vec2 a = c.path[i], b = c.path[i + 1];
+    const double len2 = (b - a).squaredNorm();
+    const double t = len2 > 1e-12 ? std::clamp((p - a).dot(b - a) / len2, 0.0, 1.0) : 0.0;
+    const double d = (a + t * (b - a) - p).norm();
+    if (d < best_d - 1e-9) {
+      best_d = d;
+      best_s = c.s[i] + t * std::sqrt(len2);
+    }
+  }
+  return best_s;
+}
+
+bool Saesm::backwardCheck(const Corridor& c, double progress, double* occupied_s,
+                          double* first_unverified) const {
+  const double end = c.s.empty() ? 0.0 : c.s.back();
+  double occ = std::numeric_limits<double>::infinity();
+  double unverified = std::numeric_limits<double>::infinity();
+  // From the end of the path towards the robot: the columns still ahead of the body.
+  for (const auto& [key, col] : c.columns) {
+    (void)key;
+    if (col.s < progress - 1e-6 || col.s > end + 1e-6) continue;
+    if (col.occupied > 0) occ = std::min(occ, col.s);
+    if (!columnFree(col)) unverified = std::min(unverified, col.s);
+  }
+  if (occupied_s) *occupied_s = occ;
+  if (first_unverified) *first_unverified = unverified;
+  return occ == std::numeric_limits<double>::infinity();
+}
+
+bool Saesm::acceptPlan(const Plan& plan, const mapping::OccupancyMap& map, const Pose2& robot,
+                       TimeNs now, SaesmOutput& out) {
+  (void)now;
+  (void)out;
+  if (plan.status != PlanStatus::Path || plan.path.size() < 2) return false;
+  const Vec2 r(robot.x, robot.y);
+  if ((plan.path.front().p - r).norm() > config_.max_plan_offset_m) return false;  // stale
+  std::vector<Vec2> pts;
+  pts.push_back(r);  // from where the robot is now, not where it was when planned
+  for (std::size_t i = 1; i < plan.path.size(); ++i) pts.push_back(plan.path[i].p);
+  Corridor c;
+  buildCorridor(c, pts, map, r);
+  double occ = 0.0;
+  if (!backwardCheck(c, 0.0, &occ, nullptr)) return false;
+  corridor_ = std::move(c);
+  return true;
+}
+
+void Saesm::startRecovery(const mapping::OccupancyMap& map, const Vec2& robot) {
+  // The last valid path, backwards from the robot, until it is T_back long; the part retraced
+  // is taken off the trail so that a further recovery extends farther back.
+  std::vector<Vec2> back = {robot};
+  double len = 0.0;
+  while (!trail_.empty() && len < config_.t_back_m) {
+    const Vec2 p = trail_.back();
+    trail_.pop_back();
+    const double step = (p - back.back()).norm();
+    if (step < 1e-6) continue;
+    len += step;
+    back.push_back(p);
+  }
+  // Keep the point reached as the trail's newest so that the trail stays connected.
+  if (back.size() >= 2) trail_.push_back(back.back());
+  buildCorridor(corridor_, back, map, robot);
+  for (auto& [key, col] : corridor_.columns) col.driven = true;  // all of it was driven
+  recovery_start_progress_ = 0.0;
+}
+
+SaesmOutput Saesm::update(TimeNs now, const Pose2& robot, const mapping::OccupancyMap& map) {
+  SaesmOutput out;
+  const Vec2 r(robot.x, robot.y);
+  const bool fresh = has_plan_ && pending_.sequence != last_sequence_;
+  if (fresh) last_sequence_ = pending_.sequence;
+
+  switch (state_) {
+    case SaesmState::Exploring: {
+      if (!fresh) break;
+      const Plan& plan = pending_;
+      if (plan.status == PlanStatus::Complete) {
+        if (!complete_) {
+          out.events.push_back(
+              SaesmEvent{now, state_, state_, "exploration complete: no active region remains"});
+        }
+        complete_ = true;
+        break;
+      }
+      complete_ = false;
+      if (plan.status == PlanStatus::NoPath) {
+        transition(SaesmState::Recovering, now,
+                   "no path to any viewpoint: pseudo-collision, retracing the last valid path",
+                   out);
+        recovery_started_ = now;
+        startRecovery(map, r);
+        if (corridor_.path.size() < 2 || pathLength(corridor_.path) < 0.05) {
+          transition(SaesmState::Exploring, now, "recovery: nothing to retrace, no driven path left", out);
+          corridor_.valid = false;
+        }
+        break;
+      }
+      if (acceptPlan(plan, map, robot, now, out)) {
+        transition(SaesmState::Executing, now,
+                   fmt("path of %.1f m found (%.1f m through unknown space)", plan.path_length_m,
+                       plan.unknown_length_m),
+                   out);
+      }
+      break;
+    }
+    case SaesmState::Executing: {
+      // A newer plan replaces the path when it passes the same check (receding horizon).
+      if (fresh && pending_.status == PlanStatus::Path) acceptPlan(pending_, map, robot, now, out);
+      break;
+    }
+    case SaesmState::Recovering: {
+      if (fresh && pending_.status == PlanStatus::Path && pending_.stamp >= recovery_started_ &&
+          acceptPlan(pending_, map, robot, now, out)) {
+        transition(SaesmState::Executing, now, "new path found during recovery", out);
+      }
+      break;
+    }
+  }
+
+  if (state_ == SaesmState::Executing || state_ == SaesmState::Recovering) {
+    syncCorridor(corridor_, map);
+    const double progress = progressOn(corridor_, r);
+    const double length = corridor_.s.empty() ? 0.0 : corridor_.s.back();
+    double occ = 0.0, unverified = 0.0;
+    const bool safe = backwardCheck(corridor_, progress, &occ, &unverified);
+    const bool recovering = state_ == SaesmState::Recovering;
+    if (!recovering) recordTrail(r);
+    if (!safe) {
+      transition(SaesmState::Exploring, now,
+                 fmt(recovering ? "recovery path blocked: occupied cell %.1f m ahead"
+                                : "path unsafe: occupied cell within the safe margin %.1f m ahead",
+                     occ - progress),
+                 out);
+    } else if ((corridor_.path.back() - r).norm() <= config_.goal_tolerance_m ||
+               progress >= length - 1e-3) {
+      transition(SaesmState::Exploring, now,
+                 recovering
+                     ? fmt("recovered: retraced %.1f m (T_back %.1f m)", length, config_.t_back_m)
+                     : std::string("path end reached"),
+                 out);
+    } else {
+      out.path = corridor_.path;
+      out.reverse = recovering;
+      out.progress_m = progress;
+      out.free_distance_m = std::isinf(unverified)
+                                ? length - progress
+                                : std::max(0.0, unverified - progress - front_m_);
+      out.hold = false;
+      if (out.free_distance_m < 0.05) {
+        if (stalled_since_ < 0) {
+          stalled_since_ = now;
+        } else if (toSec(now - stalled_since_) > config_.stall_timeout_s) {
+          transition(SaesmState::Exploring, now,
+                     fmt("unverified space %.1f m ahead did not clear in %.1f s",
+                         unverified - progress, config_.stall_timeout_s),
+                     out);
+          out.path.clear();
+          out.hold = true;
+        }
+      } else {
+        stalled_since_ = -1;
+      }
+    }
+  } else if (state_ == SaesmState::Exploring) {
+    recordTrail(r);
+  }
+  out.state = state_;
+  out.exploration_complete = complete_;
+  if (state_ == SaesmState::Exploring) {
+    out.path.clear();
+    out.hold = true;
+  }
+  return out;
+}
+
+}  // namespace vantage::planning

@@ -1,0 +1,153 @@
+// The Safe Aggressive Exploration State Machine (§IV-E, Algorithm 1) as the 100 Hz safety task
+// runs it: exploring (waiting for the planner's next path) → executing when a path comes →
+// recovering when the planner finds none (a pseudo-collision). Executing checks the path and
+// its safe margin backwards, from the end towards the robot, against the newest map — occupied
+// anywhere ahead is unsafe (→ exploring), and the robot may only advance through actual free
+// space (conservatively: known free columns). Recovering retraces the last valid path
+// backwards, extending until T_back, while the planner keeps exploring; a valid new path ends it.
+// Every transition is an event with a reason. Pure: the map, pose and time come in.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "core/common/config_fields.h"
+#include "core/common/time.h"
+#include "core/mapping/occupancy_map.h"
+#include "core/planning/plan.h"
+#include "core/robot/profile.h"
+
+namespace vantage::planning {
+
+enum class SaesmState { Exploring, Executing, Recovering };
+const char* toString(SaesmState s);
+
+struct SaesmEvent {
+  TimeNs stamp = 0;
+  SaesmState from = SaesmState::Exploring;
+  SaesmState to = SaesmState::Exploring;
+  std::string reason;
+};
+
+struct SaesmConfig {
+  double safe_distance_m = 0.1;    // safe margin around the body along the path (§V-A)
+  double t_back_m = 2.0;           // T_back: how far recovery retraces the last valid path
+  double trail_spacing_m = 0.1;    // the driven path is remembered at this spacing
+  double trail_length_m = 40.0;    // … and this far back
+  double goal_tolerance_m = 0.3;   // the path's end is reached this close
+  double stall_timeout_s = 4.0;    // unverified space ahead that does not clear in this
+                                   // long ends the execution
+  double max_plan_offset_m = 1.0;  // plans made farther than this from the robot are stale
+  double floor_z_m = 0.0;
+  double obstacle_min_height_m = 0.1;   // the body band starts here above the floor
+  double verified_free_fraction = 0.5;  // same rule as the planner's grid
+
+  template <class V>
+  void visit(V& v) {
+    v.field("safe_distance_m", safe_distance_m, "safe margin around the body on the path",
+            cfg::Range{0, 2}, "m");
+    v.field("t_back_m", t_back_m, "T_back: distance the recovery retraces", cfg::Range{0.1, 50},
+            "m");
+    v.field("trail_spacing_m", trail_spacing_m, "spacing of the remembered driven path",
+            cfg::Range{0.02, 1}, "m");
+    v.field("trail_length_m", trail_length_m, "length of the remembered driven path",
+            cfg::Range{1, 1000}, "m");
+    v.field("goal_tolerance_m", goal_tolerance_m, "distance at which the path end is reached",
+            cfg::Range{0.02, 5}, "m");
+    v.field("stall_timeout_s", stall_timeout_s, "time unverified space ahead may block the path",
+            cfg::Range{0.1, 600}, "s");
+    v.field("max_plan_offset_m", max_plan_offset_m, "plans starting farther away are stale",
+            cfg::Range{0.1, 50}, "m");
+    v.field("floor_z_m", floor_z_m, "height of the floor", cfg::Range{-100, 100}, "m");
+    v.field("obstacle_min_height_m", obstacle_min_height_m, "body band start above the floor",
+            cfg::Range{0, 1}, "m");
+    v.field("verified_free_fraction", verified_free_fraction,
+            "share of a column's band that must be free to count as free", cfg::Range{0, 1}, "");
+  }
+};
+
+struct SaesmOutput {
+  SaesmState state = SaesmState::Exploring;
+  std::vector<Vec2> path;        // what to follow now (recovering: the trail, backwards)
+  bool reverse = false;          // drive it backwards (recovering)
+  double progress_m = 0.0;       // robot's arc length along `path`
+  double free_distance_m = 0.0;  // how far the robot may advance along `path` (verified free)
+  bool hold = true;              // stop: nothing safe to follow
+  bool exploration_complete = false;
+  std::vector<SaesmEvent> events;  // transitions during this update
+};
+
+class Saesm {
+ public:
+  Saesm(const SaesmConfig& config, const RobotProfile& robot);
+
+  // The planning task's newest plan; the next update() takes it.
+  void onPlan(const Plan& plan);
+  // One tick of Algorithm 1 against the newest map.
+  SaesmOutput update(TimeNs now, const Pose2& robot, const mapping::OccupancyMap& map);
+
+  SaesmState state() const { return state_; }
+  std::size_t recoveries() const { return recoveries_; }
+  const std::deque<Vec2>& trail() const { return trail_; }
+
+ private:
+  // The columns the body sweeps along a path, each with the arc length it is first needed at,
+  // and their band cell counts, kept current from the map's journal.
+  struct Column {
+    double s = 0.0;
+    int occupied = 0;
+    int free = 0;
+    bool driven = false;  // under the robot or already driven over: free by evidence
+  };
+  struct Corridor {
+    std::vector<Vec2> path;
+    std::vector<double> s;  // cumulative arc length at each vertex
+    std::unordered_map<std::uint64_t, Column> columns;
+    std::uint64_t map_version = 0;
+    bool valid = false;
+  };
+
+  void transition(SaesmState to, TimeNs now, std::string reason, SaesmOutput& out);
+  void buildCorridor(Corridor& c, const std::vector<Vec2>& path, const mapping::OccupancyMap& map,
+                     const Vec2& robot);
+  void syncCorridor(Corridor& c, const mapping::OccupancyMap& map);
+  double progressOn(const Corridor& c, const Vec2& p) const;
+  // Backward check: walks the columns from the path's end towards the robot; returns false and
+  // the arc length of the occupied column nearest the robot when one is ahead of it. Sets
+  // `first_unverified` to the smallest arc length ahead whose column is not known free.
+  bool backwardCheck(const Corridor& c, double progress, double* occupied_s,
+                     double* first_unverified) const;
+  bool acceptPlan(const Plan& plan, const mapping::OccupancyMap& map, const Pose2& robot,
+                  TimeNs now, SaesmOutput& out);
+  void recordTrail(const Vec2& p);
+  void startRecovery(const mapping::OccupancyMap& map, const Vec2& robot);
+  std::uint64_t columnKey(int x, int y) const {
+    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(x)) << 32) |
+           static_cast<std::uint32_t>(y);
+  }
+  bool columnFree(const Column& col) const {
+    return col.occupied == 0 && (col.driven || col.free >= min_free_cells_);
+  }
+
+  SaesmConfig config_;
+  RobotProfile robot_;
+  int band_lo_ = 0, band_hi_ = 0, min_free_cells_ = 1;
+  double front_m_ = 0.5;  // half body length + margin: how far the body reaches ahead
+  SaesmState state_ = SaesmState::Exploring;
+  bool has_plan_ = false;
+  Plan pending_;
+  std::uint64_t last_sequence_ = 0;
+  Corridor corridor_;
+  bool complete_ = false;
+  TimeNs stalled_since_ = -1;
+  TimeNs recovery_started_ = 0;
+  double recovery_start_progress_ = 0.0;
+  std::deque<Vec2> trail_;
+  std::size_t recoveries_ = 0;
+  std::vector<mapping::CellChange> changes_;
+};
+
+}  // namespace vantage::planning

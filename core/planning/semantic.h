@@ -1,0 +1,152 @@
+// Semantic viewpoints (§IV-C1): per object model and per observation space S_m (M sectors of
+// radius r, core/geometry/sectors.h), candidates along the sector's centreline at a fixed step,
+// scored by the area of the model's mask projected into the panorama (core/sensors/panorama.h);
+// candidates whose view of the model is occluded or incomplete (ray casting on the map) are
+// discarded and the best one per centreline is kept. Viewpoints are registered on a 2D grid of
+// resolution g and the planner uses the grid centres.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/common/config_fields.h"
+#include "core/geometry/sectors.h"
+#include "core/mapping/object_summary.h"
+#include "core/planning/planning_grid.h"
+#include "core/sensors/panorama.h"
+
+namespace vantage::planning {
+
+struct SemanticConfig {
+  SectorConfig sectors;                  // M, r (shared with mapping and metrics)
+  double candidate_step_m = 0.25;        // fixed step along a sector's centreline
+  double t_obs_px = 0.0;                 // T_obs: a sector observed with a score above this is done
+  double max_occluded_fraction = 0.25;   // discard candidates with more of the model hidden
+  double max_incomplete_fraction = 0.1;  // … or more of it outside the image
+  double grid_m = 0.5;                   // g: registration grid of semantic viewpoints
+  int max_voxels = 300;                  // model voxels projected per candidate (subsampled)
+  double raster_px = 4.0;                // mask raster cell used to measure the projected area
+  int max_attempts = 2;                  // visits that failed to observe a sector before it is
+                                         // given up (a detector may never fire from there)
+  bool confirmed_only = true;            // plan for confirmed object models only
+  double reach_m = 0.5;                  // the robot has visited a viewpoint this close
+
+  template <class V>
+  void visit(V& v) {
+    v.section("sectors", sectors);
+    v.field("candidate_step_m", candidate_step_m, "step of candidates along a sector centreline",
+            cfg::Range{0.05, 5}, "m");
+    v.field("t_obs_px", t_obs_px, "T_obs: observation score that completes a sector",
+            cfg::Range{0, 1e9}, "px");
+    v.field("max_occluded_fraction", max_occluded_fraction,
+            "largest hidden share of the model for a usable viewpoint", cfg::Range{0, 1}, "");
+    v.field("max_incomplete_fraction", max_incomplete_fraction,
+            "largest share of the model outside the image for a usable viewpoint", cfg::Range{0, 1},
+            "");
+    v.field("grid_m", grid_m, "g: registration grid of semantic viewpoints", cfg::Range{0.05, 10},
+            "m");
+    v.field("max_voxels", max_voxels, "model voxels projected per candidate", cfg::Range{1, 1e6},
+            "");
+    v.field("raster_px", raster_px, "raster cell of the projected mask", cfg::Range{1, 64}, "px");
+    v.field("max_attempts", max_attempts, "failed visits before a sector is given up",
+            cfg::Range{1, 100}, "");
+    v.field("confirmed_only", confirmed_only, "plan only for confirmed object models");
+    v.field("reach_m", reach_m, "distance at which a viewpoint counts as visited",
+            cfg::Range{0.05, 5}, "m");
+  }
+};
+
+struct ObservationScore {
+  double area_px = 0.0;            // projected mask area
+  double occluded_fraction = 0;    // model voxels hidden behind occupied cells
+  double incomplete_fraction = 0;  // model voxels outside the image rows
+};
+
+// Score of looking at the model from camera position W_c (360° panorama, so yaw is irrelevant).
+ObservationScore observationScore(const mapping::ObjectSummary& object, const Vec3& W_c,
+                                  const PlanningGrid& grid, const PanoramaModel& pano,
+                                  const SemanticConfig& config);
+
+struct SemanticViewpoint {
+  int object_id = -1;
+  int sector = -1;
+  Vec2 p = Vec2::Zero();  // where the candidate was sampled
+  double score_px = 0.0;
+};
+
+// The best usable candidate on sector m's centreline, if any. `usable(p)` says whether the robot
+// may stand at p (the PRM's node test).
+template <class Usable>
+std::optional<SemanticViewpoint> sampleSector(const mapping::ObjectSummary& object, int m,
+                                              double camera_z_m, const PlanningGrid& grid,
+                                              const PanoramaModel& pano,
+                                              const SemanticConfig& config, Usable&& usable) {
+  const Vec3 c3 = object.W_box.center();
+  const Vec2 c(c3.x(), c3.y());
+  const Vec2 dir = sectorDirection(m, config.sectors.count);
+  std::optional<SemanticViewpoint> best;
+  // From the centre outwards: skip the part inside the footprint and the too-close ring.
+  const double reach =
+      (object.W_box.max - object.W_box.min).head<2>().norm() * 0.5 + config.sectors.radius_m;
+  for (double t = 0.0; t <= reach; t += config.candidate_step_m) {
+    const Vec2 p = c + t * dir;
+    const double d = footprintDistance(object.W_box, p);
+    if (d < config.sectors.min_radius_m) continue;
+    if (d > config.sectors.radius_m) break;
+    if (observationSector(object.W_box, p, config.sectors) != m) continue;
+    if (!usable(p)) continue;
+    const ObservationScore s =
+        observationScore(object, Vec3(p.x(), p.y(), camera_z_m), grid, pano, config);
+    if (s.occluded_fraction > config.max_occluded_fraction) continue;
+    if (s.incomplete_fraction > config.max_incomplete_fraction) continue;
+    if (!best || s.area_px > best->score_px) best = SemanticViewpoint{object.id, m, p, s.area_px};
+  }
+  return best;
+}
+
+// Whether sector m of the object still needs a viewpoint: not yet observed above T_obs.
+inline bool sectorPending(const mapping::ObjectSummary& object, int m,
+                          const SemanticConfig& config) {
+  if (m < 0 || m >= static_cast<int>(object.sectors.size())) return true;
+  const mapping::SectorObservation& s = object.sectors[static_cast<std::size_t>(m)];
+  return !(s.observed && s.best_score > config.t_obs_px);
+}
+
+// A registration cell of the 2D grid g and the sector viewpoints that fell into it.
+struct SemanticTarget {
+  Vec2 p = Vec2::Zero();  // the cell centre when usable, else its best member's position
+  std::vector<SemanticViewpoint> members;
+};
+
+// Registers viewpoints on the grid of resolution g (deterministic order: by cell).
+template <class Usable>
+std::vector<SemanticTarget> registerOnGrid(const std::vector<SemanticViewpoint>& vps, double g,
+                                           Usable&& usable) {
+  std::vector<std::pair<std::pair<long, long>, SemanticViewpoint>> keyed;
+  for (const auto& vp : vps) {
+    keyed.push_back(
+        {{static_cast<long>(std::floor(vp.p.x() / g)), static_cast<long>(std::floor(vp.p.y() / g))},
+         vp});
+  }
+  std::stable_sort(keyed.begin(), keyed.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<SemanticTarget> out;
+  for (std::size_t i = 0; i < keyed.size();) {
+    std::size_t j = i;
+    SemanticTarget t;
+    while (j < keyed.size() && keyed[j].first == keyed[i].first)
+      t.members.push_back(keyed[j++].second);
+    const Vec2 centre((keyed[i].first.first + 0.5) * g, (keyed[i].first.second + 0.5) * g);
+    const auto best = std::max_element(t.members.begin(), t.members.end(),
+                                       [](const SemanticViewpoint& a, const SemanticViewpoint& b) {
+                                         return a.score_px < b.score_px;
+                                       });
+    t.p = usable(centre) ? centre : best->p;
+    out.push_back(std::move(t));
+    i = j;
+  }
+  return out;
+}
+
+}  // namespace vantage::planning

@@ -1,0 +1,253 @@
+// Each transition of the SAESM (Algorithm 1) on a real occupancy map built from synthetic rays.
+#include "core/planning/saesm.h"
+
+#include <gtest/gtest.h>
+
+#include "core/planning/footprint.h"
+
+namespace vantage::planning {
+namespace {
+
+using mapping::OccupancyConfig;
+using mapping::OccupancyMap;
+
+// Horizontal rays along +x through the box [x0, x1] × [y0, y1] × [z0, z1]. With `wall` they end
+// at x1 (occupied there); without, they run past the 8 m range and only clear.
+void rays(OccupancyMap& map, double x0, double x1, double y0, double y1, double z0, double z1,
+          bool wall) {
+  std::vector<Vec3f> o, p;
+  for (double y = y0; y <= y1 + 1e-9; y += 0.05) {
+    for (double z = z0; z <= z1 + 1e-9; z += 0.05) {
+      o.emplace_back(static_cast<float>(x0), static_cast<float>(y), static_cast<float>(z));
+      p.emplace_back(static_cast<float>(wall ? x1 : x0 + 20.0), static_cast<float>(y),
+                     static_cast<float>(z));
+    }
+  }
+  for (int i = 0; i < 3; ++i) map.insertScan(o, p);  // several times: confidently free/occupied
+}
+
+RobotProfile husky() {
+  RobotProfile r;
+  r.length_m = 1.0;
+  r.width_m = 0.6;
+  r.height_m = 0.7;
+  return r;
+}
+
+Plan pathPlan(std::uint64_t seq, TimeNs stamp, std::vector<Vec2> pts) {
+  Plan p;
+  p.sequence = seq;
+  p.stamp = stamp;
+  p.status = PlanStatus::Path;
+  for (const Vec2& v : pts) p.path.push_back(PathPoint{v, false});
+  for (std::size_t i = 1; i < pts.size(); ++i) p.path_length_m += (pts[i] - pts[i - 1]).norm();
+  return p;
+}
+
+Plan statusPlan(std::uint64_t seq, TimeNs stamp, PlanStatus s) {
+  Plan p;
+  p.sequence = seq;
+  p.stamp = stamp;
+  p.status = s;
+  return p;
+}
+
+class SaesmTest : public ::testing::Test {
+ protected:
+  SaesmTest() : map_(OccupancyConfig{}) {
+    // Free space x ∈ [-2, 6), |y| ≤ 2.5, up to 1 m (rays from x = -2 clear 8 m).
+    rays(map_, -2.0, 0.0, -2.5, 2.5, 0.12, 1.0, false);
+  }
+  static TimeNs ms(int v) { return static_cast<TimeNs>(v) * kNsPerMs; }
+  OccupancyMap map_;
+  Saesm saesm_{SaesmConfig{}, husky()};
+};
+
+TEST_F(SaesmTest, StartsExploringAndHolds) {
+  const SaesmOutput out = saesm_.update(0, Pose2{0, 0, 0}, map_);
+  EXPECT_EQ(out.state, SaesmState::Exploring);
+  EXPECT_TRUE(out.hold);
+  EXPECT_TRUE(out.events.empty());
+}
+
+TEST_F(SaesmTest, ExploringToExecutingWhenAPathArrives) {
+  saesm_.onPlan(pathPlan(1, 0, {Vec2(0, 0), Vec2(3, 0)}));
+  const SaesmOutput out = saesm_.update(ms(10), Pose2{0, 0, 0}, map_);
+  ASSERT_EQ(out.events.size(), 1u);
+  EXPECT_EQ(out.events[0].from, SaesmState::Exploring);
+  EXPECT_EQ(out.events[0].to, SaesmState::Executing);
+  EXPECT_NE(out.events[0].reason.find("path of 3.0 m"), std::string::npos) << out.events[0].reason;
+  EXPECT_EQ(out.state, SaesmState::Executing);
+  EXPECT_FALSE(out.hold);
+  ASSERT_EQ(out.path.size(), 2u);
+  EXPECT_NEAR(out.free_distance_m, 3.0, 1e-6);
+}
+
+TEST_F(SaesmTest, RejectsAPathThroughAnOccupiedCell) {
+  rays(map_, 0.0, 2.0, -0.2, 0.2, 0.12, 0.6, true);  // an obstacle at x = 2 on the line
+  saesm_.onPlan(pathPlan(1, 0, {Vec2(0, 0), Vec2(3, 0)}));
+  const SaesmOutput out = saesm_.update(ms(10), Pose2{0, 0, 0}, map_);
+  EXPECT_EQ(out.state, SaesmState::Exploring);
+  EXPECT_TRUE(out.events.empty());
+}
+
+TEST_F(SaesmTest, ExecutingToExploringWhenTheBackwardCheckFindsAnOccupiedCell) {
+  saesm_.onPlan(pathPlan(1, 0, {Vec2(0, 0), Vec2(4, 0)}));
+  ASSERT_EQ(saesm_.update(ms(10), Pose2{0, 0, 0}, map_).state, SaesmState::Executing);
+  // Within the safe margin beside the path (half width 0.3 + 0.1), not on the centre line.
+  rays(map_, 0.0, 3.0, 0.36, 0.38, 0.3, 0.5, true);
+  const SaesmOutput out = saesm_.update(ms(20), Pose2{0.5, 0, 0}, map_);
+  ASSERT_EQ(out.events.size(), 1u);
+  EXPECT_EQ(out.events[0].from, SaesmState::Executing);
+  EXPECT_EQ(out.events[0].to, SaesmState::Exploring);
+  EXPECT_NE(out.events[0].reason.find("unsafe"), std::string::npos) << out.events[0].reason;
+  EXPECT_TRUE(out.hold);
+}
+
+TEST_F(SaesmTest, AnObstacleOutsideTheSafeMarginKeepsExecuting) {
+  saesm_.onPlan(pathPlan(1, 0, {Vec2(0, 0), Vec2(4, 0)}));
+  ASSERT_EQ(saesm_.update(ms(10), Pose2{0, 0, 0}, map_).state, SaesmState::Executing);
+  rays(map_, 0.0, 3.0, 0.6, 0.7, 0.3, 0.5, true);  // 0.6 m beside the centre line
+  const SaesmOutput out = saesm_.update(ms(20), Pose2{0.5, 0, 0}, map_);
+  EXPECT_TRUE(out.events.empty());
+  EXPECT_EQ(out.state, SaesmState::Executing);
+}
+
+TEST_F(SaesmTest, AdvancesOnlyThroughVerifiedFreeSpaceThenGivesUpAfterTheStallTimeout) {
+  // The path runs from known free space (x < 6) into unknown space (x > 6).
+  saesm_.onPlan(pathPlan(1, 0, {Vec2(3, 0), Vec2(9, 0)}));
+  SaesmOutput out = saesm_.update(ms(10), Pose2{3, 0, 0}, map_);
+  ASSERT_EQ(out.state, SaesmState::Executing);
+  // Free up to x ≈ 6 minus the body's half length and margin.
+  EXPECT_NEAR(out.free_distance_m, 3.0 - 0.6, 0.15);
+  out = saesm_.update(ms(20), Pose2{5.5, 0, 0}, map_);
+  EXPECT_EQ(out.state, SaesmState::Executing);
+  EXPECT_LT(out.free_distance_m, 0.05);
+  out = saesm_.update(ms(20) + 5 * kNsPerSec, Pose2{5.5, 0, 0}, map_);
+  ASSERT_EQ(out.events.size(), 1u);
+  EXPECT_EQ(out.events[0].to, SaesmState::Exploring);
+  EXPECT_NE(out.events[0].reason.find("did not clear"), std::string::npos) << out.events[0].reason;
+}
+
+TEST_F(SaesmTest, UnknownSpaceThatClearsLetsTheRobotGoOn) {
+  saesm_.onPlan(pathPlan(1, 0, {Vec2(3, 0), Vec2(9, 0)}));
+  ASSERT_EQ(saesm_.update(ms(10), Pose2{3, 0, 0}, map_).state, SaesmState::Executing);
+  rays(map_, 3.0, 4.0, -2.0, 2.0, 0.12, 1.0, false);  // the sensor sees on to x = 11
+  const SaesmOutput out = saesm_.update(ms(20), Pose2{5.0, 0, 0}, map_);
+  EXPECT_EQ(out.state, SaesmState::Executing);
+  EXPECT_NEAR(out.free_distance_m, 4.0, 0.05);
+}
+
+TEST_F(SaesmTest, ExecutingToExploringAtThePathEnd) {
+  saesm_.onPlan(pathPlan(1, 0, {Vec2(0, 0), Vec2(2, 0)}));
+  ASSERT_EQ(saesm_.update(ms(10), Pose2{0, 0, 0}, map_).state, SaesmState::Executing);
+  const SaesmOutput out = saesm_.update(ms(20), Pose2{1.9, 0, 0}, map_);
+  ASSERT_EQ(out.events.size(), 1u);
+  EXPECT_EQ(out.events[0].to, SaesmState::Exploring);
+  EXPECT_EQ(out.events[0].reason, "path end reached");
+}
+
+TEST_F(SaesmTest, ExploringToRecoveringOnNoPathRetracesTheTrailBackwards) {
+  // Drive from x = 0 to x = 4 so that there is a last valid path.
+  saesm_.onPlan(pathPlan(1, 0, {Vec2(0, 0), Vec2(4.5, 0)}));
+  ASSERT_EQ(saesm_.update(ms(10), Pose2{0, 0, 0}, map_).state, SaesmState::Executing);
+  for (int i = 1; i <= 40; ++i) saesm_.update(ms(10 + i * 10), Pose2{0.1 * i, 0, 0}, map_);
+  saesm_.onPlan(statusPlan(2, ms(500), PlanStatus::NoPath));
+  SaesmOutput out = saesm_.update(ms(510), Pose2{4.0, 0, 0}, map_);
+  // Still executing: a failed replan does not stop a valid path.
+  EXPECT_EQ(out.state, SaesmState::Executing);
+  out = saesm_.update(ms(520), Pose2{4.45, 0, 0}, map_);
+  ASSERT_EQ(out.state, SaesmState::Exploring);  // path end
+  saesm_.onPlan(statusPlan(3, ms(530), PlanStatus::NoPath));
+  out = saesm_.update(ms(540), Pose2{4.45, 0, 0}, map_);
+  ASSERT_EQ(out.events.size(), 1u);
+  EXPECT_EQ(out.events[0].to, SaesmState::Recovering);
+  EXPECT_NE(out.events[0].reason.find("pseudo-collision"), std::string::npos);
+  EXPECT_EQ(out.state, SaesmState::Recovering);
+  EXPECT_TRUE(out.reverse);
+  ASSERT_GE(out.path.size(), 2u);
+  EXPECT_NEAR(out.path.front().x(), 4.45, 1e-9);
+  // T_back = 2 m backwards along the trail.
+  EXPECT_NEAR(out.path.back().x(), 4.45 - 2.0, 0.15);
+  EXPECT_EQ(saesm_.recoveries(), 1u);
+}
+
+TEST_F(SaesmTest, RecoveringToExploringAfterRetracingTBack) {
+  for (int i = 0; i <= 40; ++i) saesm_.update(ms(i * 10), Pose2{0.1 * i, 0, 0}, map_);
+  saesm_.onPlan(statusPlan(1, ms(500), PlanStatus::NoPath));
+  ASSERT_EQ(saesm_.update(ms(510), Pose2{4.0, 0, 0}, map_).state, SaesmState::Recovering);
+  SaesmOutput out = saesm_.update(ms(600), Pose2{3.0, 0, 0}, map_);
+  EXPECT_EQ(out.state, SaesmState::Recovering);
+  out = saesm_.update(ms(700), Pose2{2.0, 0, 0}, map_);
+  ASSERT_EQ(out.events.size(), 1u);
+  EXPECT_EQ(out.events[0].from, SaesmState::Recovering);
+  EXPECT_EQ(out.events[0].to, SaesmState::Exploring);
+  EXPECT_NE(out.events[0].reason.find("T_back"), std::string::npos) << out.events[0].reason;
+}
+
+TEST_F(SaesmTest, ARepeatedPseudoCollisionRetracesFartherBack) {
+  for (int i = 0; i <= 50; ++i) saesm_.update(ms(i * 10), Pose2{0.1 * i, 0, 0}, map_);
+  saesm_.onPlan(statusPlan(1, ms(600), PlanStatus::NoPath));
+  SaesmOutput out = saesm_.update(ms(610), Pose2{5.0, 0, 0}, map_);
+  ASSERT_EQ(out.state, SaesmState::Recovering);
+  out = saesm_.update(ms(700), Pose2{3.0, 0, 0}, map_);
+  ASSERT_EQ(out.state, SaesmState::Exploring);
+  saesm_.onPlan(statusPlan(2, ms(800), PlanStatus::NoPath));
+  out = saesm_.update(ms(810), Pose2{3.0, 0, 0}, map_);
+  ASSERT_EQ(out.state, SaesmState::Recovering);
+  EXPECT_NEAR(out.path.back().x(), 1.0, 0.15);  // the next 2 m of the trail
+  EXPECT_EQ(saesm_.recoveries(), 2u);
+}
+
+TEST_F(SaesmTest, RecoveringToExecutingWhenANewPathArrives) {
+  for (int i = 0; i <= 40; ++i) saesm_.update(ms(i * 10), Pose2{0.1 * i, 0, 0}, map_);
+  saesm_.onPlan(statusPlan(1, ms(500), PlanStatus::NoPath));
+  ASSERT_EQ(saesm_.update(ms(510), Pose2{4.0, 0, 0}, map_).state, SaesmState::Recovering);
+  saesm_.onPlan(pathPlan(2, ms(520), {Vec2(3.6, 0), Vec2(3.6, 2.0)}));
+  const SaesmOutput out = saesm_.update(ms(530), Pose2{3.6, 0, 0}, map_);
+  ASSERT_EQ(out.events.size(), 1u);
+  EXPECT_EQ(out.events[0].from, SaesmState::Recovering);
+  EXPECT_EQ(out.events[0].to, SaesmState::Executing);
+  EXPECT_FALSE(out.reverse);
+}
+
+TEST_F(SaesmTest, NoPathWithNothingToRetraceReturnsToExploring) {
+  saesm_.onPlan(statusPlan(1, 0, PlanStatus::NoPath));
+  const SaesmOutput out = saesm_.update(ms(10), Pose2{0, 0, 0}, map_);
+  ASSERT_EQ(out.events.size(), 2u);
+  EXPECT_EQ(out.events[0].to, SaesmState::Recovering);
+  EXPECT_EQ(out.events[1].to, SaesmState::Exploring);
+  EXPECT_NE(out.events[1].reason.find("nothing to retrace"), std::string::npos)
+      << out.events[1].reason;
+}
+
+TEST_F(SaesmTest, IgnoresAStalePlanMadeFarFromTheRobot) {
+  saesm_.onPlan(pathPlan(1, 0, {Vec2(0, 0), Vec2(3, 0)}));
+  const SaesmOutput out = saesm_.update(ms(10), Pose2{0, 2.0, 0}, map_);
+  EXPECT_EQ(out.state, SaesmState::Exploring);
+}
+
+TEST_F(SaesmTest, ReportsCompletionOnce) {
+  saesm_.onPlan(statusPlan(1, 0, PlanStatus::Complete));
+  SaesmOutput out = saesm_.update(ms(10), Pose2{0, 0, 0}, map_);
+  EXPECT_TRUE(out.exploration_complete);
+  ASSERT_EQ(out.events.size(), 1u);
+  EXPECT_NE(out.events[0].reason.find("complete"), std::string::npos);
+  saesm_.onPlan(statusPlan(2, 0, PlanStatus::Complete));
+  out = saesm_.update(ms(20), Pose2{0, 0, 0}, map_);
+  EXPECT_TRUE(out.events.empty());
+  EXPECT_TRUE(out.exploration_complete);
+}
+
+TEST(Footprint, BodyBoxHitsAnOccupiedCellOnlyWithinTheMargin) {
+  OccupancyMap map{OccupancyConfig{}};
+  rays(map, -2.0, 0.85, -0.1, 0.1, 0.3, 0.4, true);  // occupied cells at x ∈ [0.8, 0.9)
+  const BodyBox body = BodyBox::of(husky(), 0.1);
+  EXPECT_FALSE(bodyHitsOccupied(map, Pose2{0.0, 0, 0}, body, 0.1).has_value());  // 0.6 < 0.8
+  EXPECT_TRUE(bodyHitsOccupied(map, Pose2{0.25, 0, 0}, body, 0.1).has_value());  // 0.85 > 0.8
+  // Turned by 90°, the same place is clear again: the box is 0.6 m wide.
+  EXPECT_FALSE(bodyHitsOccupied(map, Pose2{0.25, 0, kPi / 2}, body, 0.1).has_value());
+}
+
+}  // namespace
+}  // namespace vantage::planning
