@@ -22,7 +22,7 @@ using mapping::CellKey;
 using mapping::Occupancy;
 
 struct BoundsConfig {
-  double min_x_m = -25, min_y_m = -25, min_z_m = -0.5;
+  double min_x_m = -25, min_y_m = -25, min_z_m = -0.2;
   double max_x_m = 25, max_y_m = 25, max_z_m = 4.5;
 
   template <class V>

@@ -284,7 +284,8 @@ SaesmOutput Saesm::update(TimeNs now, const Pose2& robot, const mapping::Occupan
         recovery_started_ = now;
         startRecovery(map, r);
         if (corridor_.path.size() < 2 || pathLength(corridor_.path) < 0.05) {
-          transition(SaesmState::Exploring, now, "recovery: nothing to retrace, no driven path left", out);
+          transition(SaesmState::Exploring, now,
+                     "recovery: nothing to retrace, no driven path left", out);
           corridor_.valid = false;
         }
         break;

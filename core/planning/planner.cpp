@@ -1,0 +1,639 @@
+// One planning cycle: map sync → PRM → viewpoints → regions/PDLS → ATSP → A* (see planner.h).
+#include "core/planning/planner.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <set>
+
+namespace vantage::planning {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+GridFootprint footprintOf(const RobotProfile& r, double safe) {
+  GridFootprint f;
+  f.body_height_m = r.height_m;
+  f.body_radius_m = 0.5 * r.width_m + safe;
+  f.turn_radius_m = std::hypot(0.5 * r.length_m, 0.5 * r.width_m) + safe;
+  f.contact_radius_m = safe;
+  return f;
+}
+
+std::string format(const char* f, double a = 0, double b = 0, double c = 0) {
+  char buf[200];
+  std::snprintf(buf, sizeof buf, f, a, b, c);
+  return buf;
+}
+
+}  // namespace
+
+Planner::Planner(const PlannerConfig& config, const RobotProfile& robot, const PanoramaModel& pano,
+                 double map_resolution_m)
+    : config_(config),
+      robot_(robot),
+      pano_(pano),
+      v_(config.expected_speed_mps > 0 ? config.expected_speed_mps : robot.linear_speed_max_mps),
+      w_(config.expected_turn_radps > 0 ? config.expected_turn_radps
+                                        : robot.angular_speed_max_radps),
+      sensor_z_(config.grid.floor_z_m + robot.lidar.z_m),
+      camera_z_(config.grid.floor_z_m + robot.camera.z_m),
+      grid_(config.grid, footprintOf(robot, config.safe_distance_m), map_resolution_m),
+      prm_(config.prm, grid_, config.aggressive),
+      rng_(config.seed),
+      rays_(PlanningGrid::makeRays(config.sensor.ig_azimuths, config.sensor.ig_elevations,
+                                   config.sensor.vfov_deg)) {
+  const BoundsConfig& b = config_.grid.bounds;
+  vnx_ = std::max(
+      1, static_cast<int>(std::ceil((b.max_x_m - b.min_x_m) / config_.geometric.spacing_m)));
+  vny_ = std::max(
+      1, static_cast<int>(std::ceil((b.max_y_m - b.min_y_m) / config_.geometric.spacing_m)));
+  rnx_ = std::max(
+      1, static_cast<int>(std::ceil((b.max_x_m - b.min_x_m) / config_.regions.grid_size_m)));
+  rny_ = std::max(
+      1, static_cast<int>(std::ceil((b.max_y_m - b.min_y_m) / config_.regions.grid_size_m)));
+  regions_.resize(static_cast<std::size_t>(rnx_) * rny_);
+  bin_attempts_.assign(static_cast<std::size_t>(grid_.numBins()), 0);
+  if (camera_z_ <= config_.grid.floor_z_m) camera_z_ = sensor_z_;
+}
+
+double Planner::travelTime(const std::vector<Vec2>& path, double yaw0) const {
+  double t = 0.0, heading = yaw0;
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    const Vec2 d = path[i] - path[i - 1];
+    const double len = d.norm();
+    if (len < 1e-9) continue;
+    const double h = std::atan2(d.y(), d.x());
+    t += std::abs(wrapAngle(h - heading)) / w_ + len / v_;
+    heading = h;
+  }
+  return t;
+}
+
+int Planner::regionOf(const Vec2& p) const {
+  const BoundsConfig& b = config_.grid.bounds;
+  const int rx =
+      std::clamp(static_cast<int>((p.x() - b.min_x_m) / config_.regions.grid_size_m), 0, rnx_ - 1);
+  const int ry =
+      std::clamp(static_cast<int>((p.y() - b.min_y_m) / config_.regions.grid_size_m), 0, rny_ - 1);
+  return ry * rnx_ + rx;
+}
+
+Vec2 Planner::regionLo(int r) const {
+  const BoundsConfig& b = config_.grid.bounds;
+  return Vec2(b.min_x_m + (r % rnx_) * config_.regions.grid_size_m,
+              b.min_y_m + (r / rnx_) * config_.regions.grid_size_m);
+}
+
+Vec2 Planner::regionHi(int r) const {
+  return regionLo(r) + Vec2::Constant(config_.regions.grid_size_m);
+}
+
+void Planner::liveFrontier(int region, std::vector<FrontierBin>& out) const {
+  out.clear();
+  std::vector<int> bins;
+  grid_.binsIn(regionLo(region), regionHi(region), bins);
+  for (int b : bins) {
+    if (bin_attempts_[static_cast<std::size_t>(b)] >= config_.geometric.frontier_max_attempts)
+      continue;
+    out.push_back({b, grid_.binCount(b)});
+  }
+}
+
+std::uint64_t Planner::knownSumAround(const Vec2& p) const {
+  const double r = config_.sensor.range_m;
+  const auto lo = grid_.tileOf(p - Vec2::Constant(r));
+  const auto hi = grid_.tileOf(p + Vec2::Constant(r));
+  std::uint64_t sum = 0;
+  for (int ty = lo[1]; ty <= hi[1]; ++ty) {
+    for (int tx = lo[0]; tx <= hi[0]; ++tx) sum += grid_.tileKnownChanges(tx, ty);
+  }
+  return sum;
+}
+
+double Planner::computeIg(const Vec2& p, std::vector<int>* bins) const {
+  return grid_.informationGain(Vec3(p.x(), p.y(), sensor_z_), rays_, config_.sensor.range_m, bins);
+}
+
+void Planner::syncMap(const PlanInput& in, Plan& plan) {
+  if (!in.map) return;
+  const std::uint64_t version = in.map->version();
+  if (started_ && version == map_version_) return;
+  changes_.clear();
+  if (started_ && in.map->changesSince(map_version_, changes_)) {
+    grid_.apply(changes_);
+    plan.stats.map_changes = changes_.size();
+  } else {
+    // First cycle, or the journal no longer reaches back: rebuild the mirror from the map.
+    if (started_) {
+      plan.events.push_back({in.stamp, "map_rescan", "change journal ran out; mirror rebuilt"});
+    }
+    grid_.clear();
+    std::size_t n = 0;
+    in.map->forEachKnown([&](const CellKey& k, Occupancy s) {
+      grid_.apply(CellChange{k, Occupancy::Unknown, s});
+      ++n;
+    });
+    plan.stats.map_changes = n;
+    plan.stats.map_rescanned = true;
+  }
+  map_version_ = version;
+}
+
+void Planner::bookkeepVisits(const Vec2& robot, TimeNs stamp, Plan& plan) {
+  // Geometric viewpoints reached: their frontier is what the robot could see from there; bins
+  // that stay frontier after enough such visits are beyond the sensor (V_res).
+  for (auto& [cell, vp] : geo_) {
+    if (vp.node < 0 || vp.spent || !prm_.node(vp.node).alive) continue;
+    if ((prm_.node(vp.node).p - robot).norm() > config_.geometric.reach_m) continue;
+    vp.spent = true;
+    vp.ig_at_spent = vp.ig;
+    for (int b : vp.bins) {
+      auto& a = bin_attempts_[static_cast<std::size_t>(b)];
+      if (a < 255) ++a;
+    }
+    plan.events.push_back({stamp, "viewpoint_reached",
+                           format("geometric viewpoint (%.1f, %.1f) reached, IG %.0f",
+                                  prm_.node(vp.node).p.x(), prm_.node(vp.node).p.y(), vp.ig)});
+  }
+  for (auto& [id, obj] : objects_) {
+    for (std::size_t m = 0; m < obj.sectors.size(); ++m) {
+      SectorState& s = obj.sectors[m];
+      if (!s.vp) continue;
+      const bool inside = (s.vp->p - robot).norm() <= config_.semantic.reach_m ||
+                          (s.vp->p - robot).norm() <= config_.semantic.grid_m;
+      if (inside && !s.inside) ++s.attempts;
+      s.inside = inside;
+    }
+  }
+}
+
+void Planner::updateGeometric(const Vec2& robot, const Vec2& lo, const Vec2& hi, Plan& plan) {
+  const BoundsConfig& b = config_.grid.bounds;
+  const double s = config_.geometric.spacing_m;
+  const int cx0 = std::max(0, static_cast<int>((lo.x() - b.min_x_m) / s));
+  const int cy0 = std::max(0, static_cast<int>((lo.y() - b.min_y_m) / s));
+  const int cx1 = std::min(vnx_ - 1, static_cast<int>((hi.x() - b.min_x_m) / s));
+  const int cy1 = std::min(vny_ - 1, static_cast<int>((hi.y() - b.min_y_m) / s));
+  std::vector<int> near;
+  struct Stale {
+    double d2;
+    int cell;
+  };
+  std::vector<Stale> stale;
+  for (int cy = cy0; cy <= cy1; ++cy) {
+    for (int cx = cx0; cx <= cx1; ++cx) {
+      const int cell = cy * vnx_ + cx;
+      const Vec2 centre(b.min_x_m + (cx + 0.5) * s, b.min_y_m + (cy + 0.5) * s);
+      // The upper PRM level: the node nearest the cell centre, inside the cell.
+      prm_.nodesNear(centre, 0.5 * s * std::sqrt(2.0), near);
+      int chosen = -1;
+      for (int id : near) {
+        const Vec2 p = prm_.node(id).p;
+        if (std::abs(p.x() - centre.x()) <= 0.5 * s && std::abs(p.y() - centre.y()) <= 0.5 * s) {
+          chosen = id;
+          break;
+        }
+      }
+      auto it = geo_.find(cell);
+      if (chosen < 0) {
+        if (it != geo_.end()) geo_.erase(it);
+        continue;
+      }
+      GeoVp& vp = geo_[cell];
+      if (vp.node != chosen) {
+        vp = GeoVp();
+        vp.node = chosen;
+      }
+      const std::uint64_t known = knownSumAround(prm_.node(chosen).p);
+      const double changed = static_cast<double>(known - vp.known_sum);
+      if (!vp.computed || (changed >= config_.geometric.ig_refresh_min_cells &&
+                           changed >= config_.geometric.ig_refresh_fraction * vp.ig)) {
+        stale.push_back({(prm_.node(chosen).p - robot).squaredNorm(), cell});
+      }
+    }
+  }
+  std::sort(stale.begin(), stale.end(), [](const Stale& a, const Stale& c) {
+    return a.d2 < c.d2 || (a.d2 == c.d2 && a.cell < c.cell);
+  });
+  const std::size_t budget = static_cast<std::size_t>(config_.geometric.ig_budget_per_cycle);
+  for (std::size_t i = 0; i < stale.size() && i < budget; ++i) {
+    GeoVp& vp = geo_[stale[i].cell];
+    const Vec2 p = prm_.node(vp.node).p;
+    vp.known_sum = knownSumAround(p);
+    vp.bins.clear();
+    vp.ig = computeIg(p, &vp.bins);
+    vp.computed = true;
+    // A visited viewpoint becomes a candidate again only if its view opened up a lot.
+    if (vp.spent && vp.ig > 2.0 * vp.ig_at_spent + config_.geometric.ig_refresh_min_cells) {
+      vp.spent = false;
+    }
+    ++plan.stats.ig_computed;
+  }
+}
+
+void Planner::updateSemantic(std::span<const mapping::ObjectSummary> objects, const Vec2& robot,
+                             TimeNs stamp, Plan& plan) {
+  if (config_.planner == "frontier") return;  // the geometric baselines know no semantics
+  const SemanticConfig& sc = config_.semantic;
+  const int M = sc.sectors.count;
+  auto usable = [&](const Vec2& p) { return prm_.nodeValid(grid_, p); };
+  // Which objects need their sector viewpoints (re)sampled, nearest first.
+  struct Job {
+    double d2;
+    const mapping::ObjectSummary* o;
+    bool all;
+  };
+  std::vector<Job> jobs;
+  std::set<int> seen;
+  for (const auto& o : objects) {
+    if (sc.confirmed_only && !o.confirmed) continue;
+    if (o.W_voxels.empty() || o.W_box.empty()) continue;
+    seen.insert(o.id);
+    ObjectState& st = objects_[o.id];
+    if (static_cast<int>(st.sectors.size()) != M)
+      st.sectors.assign(static_cast<std::size_t>(M), {});
+    const bool moved = st.box.empty() || (st.box.min - o.W_box.min).norm() > 0.2 ||
+                       (st.box.max - o.W_box.max).norm() > 0.2;
+    const double d2 = (o.W_box.center().head<2>() - robot).squaredNorm();
+    if (st.observations < 0 || moved) {
+      jobs.push_back({d2, &o, true});
+      continue;
+    }
+    // Rule (b): a viewpoint whose cell became occupied is re-selected.
+    bool blocked = false;
+    for (const SectorState& s : st.sectors) blocked = blocked || (s.vp && !usable(s.vp->p));
+    if (blocked) jobs.push_back({d2, &o, false});
+  }
+  std::sort(jobs.begin(), jobs.end(), [](const Job& a, const Job& b) {
+    return a.d2 < b.d2 || (a.d2 == b.d2 && a.o->id < b.o->id);
+  });
+  int budget = 3;
+  for (const Job& job : jobs) {
+    if (budget-- <= 0) break;
+    const mapping::ObjectSummary& o = *job.o;
+    ObjectState& st = objects_[o.id];
+    for (int m = 0; m < M; ++m) {
+      SectorState& s = st.sectors[static_cast<std::size_t>(m)];
+      const bool was_blocked = s.vp && !usable(s.vp->p);
+      if (!job.all && !was_blocked) continue;
+      if (!sectorPending(o, m, sc)) continue;
+      s.vp = sampleSector(o, m, camera_z_, grid_, pano_, sc, usable);
+      if (was_blocked) {
+        plan.events.push_back(
+            {stamp, "semantic_reselected",
+             format("object %.0f sector %.0f: viewpoint fell into occupied space, ", o.id, m) +
+                 (s.vp ? "re-selected" : "none left")});
+      }
+    }
+    st.observations = o.observations;
+    st.box = o.W_box;
+    ++plan.stats.semantic_objects_sampled;
+  }
+  // Rule (a): sectors observed above T_obs are done; sectors tried too often are given up.
+  for (const auto& o : objects) {
+    auto it = objects_.find(o.id);
+    if (it == objects_.end()) continue;
+    for (int m = 0; m < M && m < static_cast<int>(it->second.sectors.size()); ++m) {
+      SectorState& s = it->second.sectors[static_cast<std::size_t>(m)];
+      if (!s.vp) continue;
+      if (!sectorPending(o, m, sc)) {
+        s.vp.reset();
+        if (!s.announced) {
+          plan.events.push_back({stamp, "semantic_removed",
+                                 format("object %.0f sector %.0f observed above T_obs", o.id, m)});
+          s.announced = true;
+        }
+      } else if (s.attempts >= sc.max_attempts && !s.inside) {
+        s.vp.reset();
+        plan.events.push_back({stamp, "semantic_given_up",
+                               format("object %.0f sector %.0f: not observed after %.0f visits",
+                                      o.id, m, s.attempts)});
+        s.attempts = -1000000;  // never again
+      }
+    }
+  }
+  for (auto it = objects_.begin(); it != objects_.end();) {
+    it = seen.count(it->first) ? std::next(it) : objects_.erase(it);
+  }
+}
+
+std::vector<SemanticTarget> Planner::semanticTargets() const {
+  std::vector<SemanticViewpoint> vps;
+  for (const auto& [id, obj] : objects_) {
+    for (const SectorState& s : obj.sectors) {
+      if (s.vp && s.attempts >= 0) vps.push_back(*s.vp);
+    }
+  }
+  auto usable = [&](const Vec2& p) { return prm_.nodeValid(grid_, p); };
+  return registerOnGrid(vps, config_.semantic.grid_m, usable);
+}
+
+int Planner::linkNode(const Vec2& p, const PrmTree& tree) const {
+  std::vector<int> near;
+  prm_.nodesNear(p, config_.global.link_m, near);
+  for (int id : near) {
+    if (tree.reachable(id) && prm_.edgeValid(grid_, prm_.node(id).p, p)) return id;
+  }
+  return -1;
+}
+
+std::vector<Vec2> Planner::pathToTarget(const Target& t, const PrmTree& tree) const {
+  std::vector<Vec2> path = prm_.pathTo(tree, t.node);
+  if (!path.empty() && (path.back() - t.vp.p).norm() > 1e-6) path.push_back(t.vp.p);
+  return path;
+}
+
+Plan Planner::plan(const PlanInput& in) {
+  Plan plan;
+  plan.sequence = ++sequence_;
+  plan.stamp = in.stamp;
+  const Vec2 robot(in.robot.x, in.robot.y);
+  plan.start = robot;
+
+  // 1. Map mirror (frontier cells come with it, from the journal).
+  syncMap(in, plan);
+  plan.map_version = map_version_;
+  if (!started_) {
+    grid_.assumeFreeDisc(robot, config_.start_free_radius_m);
+    started_ = true;
+  }
+
+  // 2. Local planning horizon, dense PRM (prune at its rate, then sample where sparse).
+  const Vec2 half = Vec2::Constant(config_.regions.lph_half_m);
+  const Vec2 lph_lo = robot - half, lph_hi = robot + half;
+  if (toSec(in.stamp - last_prune_) >= 1.0 / config_.prm.prune_rate_hz || in.stamp < last_prune_) {
+    plan.stats.prm_pruned_nodes = prm_.prune(grid_, lph_lo, lph_hi, &plan.stats.prm_pruned_edges);
+    last_prune_ = in.stamp;
+  }
+  plan.stats.prm_added = prm_.sample(grid_, rng_, lph_lo, lph_hi);
+  // Near the robot first, so that it always has nodes to link to.
+  const Vec2 near_half = Vec2::Constant(config_.prm.start_radius_m);
+  for (int i = 0; i < 20; ++i) {
+    plan.stats.prm_added += prm_.sample(grid_, rng_, robot - near_half, robot + near_half) > 0;
+  }
+  plan.stats.prm_nodes = prm_.numAlive();
+  plan.stats.prm_edges = prm_.numEdges();
+
+  bookkeepVisits(robot, in.stamp, plan);
+
+  // 3. Viewpoints: geometric IG where stale, semantic sector viewpoints.
+  updateGeometric(robot, lph_lo, lph_hi, plan);
+  updateSemantic(in.objects, robot, in.stamp, plan);
+  const std::vector<SemanticTarget> sem = semanticTargets();
+
+  // 4. Shortest paths from the robot (single source: A* to every goal at once).
+  const PrmTree tree = prm_.shortestFrom(grid_, robot);
+
+  // 5. Regions: PDLS (or the baseline's selection) in the active regions that meet the LPH.
+  std::vector<std::vector<int>> sem_of_region(regions_.size());
+  for (std::size_t i = 0; i < sem.size(); ++i)
+    sem_of_region[static_cast<std::size_t>(regionOf(sem[i].p))].push_back(static_cast<int>(i));
+  std::vector<std::vector<int>> geo_of_region(regions_.size());
+  std::unordered_map<int, double> ig_of_node;
+  for (const auto& [cell, vp] : geo_) {
+    if (vp.node < 0 || !vp.computed || !prm_.node(vp.node).alive) continue;
+    geo_of_region[static_cast<std::size_t>(regionOf(prm_.node(vp.node).p))].push_back(cell);
+    ig_of_node[vp.node] = vp.ig;
+  }
+  for (auto& g : geo_of_region) std::sort(g.begin(), g.end());
+
+  std::vector<FrontierBin> frontier;
+  const bool nbv = config_.planner == "nbv";
+  const bool lgs = config_.planner == "lgs";
+  plan.stats.frontier_cells = grid_.numFrontierCells();
+  for (int r = 0; r < static_cast<int>(regions_.size()); ++r) {
+    Region& region = regions_[static_cast<std::size_t>(r)];
+    const Vec2 lo = regionLo(r), hi = regionHi(r);
+    const bool in_lph =
+        lo.x() < lph_hi.x() && hi.x() > lph_lo.x() && lo.y() < lph_hi.y() && hi.y() > lph_lo.y();
+    liveFrontier(r, frontier);
+    const auto& sems = sem_of_region[static_cast<std::size_t>(r)];
+    if (frontier.empty() && sems.empty()) {
+      region.selection.clear();
+      region.sampled = false;
+      continue;
+    }
+    if (!in_lph) {
+      // Outside the LPH: keep the last selection; a region never sampled gets a stand-in at the
+      // PRM node nearest its frontier, so that the global tour heads there.
+      if (region.sampled && !region.selection.empty()) continue;
+      region.selection.clear();
+      Vec2 c = Vec2::Zero();
+      double w = 0.0;
+      for (const FrontierBin& f : frontier) {
+        c += f.cells * grid_.binCenter2(f.bin);
+        w += f.cells;
+      }
+      for (int i : sems) {
+        c += sem[static_cast<std::size_t>(i)].p;
+        w += 1.0;
+      }
+      if (w <= 0.0) continue;
+      c /= w;
+      std::vector<int> near;
+      prm_.nodesNear(c, config_.regions.grid_size_m, near);
+      for (int id : near) {
+        if (!tree.reachable(id)) continue;
+        Target t;
+        t.vp.p = prm_.node(id).p;
+        t.vp.region = r;
+        t.vp.local = false;
+        t.node = id;
+        region.selection.push_back(t);
+        break;
+      }
+      continue;
+    }
+    ++plan.stats.sampled_regions;
+    region.sampled = true;
+    region.selection.clear();
+    // Semantic candidates: the registered grid cells of this region, each with the frontier it
+    // would see.
+    std::vector<PdlsCandidate> sem_c;
+    std::vector<Target> sem_t;
+    for (int i : sems) {
+      const SemanticTarget& st = sem[static_cast<std::size_t>(i)];
+      Target t;
+      t.vp.p = st.p;
+      t.vp.kind = ViewpointKind::Semantic;
+      t.vp.region = r;
+      for (const SemanticViewpoint& m : st.members) {
+        t.vp.object_ids.push_back(m.object_id);
+        t.vp.sectors.push_back(m.sector);
+      }
+      t.vp.ig = computeIg(st.p, &t.bins);
+      t.node = linkNode(st.p, tree);
+      sem_c.push_back({static_cast<int>(sem_t.size()), 0.0, t.bins});
+      sem_t.push_back(std::move(t));
+    }
+    // Geometric candidates with R_nbv = ΣIG / ΣT along the A* path (Eq. 4–5).
+    std::vector<PdlsCandidate> geo_c;
+    std::vector<Target> geo_t;
+    for (int cell : geo_of_region[static_cast<std::size_t>(r)]) {
+      const GeoVp& vp = geo_.at(cell);
+      // Unreachable viewpoints stay candidates (rewarded on the straight line): a region they
+      // keep active must not look explored just because the robot is boxed in for now.
+      if (vp.spent || vp.ig <= 0.0) continue;
+      Target t;
+      t.vp.p = prm_.node(vp.node).p;
+      t.vp.region = r;
+      t.vp.ig = vp.ig;
+      t.node = vp.node;
+      t.geo_cell = cell;
+      t.bins = vp.bins;
+      const bool reachable = tree.reachable(vp.node);
+      const std::vector<Vec2> path =
+          reachable ? prm_.pathTo(tree, vp.node) : std::vector<Vec2>{robot, t.vp.p};
+      double ig_sum = reachable ? 0.0 : vp.ig;
+      for (int id = reachable ? vp.node : -1; id >= 0;
+           id = tree.parent[static_cast<std::size_t>(id)]) {
+        const auto it = ig_of_node.find(id);
+        if (it != ig_of_node.end()) ig_sum += it->second;
+      }
+      const double time = std::max(1e-3, travelTime(path, in.robot.yaw));
+      geo_c.push_back({static_cast<int>(geo_t.size()), ig_sum / time, t.bins});
+      geo_t.push_back(std::move(t));
+    }
+    plan.stats.geometric_candidates += static_cast<int>(geo_c.size());
+    if (lgs || nbv) {
+      // The ablation/baselines: one greedy pick per region of the largest weighted gain (the
+      // semantic gain is semantic_weight per pending sector), no semantic priority.
+      double best = 0.0;
+      const Target* pick = nullptr;
+      for (const Target& t : sem_t) {
+        const double gain =
+            t.vp.ig + config_.semantic_weight * static_cast<double>(t.vp.sectors.size());
+        const double score =
+            nbv && t.node >= 0
+                ? gain / std::max(1e-3, travelTime(pathToTarget(t, tree), in.robot.yaw))
+                : gain;
+        if (score > best) {
+          best = score;
+          pick = &t;
+        }
+      }
+      for (std::size_t i = 0; i < geo_t.size(); ++i) {
+        const double score = nbv ? geo_c[i].reward : geo_t[i].vp.ig;
+        if (geo_t[i].vp.ig >= config_.pdls.min_new_coverage_cells && score > best) {
+          best = score;
+          pick = &geo_t[i];
+        }
+      }
+      if (pick) region.selection.push_back(*pick);
+      continue;
+    }
+    const PdlsResult pd = runPdls(frontier, sem_c, geo_c, config_.pdls);
+    for (int id : pd.semantic) region.selection.push_back(sem_t[static_cast<std::size_t>(id)]);
+    for (int id : pd.geometric) region.selection.push_back(geo_t[static_cast<std::size_t>(id)]);
+  }
+
+  // 6. Global planner: ATSP from the robot through the selected viewpoints of every active
+  // region, C_0k = travel time along the A* path, C_ij = c · ‖VP_i − VP_j‖ / v (Eq. 6–7).
+  std::vector<Target> targets;
+  for (const Region& region : regions_) {
+    for (const Target& t : region.selection) targets.push_back(t);
+  }
+  int active = 0;
+  for (const Region& region : regions_) active += !region.selection.empty();
+  plan.stats.active_regions = active;
+  if (targets.empty()) {
+    plan.status = PlanStatus::Complete;
+    plan.exploration_complete = true;
+    plan.events.push_back({in.stamp, "exploration_complete", "no active region remains"});
+    return plan;
+  }
+  std::vector<Target> reachable;
+  std::vector<std::vector<Vec2>> paths;
+  for (Target& t : targets) {
+    if (t.node < 0 || !tree.reachable(t.node) || !prm_.node(t.node).alive) {
+      t.node = linkNode(t.vp.p, tree);
+      if (t.node < 0) continue;
+    }
+    std::vector<Vec2> path = pathToTarget(t, tree);
+    if (path.size() < 2) continue;
+    reachable.push_back(t);
+    paths.push_back(std::move(path));
+  }
+  if (reachable.empty()) {
+    plan.status = PlanStatus::NoPath;
+    plan.events.push_back(
+        {in.stamp, "no_path",
+         format("%.0f viewpoints in %.0f active regions, none reachable from the robot "
+                "(%.0f PRM links): pseudo-collision",
+                static_cast<double>(targets.size()), active, tree.root_links)});
+    for (const Target& t : targets) plan.viewpoints.push_back(t.vp);
+    return plan;
+  }
+  const int n = static_cast<int>(reachable.size()) + 1;
+  plan.stats.atsp_nodes = n;
+  int first = 0;
+  if (nbv) {
+    // Next-best-view: straight to the single best gain per travel time.
+    double best = -1.0;
+    for (int k = 0; k < n - 1; ++k) {
+      const Target& t = reachable[static_cast<std::size_t>(k)];
+      const double gain =
+          t.vp.ig + config_.semantic_weight * static_cast<double>(t.vp.sectors.size());
+      const double score =
+          gain / std::max(1e-3, travelTime(paths[static_cast<std::size_t>(k)], in.robot.yaw));
+      if (score > best) {
+        best = score;
+        first = k;
+      }
+    }
+    plan.order = {first};
+  } else {
+    CostMatrix c(n);
+    for (int k = 1; k < n; ++k) {
+      const Target& t = reachable[static_cast<std::size_t>(k - 1)];
+      double c0 = travelTime(paths[static_cast<std::size_t>(k - 1)], in.robot.yaw);
+      if ((t.vp.p - previous_first_).norm() < 0.5) c0 *= 1.0 - config_.global.hysteresis;
+      c(0, k) = c0;
+      c(k, 0) = 0.0;
+      for (int j = 1; j < n; ++j) {
+        if (j == k) continue;
+        c(k, j) = config_.global.time_cost_c *
+                  (t.vp.p - reachable[static_cast<std::size_t>(j - 1)].vp.p).norm() / v_;
+      }
+    }
+    AtspConfig ac = config_.global.atsp;
+    ac.seed = config_.seed + plan.sequence;
+    const AtspResult tour = solveOpenPath(c, ac, 0);
+    for (std::size_t i = 1; i < tour.tour.size(); ++i) plan.order.push_back(tour.tour[i] - 1);
+    first = plan.order.front();
+  }
+  for (const Target& t : reachable) plan.viewpoints.push_back(t.vp);
+  previous_first_ = reachable[static_cast<std::size_t>(first)].vp.p;
+
+  // 7. The path to the first viewpoint: A* on the PRM, shortcut under the AGC assumption, split
+  // where it enters or leaves verified free space.
+  const std::vector<Vec2> raw = prm_.shortcut(grid_, paths[static_cast<std::size_t>(first)]);
+  plan.status = PlanStatus::Path;
+  plan.path.push_back({raw.front(), false});
+  const double step = grid_.resolution();
+  auto push = [&](const Vec2& q, bool unknown) {
+    const double len = (q - plan.path.back().p).norm();
+    if (len < 1e-9) return;
+    plan.path.push_back({q, unknown});
+    plan.path_length_m += len;
+    if (unknown) plan.unknown_length_m += len;
+  };
+  for (std::size_t i = 1; i < raw.size(); ++i) {
+    const Vec2 a = raw[i - 1], b = raw[i];
+    const int steps = std::max(1, static_cast<int>(std::ceil((b - a).norm() / step)));
+    auto unknownAt = [&](int k) { return !grid_.knownFreeAt(a + (b - a) * ((k + 0.5) / steps)); };
+    bool run = unknownAt(0);
+    for (int k = 1; k < steps; ++k) {
+      const bool u = unknownAt(k);
+      if (u == run) continue;
+      push(a + (b - a) * (static_cast<double>(k) / steps), run);
+      run = u;
+    }
+    push(b, run);
+  }
+  return plan;
+}
+
+}  // namespace vantage::planning

@@ -1,0 +1,253 @@
+// The hierarchical planner (§IV-C, §IV-D, the SAESM's exploring state): the firmware's
+// `planning` task calls plan() once per cycle with the newest map snapshot, the object
+// summaries, the robot pose and the time; one cycle syncs the planner's map mirror from the
+// change journal (frontiers included), maintains the dense PRM (AGC sampling, pruning inside the
+// LPH), refreshes stale information gains and semantic viewpoints, runs PDLS in the active
+// regions of the LPH, orders all selected viewpoints with the ATSP and returns the A* path to
+// the first one. Pure: no threads, clocks or I/O; deterministic for a given seed and input.
+//
+// `planner:` selects the method on the same components: ours (PDLS + ATSP), lgs (the paper's
+// local greedy-gain sampler ablation), nbv (next-best-view: the single best gain per travel
+// time, no ATSP), frontier (TARE/FUEL-style geometric coverage + ATSP, no semantic viewpoints).
+// `aggressive: false` is the No-AGC ablation (PRM in known free space only).
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <span>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "core/common/config_fields.h"
+#include "core/common/time.h"
+#include "core/mapping/object_summary.h"
+#include "core/mapping/occupancy_map.h"
+#include "core/planning/atsp.h"
+#include "core/planning/pdls.h"
+#include "core/planning/plan.h"
+#include "core/planning/planning_grid.h"
+#include "core/planning/prm.h"
+#include "core/planning/rng.h"
+#include "core/planning/semantic.h"
+#include "core/robot/profile.h"
+#include "core/sensors/panorama.h"
+
+namespace vantage::planning {
+
+struct SensorModelConfig {
+  double range_m = 8.0;    // effective LiDAR range used for information gain (§V-A)
+  double vfov_deg = 45.0;  // vertical field of view (OS-1-128: 45°)
+  int ig_azimuths = 72;    // coarse IG rays around
+  int ig_elevations = 8;   // … and across the vertical field of view
+
+  template <class V>
+  void visit(V& v) {
+    v.field("range_m", range_m, "effective sensor range for information gain", cfg::Range{0.5, 100},
+            "m");
+    v.field("vfov_deg", vfov_deg, "vertical field of view", cfg::Range{1, 180}, "deg");
+    v.field("ig_azimuths", ig_azimuths, "information-gain rays around", cfg::Range{4, 4096}, "");
+    v.field("ig_elevations", ig_elevations, "information-gain rays across the vertical FOV",
+            cfg::Range{1, 512}, "");
+  }
+};
+
+struct GeometricConfig {
+  double spacing_m = 1.5;            // controlled density of geometric viewpoints (upper PRM level)
+  double reach_m = 0.6;              // a viewpoint counts as visited this close
+  int ig_budget_per_cycle = 150;     // IG ray casts per cycle at most (nearest stale first)
+  double ig_refresh_fraction = 0.1;  // recompute IG when this share of it may have changed …
+  double ig_refresh_min_cells = 20;  // … and at least this many cells became known near it
+  int frontier_max_attempts = 2;     // visits that left a frontier bin unresolved before it is
+                                     // deemed unobservable (V_res)
+
+  template <class V>
+  void visit(V& v) {
+    v.field("spacing_m", spacing_m, "spacing of geometric viewpoints sub-sampled from the PRM",
+            cfg::Range{0.2, 20}, "m");
+    v.field("reach_m", reach_m, "distance at which a viewpoint counts as visited",
+            cfg::Range{0.05, 5}, "m");
+    v.field("ig_budget_per_cycle", ig_budget_per_cycle, "IG ray casts per cycle",
+            cfg::Range{1, 1e6}, "");
+    v.field("ig_refresh_fraction", ig_refresh_fraction, "IG share that triggers a recompute",
+            cfg::Range{0, 1}, "");
+    v.field("ig_refresh_min_cells", ig_refresh_min_cells, "newly known cells that trigger one",
+            cfg::Range{0, 1e9}, "cells");
+    v.field("frontier_max_attempts", frontier_max_attempts,
+            "visits before an unresolved frontier bin is dropped", cfg::Range{1, 100}, "");
+  }
+};
+
+struct RegionConfig {
+  double grid_size_m = 15.0;  // exploration region edge (15 m large scenes, 5 m construction,
+                              // 10 m lobby; §V-A)
+  double lph_half_m = 10.0;   // Local Planning Horizon: a box of ± this around the robot
+
+  template <class V>
+  void visit(V& v) {
+    v.field("grid_size_m", grid_size_m, "exploration region edge", cfg::Range{1, 500}, "m");
+    v.field("lph_half_m", lph_half_m, "half-size of the local planning horizon", cfg::Range{1, 500},
+            "m");
+  }
+};
+
+struct GlobalConfig {
+  double time_cost_c = 1.0;  // c in C_ij = c · ‖VP_i − VP_j‖ / v
+  double hysteresis = 0.15;  // the previous first viewpoint's C_0k is discounted by this share
+  double link_m = 1.0;       // a non-PRM viewpoint links to PRM nodes this close
+  AtspConfig atsp;
+
+  template <class V>
+  void visit(V& v) {
+    v.field("time_cost_c", time_cost_c, "time-cost coefficient c of viewpoint-to-viewpoint costs",
+            cfg::Range{0.01, 100}, "");
+    v.field("hysteresis", hysteresis, "discount on the previous first viewpoint",
+            cfg::Range{0, 0.9}, "");
+    v.field("link_m", link_m, "viewpoints link to PRM nodes this close", cfg::Range{0.1, 10}, "m");
+    v.section("atsp", atsp);
+  }
+};
+
+struct PlannerConfig {
+  std::string planner = "ours";      // ours | lgs | nbv | frontier
+  bool aggressive = true;            // AGC; false = the No-AGC ablation
+  double safe_distance_m = 0.1;      // §V-A
+  double expected_speed_mps = 0.0;   // v (0 = the robot profile's cruise maximum)
+  double expected_turn_radps = 0.0;  // ω (0 = the profile's fast turn rate)
+  double start_free_radius_m = 1.2;  // the start footprint the sensor cannot see is assumed free
+  double semantic_weight = 200.0;    // lgs/nbv: IG cells a pending sector is worth
+  std::uint64_t seed = 1;
+  GridConfig grid;
+  PrmConfig prm;
+  SensorModelConfig sensor;
+  GeometricConfig geometric;
+  SemanticConfig semantic;
+  PdlsConfig pdls;
+  RegionConfig regions;
+  GlobalConfig global;
+
+  template <class V>
+  void visit(V& v) {
+    v.field("planner", planner, "method", cfg::Choices{"ours", "lgs", "nbv", "frontier"});
+    v.field("aggressive", aggressive, "aggressive graph construction (AGC)");
+    v.field("safe_distance_m", safe_distance_m, "safe distance around the body", cfg::Range{0, 2},
+            "m");
+    v.field("expected_speed_mps", expected_speed_mps, "v: expected speed (0 = profile)",
+            cfg::Range{0, 10}, "m/s");
+    v.field("expected_turn_radps", expected_turn_radps, "omega: expected turn rate (0 = profile)",
+            cfg::Range{0, 10}, "rad/s");
+    v.field("start_free_radius_m", start_free_radius_m,
+            "start area assumed free (below the sensor's view)", cfg::Range{0, 10}, "m");
+    v.field("semantic_weight", semantic_weight, "lgs/nbv: gain of a pending sector",
+            cfg::Range{0, 1e9}, "cells");
+    v.field("seed", seed, "seed of the PRM sampling and ATSP kicks", cfg::Range{0, 1e18}, "");
+    v.section("grid", grid);
+    v.section("prm", prm);
+    v.section("sensor", sensor);
+    v.section("geometric", geometric);
+    v.section("semantic", semantic);
+    v.section("pdls", pdls);
+    v.section("regions", regions);
+    v.section("global", global);
+  }
+};
+
+struct PlanInput {
+  // Newest map snapshot; null when the caller fed changes through applyChanges() instead.
+  const mapping::OccupancyMap* map = nullptr;
+  std::span<const mapping::ObjectSummary> objects;
+  Pose2 robot;
+  TimeNs stamp = 0;
+};
+
+class Planner {
+ public:
+  Planner(const PlannerConfig& config, const RobotProfile& robot, const PanoramaModel& pano = {},
+          double map_resolution_m = 0.1);
+
+  Plan plan(const PlanInput& in);
+  // Feeds map changes to the mirror directly (tests, replays).
+  void applyChanges(std::span<const CellChange> changes) { grid_.apply(changes); }
+
+  const PlannerConfig& config() const { return config_; }
+  const PlanningGrid& grid() const { return grid_; }
+  PlanningGrid& mutableGrid() { return grid_; }
+  const Prm& prm() const { return prm_; }
+  double speed() const { return v_; }
+  double turnRate() const { return w_; }
+  // T along a path (Eq. 5): heading change / ω + distance / v, from heading yaw0.
+  double travelTime(const std::vector<Vec2>& path, double yaw0) const;
+
+ private:
+  struct GeoVp {
+    int node = -1;
+    bool computed = false;
+    double ig = 0.0;
+    std::vector<int> bins;
+    std::uint64_t known_sum = 0;
+    bool spent = false;
+    double ig_at_spent = 0.0;
+  };
+  struct SectorState {
+    std::optional<SemanticViewpoint> vp;
+    int attempts = 0;
+    bool inside = false;     // robot currently within reach (attempts count on entry)
+    bool announced = false;  // removal reported
+  };
+  struct ObjectState {
+    int observations = -1;
+    Aabb3 box;
+    std::vector<SectorState> sectors;
+  };
+  struct Target {
+    PlanViewpoint vp;
+    int node = -1;      // PRM node the path goes through
+    int geo_cell = -1;  // geometric viewpoint cell, or -1
+    std::vector<int> bins;
+  };
+  struct Region {
+    std::vector<Target> selection;
+    bool sampled = false;
+  };
+
+  void syncMap(const PlanInput& in, Plan& plan);
+  void bookkeepVisits(const Vec2& robot, TimeNs stamp, Plan& plan);
+  void updateGeometric(const Vec2& robot, const Vec2& lo, const Vec2& hi, Plan& plan);
+  void updateSemantic(std::span<const mapping::ObjectSummary> objects, const Vec2& robot,
+                      TimeNs stamp, Plan& plan);
+  std::vector<SemanticTarget> semanticTargets() const;
+  std::uint64_t knownSumAround(const Vec2& p) const;
+  double computeIg(const Vec2& p, std::vector<int>* bins) const;
+  int regionOf(const Vec2& p) const;
+  Vec2 regionLo(int r) const;
+  Vec2 regionHi(int r) const;
+  void liveFrontier(int region, std::vector<FrontierBin>& out) const;
+  int linkNode(const Vec2& p, const PrmTree& tree) const;
+  std::vector<Vec2> pathToTarget(const Target& t, const PrmTree& tree) const;
+
+  PlannerConfig config_;
+  RobotProfile robot_;
+  PanoramaModel pano_;
+  double v_, w_;
+  double sensor_z_, camera_z_;
+  PlanningGrid grid_;
+  Prm prm_;
+  Rng rng_;
+  PlanningGrid::RayTable rays_;
+  bool started_ = false;
+  std::uint64_t map_version_ = 0;
+  std::uint64_t sequence_ = 0;
+  TimeNs last_prune_ = 0;
+  std::vector<CellChange> changes_;
+  // Geometric viewpoints by cell of the spacing grid.
+  int vnx_ = 0, vny_ = 0;
+  std::unordered_map<int, GeoVp> geo_;
+  std::vector<std::uint8_t> bin_attempts_;
+  std::map<int, ObjectState> objects_;
+  int rnx_ = 0, rny_ = 0;
+  std::vector<Region> regions_;
+  Vec2 previous_first_ = Vec2::Constant(1e300);
+};
+
+}  // namespace vantage::planning

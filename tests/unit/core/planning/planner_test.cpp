@@ -1,0 +1,397 @@
+// The planner's rules: frontier and column bookkeeping of the grid, dynamic PRM pruning, A* with
+// shortcutting, PDLS (semantic coverage removal, NBV reward order, negligible-reward stop),
+// semantic viewpoint removal and re-selection, and whole cycles.
+#include "core/planning/planner.h"
+
+#include <gtest/gtest.h>
+
+#include "core/planning/pdls.h"
+#include "core/planning/planning_grid.h"
+#include "core/planning/prm.h"
+
+namespace vantage::planning {
+namespace {
+
+constexpr double kRes = 0.1;
+
+// Changes that set every cell of the box [lo, hi) to `s`.
+std::vector<CellChange> box(const Vec3& lo, const Vec3& hi, Occupancy s) {
+  std::vector<CellChange> out;
+  for (int z = static_cast<int>(std::floor(lo.z() / kRes));
+       z < static_cast<int>(std::ceil(hi.z() / kRes - 1e-9)); ++z) {
+    for (int y = static_cast<int>(std::floor(lo.y() / kRes));
+         y < static_cast<int>(std::ceil(hi.y() / kRes - 1e-9)); ++y) {
+      for (int x = static_cast<int>(std::floor(lo.x() / kRes));
+           x < static_cast<int>(std::ceil(hi.x() / kRes - 1e-9)); ++x) {
+        out.push_back({CellKey(x, y, z), Occupancy::Unknown, s});
+      }
+    }
+  }
+  return out;
+}
+
+GridConfig smallGrid() {
+  GridConfig g;
+  g.bounds = BoundsConfig{-10, -10, -0.5, 10, 10, 3.0};
+  return g;
+}
+
+GridFootprint huskyFootprint() { return GridFootprint{0.7, 0.4, 0.68, 0.1}; }
+
+RobotProfile husky() {
+  RobotProfile r;
+  r.length_m = 1.0;
+  r.width_m = 0.6;
+  r.height_m = 0.7;
+  r.linear_speed_max_mps = 2.0;
+  r.angular_speed_max_radps = 1.0;
+  r.lidar.z_m = 0.7;
+  r.camera.z_m = 0.9;
+  return r;
+}
+
+TEST(PlanningGrid, TracksFrontierCellsFromChanges) {
+  PlanningGrid g(smallGrid(), huskyFootprint(), kRes);
+  g.apply(box(Vec3(0, 0, 0.1), Vec3(1, 1, 1.0), Occupancy::Free));
+  // Every free cell on the box's faces inside the frontier band borders unknown space.
+  EXPECT_GT(g.numFrontierCells(), 0u);
+  EXPECT_TRUE(g.isFrontier(100, 100, 6));   // x = 0.0 face (grid origin -10 m → index 100)
+  EXPECT_FALSE(g.isFrontier(105, 105, 6));  // interior
+  const std::size_t before = g.numFrontierCells();
+  // Knowing the neighbourhood on the -x side removes that face's frontier.
+  g.apply(box(Vec3(-1, 0, 0.1), Vec3(0, 1, 1.0), Occupancy::Occupied));
+  EXPECT_FALSE(g.isFrontier(100, 105, 6));
+  EXPECT_LT(g.numFrontierCells(), before);
+}
+
+TEST(PlanningGrid, InflatesOccupiedColumnsAtTheThreeClearances) {
+  PlanningGrid g(smallGrid(), huskyFootprint(), kRes);
+  g.apply(box(Vec3(0, 0, 0.1), Vec3(0.1, 0.1, 0.5), Occupancy::Occupied));  // a thin post
+  EXPECT_TRUE(g.blockedAt(Vec2(0.05, 0.05), Clearance::Contact));
+  EXPECT_TRUE(g.blockedAt(Vec2(0.4, 0.05), Clearance::Body));
+  EXPECT_FALSE(g.blockedAt(Vec2(0.6, 0.05), Clearance::Body));
+  EXPECT_TRUE(g.blockedAt(Vec2(0.6, 0.05), Clearance::Turn));
+  EXPECT_FALSE(g.blockedAt(Vec2(0.85, 0.05), Clearance::Turn));
+  // Occupied only in the floor cell (below the obstacle band) blocks nothing.
+  g.apply(box(Vec3(3, 3, 0.0), Vec3(3.1, 3.1, 0.1), Occupancy::Occupied));
+  EXPECT_FALSE(g.blockedAt(Vec2(3.05, 3.05), Clearance::Contact));
+  // Freeing the post unblocks again.
+  g.apply(box(Vec3(0, 0, 0.1), Vec3(0.1, 0.1, 0.5), Occupancy::Free));
+  EXPECT_FALSE(g.blockedAt(Vec2(0.05, 0.05), Clearance::Contact));
+}
+
+TEST(PlanningGrid, ColumnsAreKnownFreeOnlyWithEnoughFreeBandAndNoOccupiedCell) {
+  PlanningGrid g(smallGrid(), huskyFootprint(), kRes);
+  g.apply(box(Vec3(0, 0, 0.4), Vec3(1, 1, 0.7), Occupancy::Free));  // upper half of the band
+  EXPECT_TRUE(g.knownFreeAt(Vec2(0.5, 0.5)));
+  g.apply(box(Vec3(2, 0, 0.6), Vec3(3, 1, 0.7), Occupancy::Free));  // one cell of six
+  EXPECT_FALSE(g.knownFreeAt(Vec2(2.5, 0.5)));
+  g.apply(box(Vec3(0.5, 0.5, 0.2), Vec3(0.6, 0.6, 0.3), Occupancy::Occupied));
+  EXPECT_FALSE(g.knownFreeAt(Vec2(0.55, 0.55)));
+}
+
+TEST(PlanningGrid, InformationGainCountsVisibleUnknownCellsAndTheFrontierItSees) {
+  PlanningGrid g(smallGrid(), huskyFootprint(), kRes);
+  g.apply(box(Vec3(-2, -2, 0.1), Vec3(2, 2, 2.0), Occupancy::Free));
+  g.apply(box(Vec3(-2, -2, 0.0), Vec3(2, 2, 0.1), Occupancy::Occupied));  // the floor
+  const auto rays = PlanningGrid::makeRays(72, 8, 45.0);
+  std::vector<int> bins;
+  const double open = g.informationGain(Vec3(0, 0, 0.7), rays, 5.0, &bins);
+  EXPECT_GT(open, 1000.0);
+  EXPECT_FALSE(bins.empty());
+  // Walls all round: nothing unknown is visible any more, no frontier is seen.
+  g.apply(box(Vec3(-2.1, -2.1, 0.0), Vec3(2.1, -2.0, 3.0), Occupancy::Occupied));
+  g.apply(box(Vec3(-2.1, 2.0, 0.0), Vec3(2.1, 2.1, 3.0), Occupancy::Occupied));
+  g.apply(box(Vec3(-2.1, -2.0, 0.0), Vec3(-2.0, 2.0, 3.0), Occupancy::Occupied));
+  g.apply(box(Vec3(2.0, -2.0, 0.0), Vec3(2.1, 2.0, 3.0), Occupancy::Occupied));
+  g.apply(box(Vec3(-2, -2, 2.0), Vec3(2, 2, 2.1), Occupancy::Occupied));
+  bins.clear();
+  EXPECT_LT(g.informationGain(Vec3(0, 0, 0.7), rays, 5.0, &bins), 0.02 * open);
+}
+
+class PrmTest : public ::testing::Test {
+ protected:
+  PrmTest() : grid_(smallGrid(), huskyFootprint(), kRes), prm_(PrmConfig{}, grid_, true) {}
+  PlanningGrid grid_;
+  Prm prm_;
+  Rng rng_{3};
+};
+
+TEST_F(PrmTest, AggressiveSamplingUsesUnknownSpaceAndKeepsSpacing) {
+  EXPECT_GT(prm_.sample(grid_, rng_, Vec2(-5, -5), Vec2(5, 5)), 50);
+  for (const PrmNode& a : prm_.nodes()) {
+    for (const PrmNode& b : prm_.nodes()) {
+      if (&a != &b && a.alive && b.alive) {
+        ASSERT_GE((a.p - b.p).norm(), PrmConfig{}.node_spacing_m);
+      }
+    }
+  }
+  EXPECT_GT(prm_.numEdges(), static_cast<std::size_t>(prm_.numAlive()));
+  // Without AGC nothing can be sampled in an unknown world.
+  Prm conservative(PrmConfig{}, grid_, false);
+  EXPECT_EQ(conservative.sample(grid_, rng_, Vec2(-5, -5), Vec2(5, 5)), 0);
+}
+
+TEST_F(PrmTest, PrunesNodesAndEdgesThatBecameOccupiedInsideTheLphOnly) {
+  prm_.sample(grid_, rng_, Vec2(-8, -8), Vec2(8, 8));
+  const int before = prm_.numAlive();
+  // A wall across y at x = 0 (inside the LPH) and one at x = 6 (outside it).
+  grid_.apply(box(Vec3(-0.05, -8, 0.1), Vec3(0.05, 8, 1.0), Occupancy::Occupied));
+  grid_.apply(box(Vec3(5.95, -8, 0.1), Vec3(6.05, 8, 1.0), Occupancy::Occupied));
+  int edges = 0;
+  const int removed = prm_.prune(grid_, Vec2(-3, -8), Vec2(3, 8), &edges);
+  EXPECT_GT(removed, 0);
+  EXPECT_GT(edges, 0);
+  EXPECT_EQ(prm_.numAlive(), before - removed);
+  bool crossing_at_6 = false;
+  for (const PrmNode& n : prm_.nodes()) {
+    if (!n.alive) continue;
+    if (std::abs(n.p.x()) < 2.5) {
+      EXPECT_FALSE(grid_.blockedAt(n.p, Clearance::Turn));
+      for (const PrmEdge& e : n.edges) {
+        EXPECT_TRUE(grid_.segmentClear(n.p, prm_.node(e.to).p, Clearance::Body, false));
+      }
+    }
+    for (const PrmEdge& e : n.edges) {
+      const Vec2 q = prm_.node(e.to).p;
+      crossing_at_6 = crossing_at_6 || ((n.p.x() - 6) * (q.x() - 6) < 0);
+    }
+  }
+  EXPECT_TRUE(crossing_at_6) << "edges outside the LPH are left for a later prune";
+}
+
+TEST_F(PrmTest, ShortestPathGoesAroundAWallAndShortcutsKeepClearance) {
+  grid_.apply(box(Vec3(-0.05, -3, 0.1), Vec3(0.05, 3, 1.0), Occupancy::Occupied));
+  prm_.sample(grid_, rng_, Vec2(-6, -6), Vec2(6, 6));
+  const int goal = prm_.addNode(grid_, Vec2(3.0, 0.3));
+  const PrmTree tree = prm_.shortestFrom(grid_, Vec2(-3, 0));
+  ASSERT_TRUE(tree.reachable(goal >= 0 ? goal : 0));
+  const int target = goal >= 0 ? goal : 0;
+  const auto path = prm_.pathTo(tree, target);
+  ASSERT_GE(path.size(), 3u);
+  double ymax = 0;
+  for (const Vec2& p : path) ymax = std::max(ymax, std::abs(p.y()));
+  EXPECT_GT(ymax, 3.0);  // around the wall's end
+  const auto short_path = prm_.shortcut(grid_, path);
+  EXPECT_LE(short_path.size(), path.size());
+  double len = 0, short_len = 0;
+  for (std::size_t i = 1; i < path.size(); ++i) len += (path[i] - path[i - 1]).norm();
+  for (std::size_t i = 1; i < short_path.size(); ++i) {
+    short_len += (short_path[i] - short_path[i - 1]).norm();
+    EXPECT_TRUE(grid_.segmentClear(short_path[i - 1], short_path[i], Clearance::Body, false));
+  }
+  EXPECT_LE(short_len, len + 1e-9);
+}
+
+TEST(Pdls, SemanticViewpointsComeFirstAndRemoveTheFrontierTheyCover) {
+  const std::vector<FrontierBin> f = {{1, 50}, {2, 50}, {3, 50}};
+  const std::vector<PdlsCandidate> sem = {{0, 0.0, {1, 2}}};
+  // Geometric 10 would cover bins 1, 2 (already covered by the semantic one): dropped.
+  const std::vector<PdlsCandidate> geo = {{10, 100.0, {1, 2}}, {11, 50.0, {3}}};
+  const PdlsResult r = runPdls(f, sem, geo, PdlsConfig{});
+  EXPECT_EQ(r.semantic, std::vector<int>{0});
+  EXPECT_EQ(r.geometric, std::vector<int>{11});
+  ASSERT_EQ(r.steps.size(), 3u);
+  EXPECT_TRUE(r.steps[0].semantic);
+  EXPECT_EQ(r.steps[1].id, 10);
+  EXPECT_FALSE(r.steps[1].accepted);
+  EXPECT_EQ(r.steps[1].new_coverage, 0.0);
+  EXPECT_EQ(r.uncovered_cells, 0.0);
+}
+
+TEST(Pdls, GeometricViewpointsAreSampledInDescendingNbvReward) {
+  const std::vector<FrontierBin> f = {{1, 30}, {2, 30}, {3, 30}, {4, 30}};
+  const std::vector<PdlsCandidate> geo = {
+      {7, 10.0, {1}}, {8, 40.0, {2, 3}}, {9, 25.0, {3, 4}}, {6, 40.0, {1, 2}}};
+  const PdlsResult r = runPdls(f, {}, geo, PdlsConfig{});
+  ASSERT_EQ(r.steps.size(), 3u);
+  // 6 and 8 tie on reward: the lower id first.
+  EXPECT_EQ(r.steps[0].id, 6);
+  EXPECT_EQ(r.steps[1].id, 8);
+  EXPECT_EQ(r.steps[2].id, 9);
+  // 8 only adds bin 3 (30 cells ≥ 15) and is kept; 9 then adds bin 4 and the frontier queue
+  // is empty, so 7 is never sampled.
+  EXPECT_EQ(r.geometric, (std::vector<int>{6, 8, 9}));
+  EXPECT_EQ(r.stop, PdlsStop::FrontierQueueEmpty);
+}
+
+TEST(Pdls, StopsWhenTheRewardBecomesNegligible) {
+  const std::vector<FrontierBin> f = {{1, 30}, {2, 30}, {3, 30}};
+  PdlsConfig config;
+  config.min_reward = 5.0;
+  const std::vector<PdlsCandidate> geo = {{1, 9.0, {1}}, {2, 4.0, {2}}, {3, 1.0, {3}}};
+  const PdlsResult r = runPdls(f, {}, geo, config);
+  EXPECT_EQ(r.geometric, std::vector<int>{1});
+  EXPECT_EQ(r.stop, PdlsStop::NegligibleReward);
+  EXPECT_EQ(r.steps.size(), 1u);
+  EXPECT_EQ(r.uncovered_cells, 60.0);
+}
+
+TEST(Pdls, RejectsInsignificantIncrementalCoverageAndStopsOnAnEmptyFrontierQueue) {
+  const std::vector<FrontierBin> f = {{1, 100}, {2, 5}};
+  const std::vector<PdlsCandidate> geo = {{1, 9.0, {2}}, {2, 8.0, {1}}, {3, 7.0, {1, 2}}};
+  const PdlsResult r = runPdls(f, {}, geo, PdlsConfig{});
+  EXPECT_EQ(r.geometric, std::vector<int>{2});  // 1 adds 5 < 15 cells
+  EXPECT_EQ(r.uncovered_cells, 5.0);
+  const PdlsResult all = runPdls({{1, 100}}, {}, {{1, 9.0, {1}}, {2, 8.0, {1}}}, PdlsConfig{});
+  EXPECT_EQ(all.stop, PdlsStop::FrontierQueueEmpty);
+  EXPECT_EQ(all.steps.size(), 1u);
+}
+
+// A 10 × 6 m room with walls, free inside up to 2 m, unknown elsewhere; a box object inside.
+class PlannerTest : public ::testing::Test {
+ protected:
+  static PlannerConfig config() {
+    PlannerConfig c;
+    c.grid.bounds = BoundsConfig{-10, -10, -0.5, 10, 10, 3.0};
+    c.regions.grid_size_m = 5.0;
+    c.regions.lph_half_m = 8.0;
+    c.semantic.confirmed_only = false;
+    return c;
+  }
+  PlannerTest() : planner_(config(), husky()) {}
+
+  void openRoom() {
+    planner_.applyChanges(box(Vec3(-5, -3, 0.1), Vec3(5, 3, 2.0), Occupancy::Free));
+    planner_.applyChanges(box(Vec3(-5, -3, 0.0), Vec3(5, 3, 0.1), Occupancy::Occupied));  // floor
+  }
+  void closeRoom() {
+    planner_.applyChanges(box(Vec3(-5.1, -3.1, 0.0), Vec3(5.1, -3.0, 3.0), Occupancy::Occupied));
+    planner_.applyChanges(box(Vec3(-5.1, 3.0, 0.0), Vec3(5.1, 3.1, 3.0), Occupancy::Occupied));
+    planner_.applyChanges(box(Vec3(-5.1, -3.0, 0.0), Vec3(-5.0, 3.0, 3.0), Occupancy::Occupied));
+    planner_.applyChanges(box(Vec3(5.0, -3.0, 0.0), Vec3(5.1, 3.0, 3.0), Occupancy::Occupied));
+    planner_.applyChanges(box(Vec3(-5, -3, 2.0), Vec3(5, 3, 2.1), Occupancy::Occupied));
+  }
+  static mapping::ObjectSummary object(int id) {
+    mapping::ObjectSummary o;
+    o.id = id;
+    o.label = "crate";
+    o.W_box = Aabb3::fromMinMax(Vec3(1.0, -0.4, 0.0), Vec3(1.8, 0.4, 0.8));
+    for (double x = 1.05; x < 1.8; x += 0.1) {
+      for (double y = -0.35; y < 0.4; y += 0.1) {
+        for (double z = 0.05; z < 0.8; z += 0.1) o.W_voxels.emplace_back(x, y, z);
+      }
+    }
+    o.sectors.assign(8, {});
+    o.observations = 3;
+    o.confirmed = true;
+    return o;
+  }
+  Plan cycle(Pose2 robot, TimeNs t, std::span<const mapping::ObjectSummary> objects = {}) {
+    PlanInput in;
+    in.robot = robot;
+    in.stamp = t;
+    in.objects = objects;
+    return planner_.plan(in);
+  }
+  Planner planner_;
+};
+
+TEST_F(PlannerTest, PlansAPathToAViewpointWhileFrontierRemains) {
+  openRoom();
+  Plan p;
+  for (int i = 0; i < 3; ++i) p = cycle(Pose2{-3, 0, 0}, i * 100 * kNsPerMs);
+  ASSERT_EQ(p.status, PlanStatus::Path) << (p.events.empty() ? "" : p.events.back().reason);
+  EXPECT_FALSE(p.exploration_complete);
+  ASSERT_GE(p.path.size(), 2u);
+  EXPECT_NEAR(p.path.front().p.x(), -3.0, 1e-9);
+  EXPECT_FALSE(p.viewpoints.empty());
+  EXPECT_EQ(p.order.size(), p.viewpoints.size());
+  EXPECT_GT(p.stats.frontier_cells, 0u);
+  EXPECT_GT(p.path_length_m, 0.0);
+}
+
+TEST_F(PlannerTest, ExplorationIsCompleteInAClosedKnownRoom) {
+  openRoom();
+  closeRoom();
+  Plan p;
+  for (int i = 0; i < 3; ++i) p = cycle(Pose2{-3, 0, 0}, i * 100 * kNsPerMs);
+  EXPECT_EQ(p.status, PlanStatus::Complete);
+  EXPECT_TRUE(p.exploration_complete);
+}
+
+TEST_F(PlannerTest, SemanticViewpointsAreRemovedOnceTheirSectorIsObservedAboveTObs) {
+  openRoom();
+  closeRoom();
+  std::vector<mapping::ObjectSummary> objs = {object(4)};
+  planner_.applyChanges(box(Vec3(1.0, -0.4, 0.1), Vec3(1.8, 0.4, 0.8), Occupancy::Occupied));
+  Plan p = cycle(Pose2{-3, 0, 0}, 0, objs);
+  ASSERT_EQ(p.status, PlanStatus::Path);
+  int semantic = 0;
+  for (const auto& vp : p.viewpoints) semantic += vp.kind == ViewpointKind::Semantic;
+  EXPECT_EQ(semantic, 8);  // one per sector, in a closed room with no frontier left
+  for (auto& s : objs[0].sectors) {
+    s.observed = true;
+    s.best_score = 5000;
+  }
+  p = cycle(Pose2{-3, 0, 0}, 100 * kNsPerMs, objs);
+  EXPECT_EQ(p.status, PlanStatus::Complete);
+  int removed = 0;
+  for (const auto& e : p.events) removed += e.what == "semantic_removed";
+  EXPECT_EQ(removed, 8);
+}
+
+TEST_F(PlannerTest, AViewpointWhoseCellBecomesOccupiedIsReselected) {
+  openRoom();
+  closeRoom();
+  std::vector<mapping::ObjectSummary> objs = {object(4)};
+  planner_.applyChanges(box(Vec3(1.0, -0.4, 0.1), Vec3(1.8, 0.4, 0.8), Occupancy::Occupied));
+  Plan p = cycle(Pose2{-3, 0, 0}, 0, objs);
+  // The viewpoint of sector 0 (towards +x) lies on the +x side of the crate.
+  Vec2 vp0(0, 0);
+  for (const auto& vp : p.viewpoints) {
+    for (std::size_t i = 0; i < vp.sectors.size(); ++i) {
+      if (vp.sectors[i] == 0) vp0 = vp.p;
+    }
+  }
+  ASSERT_GT(vp0.x(), 1.8);
+  // Something appears right there.
+  planner_.applyChanges(box(Vec3(vp0.x() - 0.1, vp0.y() - 0.1, 0.1),
+                            Vec3(vp0.x() + 0.1, vp0.y() + 0.1, 1.0), Occupancy::Occupied));
+  p = cycle(Pose2{-3, 0, 0}, 100 * kNsPerMs, objs);
+  bool reselected = false;
+  for (const auto& e : p.events) reselected = reselected || e.what == "semantic_reselected";
+  EXPECT_TRUE(reselected);
+  for (const auto& vp : p.viewpoints) {
+    for (std::size_t i = 0; i < vp.sectors.size(); ++i) {
+      if (vp.sectors[i] == 0) {
+        EXPECT_GT((vp.p - vp0).norm(), 0.2);
+        EXPECT_FALSE(planner_.grid().blockedAt(vp.p, Clearance::Turn));
+      }
+    }
+  }
+}
+
+TEST_F(PlannerTest, NoPathWhenTheRobotIsWalledIn) {
+  openRoom();
+  // A tight box of walls around the robot's position, viewpoints outside.
+  planner_.applyChanges(box(Vec3(-3.8, -0.8, 0.1), Vec3(-2.2, -0.7, 1.0), Occupancy::Occupied));
+  planner_.applyChanges(box(Vec3(-3.8, 0.7, 0.1), Vec3(-2.2, 0.8, 1.0), Occupancy::Occupied));
+  planner_.applyChanges(box(Vec3(-3.8, -0.8, 0.1), Vec3(-3.7, 0.8, 1.0), Occupancy::Occupied));
+  planner_.applyChanges(box(Vec3(-2.3, -0.8, 0.1), Vec3(-2.2, 0.8, 1.0), Occupancy::Occupied));
+  Plan p;
+  for (int i = 0; i < 2; ++i) p = cycle(Pose2{-3, 0, 0}, i * 100 * kNsPerMs);
+  EXPECT_EQ(p.status, PlanStatus::NoPath);
+  ASSERT_FALSE(p.events.empty());
+  EXPECT_EQ(p.events.back().what, "no_path");
+}
+
+TEST_F(PlannerTest, IsDeterministicForTheSameSeedAndInput) {
+  openRoom();
+  Planner other(config(), husky());
+  other.applyChanges(box(Vec3(-5, -3, 0.1), Vec3(5, 3, 2.0), Occupancy::Free));
+  other.applyChanges(box(Vec3(-5, -3, 0.0), Vec3(5, 3, 0.1), Occupancy::Occupied));
+  for (int i = 0; i < 3; ++i) {
+    PlanInput in;
+    in.robot = Pose2{-3, 0, 0};
+    in.stamp = i * 100 * kNsPerMs;
+    const Plan a = planner_.plan(in);
+    const Plan b = other.plan(in);
+    ASSERT_EQ(a.path.size(), b.path.size());
+    for (std::size_t k = 0; k < a.path.size(); ++k) EXPECT_EQ(a.path[k].p, b.path[k].p);
+    EXPECT_EQ(a.order, b.order);
+  }
+}
+
+}  // namespace
+}  // namespace vantage::planning
