@@ -7,7 +7,14 @@
 #include <vector>
 
 #include "core/common/config_fields.h"
+#include "core/control/path_follower.h"
+#include "core/geometry/sectors.h"
+#include "core/planning/planner.h"
+#include "core/planning/saesm.h"
 #include "core/robot/profile.h"
+#include "firmware/dds/dds_node.h"
+#include "firmware/mission/pipeline.h"
+#include "tools/sim/simulator.h"
 
 namespace vantage {
 
@@ -87,20 +94,118 @@ struct SchedulerSettings {
   }
 };
 
+// The safety task (100 Hz): SAESM, path following, the stops.
+struct SafetySettings {
+  double lidar_timeout_ms = 400;   // stop when the newest scan is older than this
+  double odom_timeout_ms = 200;    // stop when the newest odometry is older than this
+  double stop_margin_m = 0.1;      // obstacle stop: body + this along the motion (safe distance)
+  double stop_lookahead_s = 0.6;   // how far ahead along the motion the body is checked
+  double unknown_speed_mps = 0.0;  // speed cap where the path is unverified (0 = slow profile)
+  control::FollowerConfig follower;
+  planning::SaesmConfig saesm;
+
+  template <class V>
+  void visit(V& v) {
+    v.field("lidar_timeout_ms", lidar_timeout_ms, "stop when the LiDAR is older than this",
+            cfg::Range{50, 10000}, "ms");
+    v.field("odom_timeout_ms", odom_timeout_ms, "stop when odometry is older than this",
+            cfg::Range{10, 10000}, "ms");
+    v.field("stop_margin_m", stop_margin_m, "obstacle stop margin around the body",
+            cfg::Range{0, 1}, "m");
+    v.field("stop_lookahead_s", stop_lookahead_s, "time ahead the body is checked along the motion",
+            cfg::Range{0, 5}, "s");
+    v.field("unknown_speed_mps", unknown_speed_mps,
+            "speed cap on unverified path parts (0 = the profile's slow speed)", cfg::Range{0, 5},
+            "m/s");
+    v.section("follower", follower);
+    v.section("saesm", saesm);
+  }
+};
+
+struct OutputSettings {
+  double checkpoint_period_s = 30;  // maps and logs are rewritten atomically this often
+  bool report = true;               // report.html (with the cloud renders)
+  double topdown_px_per_m = 20;
+  double trajectory_rate_hz = 10;
+
+  template <class V>
+  void visit(V& v) {
+    v.field("checkpoint_period_s", checkpoint_period_s, "checkpoint period (0 = only at the end)",
+            cfg::Range{0, 3600}, "s");
+    v.field("report", report, "write report.html");
+    v.field("topdown_px_per_m", topdown_px_per_m, "top-down map scale", cfg::Range{1, 200},
+            "px/m");
+    v.field("trajectory_rate_hz", trajectory_rate_hz, "trajectory.csv rate", cfg::Range{0.1, 100},
+            "Hz");
+  }
+};
+
+// Real sensors (platform hil | robot).
+struct HardwareSettings {
+  std::string ouster_metadata;  // metadata JSON of the sensor (file); required on a robot
+  std::string ouster_bind = "0.0.0.0";
+  int ouster_lidar_port = 7502;
+  int ouster_imu_port = 7503;
+  std::string camera_source = "dds";  // dds | a video file, image sequence or stream URL
+
+  template <class V>
+  void visit(V& v) {
+    v.field("ouster_metadata", ouster_metadata, "Ouster metadata JSON file");
+    v.field("ouster_bind", ouster_bind, "address the lidar UDP socket binds to");
+    v.field("ouster_lidar_port", ouster_lidar_port, "lidar UDP port", cfg::Range{1, 65535}, "");
+    v.field("ouster_imu_port", ouster_imu_port, "IMU UDP port", cfg::Range{1, 65535}, "");
+    v.field("camera_source", camera_source, "dds or an OpenCV VideoCapture source");
+  }
+};
+
 struct VantageConfig {
   std::uint64_t seed = 1;
+  // The mission settings of §V-A, each set once here and handed to every component that
+  // needs it (setting a component's own copy to something else is an error).
+  double resolution_m = 0.1;
+  double effective_range_m = 8.0;
+  double safe_distance_m = 0.1;
+  SectorConfig sectors;
   MissionSettings mission;
   RobotProfile robot;
   SchedulerSettings scheduler;
+  MappingSettings mapping;
+  planning::PlannerConfig planning;
+  SafetySettings safety;
+  sim::SimConfig sim;
+  dds::DdsConfig dds;
+  OutputSettings output;
+  HardwareSettings hardware;
 
   template <class V>
   void visit(V& v) {
     v.field("seed", seed, "seed of every random generator", cfg::Range{0, 9.007e15}, "");
+    v.field("resolution_m", resolution_m, "occupancy, object model and ground-truth voxel",
+            cfg::Range{0.02, 1}, "m");
+    v.field("effective_range_m", effective_range_m, "effective LiDAR mapping range",
+            cfg::Range{0.5, 200}, "m");
+    v.field("safe_distance_m", safe_distance_m, "safe distance around the body",
+            cfg::Range{0, 2}, "m");
+    v.section("sectors", sectors);
     v.section("mission", mission);
     v.section("robot", robot);
     v.section("scheduler", scheduler);
+    v.section("mapping", mapping);
+    v.section("planning", planning);
+    v.section("safety", safety);
+    v.section("sim", sim);
+    v.section("dds", dds);
+    v.section("output", output);
+    v.section("hardware", hardware);
   }
 };
+
+namespace cfg {
+class Source;
+}
+// Hands the mission-wide settings (resolution, effective range, safe distance, sectors, seed,
+// robot) to every component; throws cfg::Error when a component's copy was set differently.
+void deriveMissionSettings(const cfg::Source& src, VantageConfig& cfg);
 
 // Loads a mission file: a `robot: <name>` reference is replaced by config/robots/<name>.yaml
 // (searched next to the mission's config/ folder), then overrides ("a.b=v") apply. Overrides

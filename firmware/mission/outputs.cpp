@@ -1,0 +1,344 @@
+#include "firmware/mission/outputs.h"
+
+#include <spdlog/spdlog.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+
+#include "core/mapping/ply.h"
+#include "core/mapping/semantic_cloud.h"
+#include "core/metrics/cloud_metrics.h"
+#include "core/metrics/map_completeness.h"
+#include "core/metrics/object_metrics.h"
+#include "firmware/output/atomic_file.h"
+#include "firmware/output/cloud_render.h"
+#include "firmware/output/report.h"
+#include "firmware/output/sha256.h"
+
+namespace vantage {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string fmt(const char* f, double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+std::string safeName(const std::string& s) {
+  std::string o;
+  for (char c : s) o += (std::isalnum(static_cast<unsigned char>(c)) || c == '_') ? c : '_';
+  return o;
+}
+
+cv::Scalar labelColour(const std::string& label) {
+  static const std::map<std::string, cv::Scalar> k = {
+      {"chair", {40, 90, 230}},         {"forklift", {0, 170, 255}},
+      {"robot_arm", {200, 60, 160}},    {"window_frame", {230, 150, 40}},
+      {"work_platform", {60, 160, 60}}, {"traffic_cone", {0, 100, 255}}};
+  auto it = k.find(label);
+  if (it != k.end()) return it->second;
+  const std::size_t h = std::hash<std::string>{}(label);
+  return cv::Scalar(60 + h % 160, 60 + (h / 160) % 160, 60 + (h / 25600) % 160);
+}
+
+void writeImage(const std::string& path, const cv::Mat& img, const std::string& ext) {
+  std::vector<std::uint8_t> buf;
+  std::vector<int> params;
+  if (ext == ".jpg") params = {cv::IMWRITE_JPEG_QUALITY, 90};
+  if (!cv::imencode(ext, img, buf, params)) throw std::runtime_error("cannot encode " + path);
+  out::writeFileAtomic(path, std::string_view(reinterpret_cast<const char*>(buf.data()),
+                                              buf.size()));
+}
+
+// Plan view: free / occupied / unknown columns in the body's height band, the driven path
+// coloured by time, the objects with their ids, the last plan's viewpoints.
+cv::Mat renderTopdown(const OutputInputs& in, const mapping::LabelledCloud* cloud) {
+  const auto& map = in.pipeline->occupancy();
+  const double res = map.resolution();
+  Aabb3 b = map.knownBounds();
+  if (in.gt) {
+    // Cover the whole reachable floor as well.
+    b.extend(Vec3(in.gt->floor_origin_x, in.gt->floor_origin_y, 0));
+    b.extend(Vec3(in.gt->floor_origin_x + in.gt->floor_cols * in.gt->floor_resolution_m,
+                  in.gt->floor_origin_y + in.gt->floor_rows * in.gt->floor_resolution_m, 0));
+  }
+  if (b.empty()) b = Aabb3::fromMinMax(Vec3(-5, -5, 0), Vec3(5, 5, 1));
+  const double ppm = in.cfg->output.topdown_px_per_m;
+  const double margin = 1.0;
+  const double x0 = b.min.x() - margin, y0 = b.min.y() - margin;
+  const int W = std::max(64, static_cast<int>((b.max.x() - b.min.x() + 2 * margin) * ppm));
+  const int H = std::max(64, static_cast<int>((b.max.y() - b.min.y() + 2 * margin) * ppm));
+  const int gw = static_cast<int>(std::ceil((W / ppm) / res)) + 1;
+  const int gh = static_cast<int>(std::ceil((H / ppm) / res)) + 1;
+  std::vector<std::uint8_t> col(static_cast<std::size_t>(gw) * gh, 0);  // 0 unknown 1 free 2 occ
+  const double z_lo = 0.1, z_hi = in.cfg->robot.height_m;
+  map.forEachKnown([&](const mapping::CellKey& k, mapping::Occupancy s) {
+    const Vec3 c = map.centerOf(k);
+    if (c.z() < z_lo || c.z() > z_hi) return;
+    const int gx = static_cast<int>((c.x() - x0) / res), gy = static_cast<int>((c.y() - y0) / res);
+    if (gx < 0 || gy < 0 || gx >= gw || gy >= gh) return;
+    std::uint8_t& v = col[static_cast<std::size_t>(gy) * gw + gx];
+    v = std::max<std::uint8_t>(v, s == mapping::Occupancy::Occupied ? 2 : 1);
+  });
+  cv::Mat img(H, W, CV_8UC3, cv::Scalar(205, 205, 205));
+  auto px = [&](double x, double y) {
+    return cv::Point(static_cast<int>((x - x0) * ppm), H - 1 - static_cast<int>((y - y0) * ppm));
+  };
+  for (int gy = 0; gy < gh; ++gy) {
+    for (int gx = 0; gx < gw; ++gx) {
+      const std::uint8_t v = col[static_cast<std::size_t>(gy) * gw + gx];
+      if (v == 0) continue;
+      const cv::Point p0 = px(x0 + gx * res, y0 + (gy + 1) * res);
+      const cv::Point p1 = px(x0 + (gx + 1) * res, y0 + gy * res);
+      cv::rectangle(img, p0, p1, v == 2 ? cv::Scalar(55, 55, 55) : cv::Scalar(255, 255, 255),
+                    cv::FILLED);
+    }
+  }
+  // Object points over the map, then boxes and ids.
+  if (cloud) {
+    for (std::size_t i = 0; i < cloud->size(); ++i) {
+      if (cloud->instance[i] == mapping::kBackgroundInstance) continue;
+      const cv::Scalar c = labelColour(cloud->labels[cloud->label[i]]);
+      const cv::Point p = px(cloud->points[i].x(), cloud->points[i].y());
+      if (p.x >= 0 && p.y >= 0 && p.x < W && p.y < H) {
+        img.at<cv::Vec3b>(p) = cv::Vec3b(c[0], c[1], c[2]);
+      }
+    }
+  }
+  for (const auto& o : in.pipeline->objects().summaries()) {
+    if (!o.confirmed) continue;
+    const cv::Scalar c = labelColour(o.label);
+    cv::rectangle(img, px(o.W_box.min.x(), o.W_box.max.y()), px(o.W_box.max.x(), o.W_box.min.y()),
+                  c, 2);
+    cv::putText(img, "#" + std::to_string(o.id) + " " + o.label,
+                px(o.W_box.min.x(), o.W_box.max.y()) + cv::Point(0, -4), cv::FONT_HERSHEY_SIMPLEX,
+                0.4, c, 1, cv::LINE_AA);
+  }
+  // Viewpoints of the last plan.
+  for (const auto& v : in.last_plan.viewpoints) {
+    const bool sem = v.kind == planning::ViewpointKind::Semantic;
+    cv::circle(img, px(v.p.x(), v.p.y()), sem ? 4 : 3,
+               sem ? cv::Scalar(200, 0, 200) : cv::Scalar(200, 160, 0), 1, cv::LINE_AA);
+  }
+  // Driven path, blue (start) to red (end).
+  const auto& tr = *in.trajectory;
+  for (std::size_t i = 1; i < tr.size(); ++i) {
+    const double t = tr.size() > 1 ? double(i) / double(tr.size() - 1) : 0.0;
+    const cv::Vec3b c = out::colormap(t);
+    cv::line(img, px(tr[i - 1].x, tr[i - 1].y), px(tr[i].x, tr[i].y), cv::Scalar(c[0], c[1], c[2]),
+             2, cv::LINE_AA);
+  }
+  if (!tr.empty()) {
+    cv::circle(img, px(tr.front().x, tr.front().y), 6, cv::Scalar(0, 160, 0), 2, cv::LINE_AA);
+    cv::drawMarker(img, px(tr.back().x, tr.back().y), cv::Scalar(0, 0, 200), cv::MARKER_CROSS, 12,
+                   2);
+  }
+  // Scale bar: 5 m.
+  const cv::Point s0(12, H - 14);
+  cv::line(img, s0, s0 + cv::Point(static_cast<int>(5 * ppm), 0), cv::Scalar(0, 0, 0), 2);
+  cv::putText(img, "5 m", s0 + cv::Point(0, -6), cv::FONT_HERSHEY_SIMPLEX, 0.45,
+              cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  return img;
+}
+
+}  // namespace
+
+std::string describeCollision(const sim::CollisionEvent& e) {
+  char b[200];
+  std::snprintf(b, sizeof b, "body touched %s at (%.2f, %.2f, %.2f), base at (%.2f, %.2f)",
+                e.label.empty() ? "the world" : e.label.c_str(), e.W_point.x(), e.W_point.y(),
+                e.W_point.z(), e.pose.x, e.pose.y);
+  return b;
+}
+
+std::string trajectoryCsv(const std::vector<TrajectoryRow>& rows) {
+  std::string s = "t,x,y,z,yaw,v,state\n";
+  char b[160];
+  for (const auto& r : rows) {
+    std::snprintf(b, sizeof b, "%.3f,%.4f,%.4f,%.4f,%.4f,%.3f,%s\n", toSec(r.t), r.x, r.y, r.z,
+                  r.yaw, r.v, r.state.c_str());
+    s += b;
+  }
+  return s;
+}
+
+nlohmann::json writeOutputs(const OutputInputs& in) {
+  const VantageConfig& cfg = *in.cfg;
+  const fs::path dir(in.out_dir);
+  fs::create_directories(dir / "objects");
+  const MappingPipeline& pl = *in.pipeline;
+  const auto& occ = pl.occupancy();
+
+  // Logs and trajectory.
+  const std::string csv = trajectoryCsv(*in.trajectory);
+  out::writeFileAtomic((dir / "trajectory.csv").string(), std::string_view(csv));
+  out::writeFileAtomic((dir / "events.log").string(), std::string_view(in.events->text()));
+  if (!in.effective_yaml.empty()) {
+    out::writeFileAtomic((dir / "config.yaml").string(), std::string_view(in.effective_yaml));
+  }
+  out::writeFileAtomic((dir / "occupancy.bt").string(),
+                       [&](std::ostream& o) { occ.writeBinaryOctomap(o); });
+
+  // Dense clouds: background and one per confirmed object.
+  const mapping::LabelledCloud scene = mapping::extractSceneCloud(pl.dense(), pl.objects());
+  const mapping::LabelledCloud background = scene.subset(mapping::kBackgroundInstance);
+  out::writeFileAtomic((dir / "background.ply").string(),
+                       [&](std::ostream& o) { mapping::writePly(o, background); });
+
+  std::vector<out::ReportObject> report_objects;
+  std::vector<Vec3f> object_points;
+  const auto summaries = pl.objects().summaries();
+  const int M = cfg.sectors.count;
+  for (const auto& model : pl.objects().models()) {
+    if (!model.confirmed()) continue;
+    const std::string name = std::to_string(model.id()) + "_" + safeName(model.label());
+    const mapping::LabelledCloud cloud = scene.subset(model.id());
+    out::writeFileAtomic((dir / "objects" / (name + ".ply")).string(),
+                         [&](std::ostream& o) { mapping::writePly(o, cloud); });
+    object_points.insert(object_points.end(), cloud.points.begin(), cloud.points.end());
+    out::ReportObject ro;
+    ro.id = model.id();
+    ro.label = model.label();
+    ro.points = cloud.size();
+    fs::create_directories(dir / "objects" / name);
+    for (int m = 0; m < M; ++m) {
+      const mapping::Keyframe* kf = model.keyframeKept(m) ? model.keyframe(m) : nullptr;
+      std::string rel;
+      if (kf && !kf->image.empty()) {
+        rel = "objects/" + name + "/sector_" + std::to_string(m) + ".jpg";
+        writeImage((dir / rel).string(), kf->image, ".jpg");
+      }
+      ro.sector_jpgs.push_back(rel);
+    }
+    if (cfg.output.report) {
+      ro.cloud_png = "objects/" + name + ".png";
+      writeImage((dir / ro.cloud_png).string(), out::renderCloud(cloud.points), ".png");
+    }
+    report_objects.push_back(std::move(ro));
+  }
+
+  // Figures.
+  nlohmann::json s;
+  s["scene"] = cfg.sim.scene;
+  s["mission"] = cfg.mission.name;
+  s["planner"] = cfg.planning.planner + (cfg.planning.aggressive ? "" : "-noagc");
+  s["robot"] = cfg.robot.name;
+  s["seed"] = cfg.seed;
+  s["status"] = in.status;
+  s["failure"] = in.failure.empty() ? nlohmann::json(nullptr) : nlohmann::json(in.failure);
+  s["runtime_s"] = toSec(in.complete_time >= 0 ? in.complete_time : in.end);
+  s["sim_time_s"] = toSec(in.end);
+  s["path_length_m"] = in.path_length_m;
+  s["collisions"] = in.collisions;
+  s["recoveries"] = in.recoveries;
+  s["vp_expected"] = in.vp.expected;
+  s["vp_observed"] = in.vp.observedExpected();
+  s["vp_completeness"] =
+      in.vp.expected > 0 ? double(in.vp.observedExpected()) / in.vp.expected : 1.0;
+  s["map_completeness"] = nullptr;
+  s["objects"] = {{"gt", 0}, {"mapped", 0}, {"false_positive", 0}};
+  if (in.gt) {
+    std::vector<mapping::CellKey> keys;
+    keys.reserve(in.gt->observable.size());
+    in.gt->observable.forEach([&](const Vec3i& k) { keys.push_back(k); });
+    s["map_completeness"] = metrics::mapCompleteness(occ, keys).ratio();
+
+    std::vector<metrics::GtObject> gto;
+    metrics::SurfaceSamples gt_obj;
+    for (const auto& o : in.gt->objects) {
+      metrics::GtObject g;
+      g.id = o.instance;
+      g.label = o.label;
+      g.W_box = o.W_box;
+      for (int m = 0; m < static_cast<int>(o.sector_expected.size()); ++m) {
+        if (o.sector_expected[m]) g.expected_sectors.push_back(m);
+      }
+      gto.push_back(g);
+      gt_obj.points.insert(gt_obj.points.end(), o.points.begin(), o.points.end());
+      gt_obj.normals.insert(gt_obj.normals.end(), o.normals.begin(), o.normals.end());
+    }
+    gt_obj.spacing_m = in.gt->surface_spacing_m;
+    const metrics::ObjectMatching match = metrics::matchObjects(gto, summaries);
+    s["objects"] = {{"gt", match.gt},
+                    {"mapped", match.mapped},
+                    {"matched", match.matched},
+                    {"false_positive", match.false_positive},
+                    {"fragments", match.fragments}};
+    for (auto& ro : report_objects) {
+      for (std::size_t i = 0; i < summaries.size(); ++i) {
+        if (summaries[i].id == ro.id) ro.matched = match.mapped_to_gt[i] >= 0;
+      }
+    }
+    const metrics::VpCompleteness vpm = metrics::vpCompleteness(gto, summaries, match, cfg.sectors);
+    s["vp_completeness_mapping"] = vpm.ratio();
+    if (!gt_obj.points.empty()) {
+      const metrics::CloudAccuracy a = metrics::cloudAccuracy(gt_obj, object_points);
+      s["object_map"] = {{"completeness_2p5cm", a.completeness},
+                         {"mean_error_m", a.mean_error_m},
+                         {"gt_points", a.gt_points},
+                         {"points", a.reconstructed_points}};
+    }
+    metrics::SurfaceSamples gt_bg;
+    gt_bg.points = in.gt->background_points;
+    gt_bg.normals = in.gt->background_normals;
+    gt_bg.spacing_m = in.gt->surface_spacing_m;
+    if (!gt_bg.points.empty()) {
+      const metrics::CloudAccuracy a = metrics::cloudAccuracy(gt_bg, background.points);
+      s["background_map"] = {{"completeness_2p5cm", a.completeness},
+                             {"mean_error_m", a.mean_error_m},
+                             {"gt_points", a.gt_points},
+                             {"points", a.reconstructed_points}};
+    }
+  }
+  const auto& dense = pl.dense();
+  s["memory"] = {
+      {"dense_bytes_per_occupied_voxel",
+       dense.numVoxels() ? double(dense.memoryBytes()) / double(dense.numVoxels()) : 0.0},
+      {"dense_points", dense.numStored()},
+      {"dense_voxels", dense.numVoxels()},
+      {"dense_bytes", dense.memoryBytes()},
+      {"occupied_voxels", occ.numOccupied()},
+      {"free_voxels", occ.numFree()}};
+  nlohmann::json tasks = nlohmann::json::object();
+  for (const auto& p : in.perf) {
+    tasks[p.name] = {{"runs", p.runs},
+                     {"overruns", p.overruns},
+                     {"slips", p.slips},
+                     {"p50_ms", p.exec.quantile(0.5) * 1e-6},
+                     {"p99_ms", p.exec.quantile(0.99) * 1e-6},
+                     {"max_ms", p.exec.max() * 1e-6},
+                     {"budget_ms", p.budget_ns * 1e-6}};
+  }
+  s["tasks"] = tasks;
+  const auto& c = pl.counters();
+  s["mapping"] = {{"scans", c.scans},
+                  {"incomplete_scans", c.incomplete_scans},
+                  {"frames", c.frames},
+                  {"frames_fused", c.frames_fused},
+                  {"measurements", c.measurements}};
+  s["wall_s"] = in.wall_s;
+  s["realtime_factor"] = in.wall_s > 0 ? toSec(in.end) / in.wall_s : 0.0;
+  s["trajectory_sha256"] = out::sha256Hex(csv);
+  out::writeFileAtomic((dir / "summary.json").string(), std::string_view(s.dump(2) + "\n"));
+
+  // Top-down map and the report.
+  writeImage((dir / "topdown.png").string(), renderTopdown(in, &scene), ".png");
+  if (cfg.output.report) {
+    out::ReportData r;
+    r.summary = s;
+    r.topdown_png = "topdown.png";
+    r.objects = std::move(report_objects);
+    r.events = in.events->lines();
+    out::writeFileAtomic((dir / "report.html").string(),
+                         std::string_view(out::renderReportHtml(r, dir.string())));
+  }
+  return s;
+}
+
+}  // namespace vantage

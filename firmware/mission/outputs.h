@@ -1,0 +1,49 @@
+// The outputs of a mission (DESIGN.md "Outputs"): summary.json with the figures, trajectory,
+// events, occupancy.bt, dense clouds as PLY, sector keyframes, top-down map and report.html —
+// each written atomically. Also used for checkpoints during the run.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "core/planning/plan.h"
+#include "firmware/mission/events.h"
+#include "firmware/mission/mission_state.h"
+#include "firmware/mission/pipeline.h"
+#include "firmware/settings.h"
+#include "scheduler/perf.h"
+#include "tools/sim/ground_truth.h"
+
+namespace vantage {
+
+struct OutputInputs {
+  const VantageConfig* cfg = nullptr;
+  std::string out_dir;
+  std::string effective_yaml;
+  std::string status;
+  std::string failure;
+  TimeNs end = 0;
+  TimeNs complete_time = -1;
+  double wall_s = 0;
+  const MappingPipeline* pipeline = nullptr;
+  const sim::GroundTruth* gt = nullptr;  // null off the simulator
+  VpStatus vp;
+  const EventLog* events = nullptr;
+  const std::vector<TrajectoryRow>* trajectory = nullptr;
+  double path_length_m = 0;
+  std::vector<sched::TaskPerf> perf;
+  std::size_t recoveries = 0;
+  std::size_t collisions = 0;
+  planning::Plan last_plan;
+};
+
+// Writes everything and returns summary.json's content.
+nlohmann::json writeOutputs(const OutputInputs& in);
+
+// trajectory.csv text (fixed formatting: its SHA-256 is the run's fingerprint).
+std::string trajectoryCsv(const std::vector<TrajectoryRow>& rows);
+
+std::string describeCollision(const sim::CollisionEvent& e);
+
+}  // namespace vantage

@@ -1,0 +1,110 @@
+#include "firmware/mission/pipeline.h"
+
+#include <algorithm>
+#include <limits>
+
+namespace vantage {
+
+MappingPipeline::MappingPipeline(const MappingSettings& settings, const RobotProfile& robot,
+                                 const SectorConfig& sectors)
+    : settings_(settings),
+      robot_(robot),
+      T_B_S_(robot.lidar.pose()),
+      poses_(10 * kNsPerSec),
+      occupancy_(settings.occupancy),
+      dense_(settings.dense),
+      objects_(settings.objects, sectors) {}
+
+void MappingPipeline::addOdometry(const Odometry& odom) {
+  if (!poses_.push(odom.stamp, odom.T_W_B)) ++counters_.odometry_rejected;
+}
+
+void MappingPipeline::addScan(const LidarScan& scan) {
+  ++counters_.scans;
+  if (!scan.complete) ++counters_.incomplete_scans;
+  auto reg = std::make_shared<mapping::RegisteredScan>(mapping::registerScan(
+      scan, poses_, T_B_S_, settings_.occupancy.min_range_m, 60 * kNsPerMs));
+  counters_.columns_without_pose += reg->columns_without_pose;
+  counters_.points += reg->size();
+  if (!reg->empty()) {
+    occupancy_.insertScan(reg->W_origins, reg->W_points);
+    dense_.insert(*reg);
+    recent_.push_back(reg);
+    while (recent_.size() > 3) recent_.pop_front();
+  }
+  fusePending(/*flush_old=*/true, reg->empty() ? scan.stamp() : reg->t_end_ns);
+}
+
+void MappingPipeline::addFrame(const CameraFrame& frame, const DetectionFrame& detections) {
+  ++counters_.frames;
+  pending_.push_back({frame, detections});
+  fusePending(/*flush_old=*/false, 0);
+}
+
+void MappingPipeline::fusePending(bool flush_old, TimeNs now) {
+  const auto wait = static_cast<DurationNs>(settings_.max_frame_wait_ms * 1e6);
+  while (!pending_.empty()) {
+    const PendingFrame& f = pending_.front();
+    const TimeNs tf = f.frame.stamp;
+    // The best scan is the one whose sweep contains the frame time; a scan that ended before
+    // the frame is only good enough once no later scan can come in time.
+    std::shared_ptr<const mapping::RegisteredScan> best;
+    DurationNs best_off = std::numeric_limits<DurationNs>::max();
+    bool covered_later = false;
+    for (const auto& s : recent_) {
+      const DurationNs off = s->timeOffset(tf);
+      if (off < best_off) {
+        best_off = off;
+        best = s;
+      }
+      covered_later = covered_later || s->t_end_ns >= tf;
+    }
+    const bool too_old = flush_old && now - tf > wait;
+    if (best && (best_off == 0 || covered_later || too_old)) {
+      fuse(f, *best);
+      pending_.pop_front();
+      continue;
+    }
+    if (too_old) {  // no scan at all: nothing to fuse with
+      ++counters_.frames_dropped;
+      pending_.pop_front();
+      continue;
+    }
+    break;
+  }
+  while (pending_.size() > 8) {  // never hold more than a few seconds of frames
+    pending_.pop_front();
+    ++counters_.frames_dropped;
+  }
+}
+
+void MappingPipeline::fuse(const PendingFrame& f, const mapping::RegisteredScan& scan) {
+  mapping::FusionResult r = mapping::fuse(scan, f.frame, f.detections, poses_, settings_.fusion);
+  if (r.status != mapping::FusionStatus::Ok) {
+    ++counters_.frames_dropped;
+    return;
+  }
+  ++counters_.frames_fused;
+  counters_.measurements += r.measurements.size();
+  if (r.measurements.empty()) return;
+  objects_.integrate(r.measurements);
+  for (auto& m : r.measurements) measurements_.push_back(std::move(m));
+}
+
+std::vector<mapping::Measurement> MappingPipeline::takeMeasurements() {
+  std::vector<mapping::Measurement> out;
+  out.swap(measurements_);
+  return out;
+}
+
+MapSnapshot MappingPipeline::snapshot(TimeNs now) const {
+  MapSnapshot s;
+  s.stamp = now;
+  s.version = occupancy_.version();
+  s.occupancy = occupancy_.snapshot();
+  s.objects = objects_.summaries();
+  s.scans = counters_.scans;
+  return s;
+}
+
+}  // namespace vantage

@@ -1,0 +1,108 @@
+// The mapping task's pipeline (§IV-A, §IV-B): registers each LiDAR scan with the pose at every
+// column's time, integrates it into the occupancy map and the dense cloud, and fuses the camera
+// frames it covers into the object models. Owned by the mapping task; others see snapshots.
+#pragma once
+
+#include <deque>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/common/config_fields.h"
+#include "core/geometry/pose_history.h"
+#include "core/geometry/sectors.h"
+#include "core/mapping/dense_cloud.h"
+#include "core/mapping/fusion.h"
+#include "core/mapping/object_mapper.h"
+#include "core/mapping/occupancy_map.h"
+#include "core/mapping/registered_scan.h"
+#include "core/robot/profile.h"
+#include "core/sensors/camera_frame.h"
+#include "core/sensors/lidar_scan.h"
+#include "core/sensors/odometry.h"
+
+namespace vantage {
+
+struct MappingSettings {
+  mapping::OccupancyConfig occupancy;
+  mapping::DenseCloudConfig dense;
+  mapping::FusionConfig fusion;
+  mapping::ObjectModelConfig objects;
+  double max_frame_wait_ms = 300;  // a frame no scan covers within this is fused with the nearest
+
+  template <class V>
+  void visit(V& v) {
+    v.section("occupancy", occupancy);
+    v.section("dense", dense);
+    v.section("fusion", fusion);
+    v.section("objects", objects);
+    v.field("max_frame_wait_ms", max_frame_wait_ms,
+            "longest a camera frame waits for the scan that covers its time", cfg::Range{0, 5000},
+            "ms");
+  }
+};
+
+// What the planner and the safety task read: an immutable, consistent view.
+struct MapSnapshot {
+  TimeNs stamp = 0;
+  std::uint64_t version = 0;  // occupancy map version
+  std::shared_ptr<const mapping::OccupancyMap> occupancy;
+  std::vector<mapping::ObjectSummary> objects;
+  std::uint64_t scans = 0;
+};
+
+struct PipelineCounters {
+  std::uint64_t scans = 0;
+  std::uint64_t incomplete_scans = 0;
+  std::uint64_t points = 0;
+  std::uint64_t columns_without_pose = 0;
+  std::uint64_t frames = 0;
+  std::uint64_t frames_fused = 0;
+  std::uint64_t frames_dropped = 0;
+  std::uint64_t measurements = 0;
+  std::uint64_t odometry_rejected = 0;
+};
+
+class MappingPipeline {
+ public:
+  MappingPipeline(const MappingSettings& settings, const RobotProfile& robot,
+                  const SectorConfig& sectors);
+
+  // Pose of the body; out-of-order stamps are rejected and counted.
+  void addOdometry(const Odometry& odom);
+  // Registers and integrates one scan, then fuses the frames it covers.
+  void addScan(const LidarScan& scan);
+  // Buffers a frame with its detections until a scan covers its time.
+  void addFrame(const CameraFrame& frame, const DetectionFrame& detections);
+
+  MapSnapshot snapshot(TimeNs now) const;
+  const mapping::OccupancyMap& occupancy() const { return occupancy_; }
+  const mapping::DenseCloud& dense() const { return dense_; }
+  const mapping::ObjectMapper& objects() const { return objects_; }
+  const PoseHistory& poses() const { return poses_; }
+  const PipelineCounters& counters() const { return counters_; }
+  // The measurements fused since the last call (the mission records observations with them).
+  std::vector<mapping::Measurement> takeMeasurements();
+
+ private:
+  struct PendingFrame {
+    CameraFrame frame;
+    DetectionFrame detections;
+  };
+  void fusePending(bool flush_old, TimeNs now);
+  void fuse(const PendingFrame& f, const mapping::RegisteredScan& scan);
+
+  MappingSettings settings_;
+  RobotProfile robot_;
+  Pose3 T_B_S_;
+  PoseHistory poses_;
+  mapping::OccupancyMap occupancy_;
+  mapping::DenseCloud dense_;
+  mapping::ObjectMapper objects_;
+  std::deque<std::shared_ptr<const mapping::RegisteredScan>> recent_;
+  std::deque<PendingFrame> pending_;
+  std::vector<mapping::Measurement> measurements_;
+  PipelineCounters counters_;
+};
+
+}  // namespace vantage
