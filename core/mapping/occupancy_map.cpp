@@ -20,6 +20,7 @@
 #include <limits>
 #include <ostream>
 #include <stdexcept>
+#include <utility>
 
 #include "core/mapping/occupancy_journal.h"
 #include "core/mapping/voxel_block_table.h"
@@ -51,7 +52,39 @@ int localIndex(int x, int y, int z) {
 
 struct Block {
   Block() { std::fill(std::begin(lo), std::end(lo), kUnknown); }
-  float lo[kCells];  // log-odds, NaN = unknown; index = localIndex()
+  Block(const Block& o) : refs(1) { std::copy(std::begin(o.lo), std::end(o.lo), std::begin(lo)); }
+  Block& operator=(const Block&) = delete;
+
+  std::atomic<std::uint32_t> refs{1};  // owners (maps, copies, snapshots); see BlockRef
+  float lo[kCells];                    // log-odds, NaN = unknown; index = localIndex()
+};
+
+// Shared ownership of a block, intrusive so that the copy-on-write test can be an acquire load:
+// when a snapshot on another thread drops the last other reference (a release in fetch_sub),
+// the writer that then sees a count of 1 is ordered after all of that snapshot's reads.
+// (shared_ptr::use_count() is a relaxed load, and a fence after it is not understood by TSan.)
+class BlockRef {
+ public:
+  BlockRef() = default;
+  explicit BlockRef(Block* b) : b_(b) {}
+  BlockRef(const BlockRef& o) : b_(o.b_) {
+    if (b_) b_->refs.fetch_add(1, std::memory_order_relaxed);
+  }
+  BlockRef(BlockRef&& o) noexcept : b_(std::exchange(o.b_, nullptr)) {}
+  BlockRef& operator=(BlockRef o) noexcept {
+    std::swap(b_, o.b_);
+    return *this;
+  }
+  ~BlockRef() {
+    if (b_ && b_->refs.fetch_sub(1, std::memory_order_acq_rel) == 1) delete b_;
+  }
+  bool unique() const { return b_->refs.load(std::memory_order_acquire) == 1; }
+  Block* get() const { return b_; }
+  Block& operator*() const { return *b_; }
+  Block* operator->() const { return b_; }
+
+ private:
+  Block* b_ = nullptr;
 };
 
 // A block's marks from the current scan, merged over windows.
@@ -274,7 +307,7 @@ struct OccupancyMap::Impl {
 
   VoxelBlockTable table;  // packed block key → index into keys/blocks
   std::vector<Eigen::Vector3i> block_keys;
-  std::vector<std::shared_ptr<Block>> blocks;  // shared copy-on-write with copies/snapshots
+  std::vector<BlockRef> blocks;  // shared copy-on-write with copies/snapshots
 
   std::uint64_t version = 0;
   std::size_t num_free = 0;
@@ -353,17 +386,11 @@ struct OccupancyMap::Impl {
       VoxelBlockTable::unpack(packed, bx, by, bz);
       table.insert(packed, i);
       block_keys.emplace_back(bx, by, bz);
-      blocks.push_back(std::make_shared<Block>());
+      blocks.emplace_back(new Block());
       return *blocks.back();
     }
-    std::shared_ptr<Block>& b = blocks[i];
-    if (b.use_count() != 1) {
-      b = std::make_shared<Block>(*b);
-    } else {
-      // The last other owner may just have released it on another thread: order its reads
-      // before our writes (the release happened in the reference count decrement).
-      std::atomic_thread_fence(std::memory_order_acquire);
-    }
+    BlockRef& b = blocks[i];
+    if (!b.unique()) b = BlockRef(new Block(*b));
     return *b;
   }
 
@@ -459,7 +486,7 @@ void OccupancyMap::Impl::markWindow(std::size_t begin, std::size_t end, const fl
     return false;
   };
 #if VANTAGE_OCCUPANCY_AVX2
-  if (cpuHasAvx2()) {
+  if (config.use_simd && cpuHasAvx2()) {
     walkFeedAvx2(refill, w);
   } else {
     walkFeedScalar(refill, w);
@@ -820,8 +847,7 @@ std::size_t OccupancyMap::numBlocks() const { return impl_->blocks.size(); }
 
 std::size_t OccupancyMap::memoryBytes() const {
   const Impl& m = *impl_;
-  return m.blocks.size() * (sizeof(Block) + sizeof(std::shared_ptr<Block>) +
-                            sizeof(Eigen::Vector3i) + 16 /* control block */) +
+  return m.blocks.size() * (sizeof(Block) + sizeof(BlockRef) + sizeof(Eigen::Vector3i)) +
          m.table.bytes();
 }
 

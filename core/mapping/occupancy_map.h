@@ -49,6 +49,9 @@ struct OccupancyConfig {
   // Scratch grid one scan is marked into before it is applied (1 byte per cell). A scan whose
   // rays span a larger box is processed in several windows with the same result.
   std::size_t scan_window_cells = 1 << 24;
+  // Walk four rays at once with AVX2 where the CPU has it (same cells as the portable walk;
+  // off only to test or measure the portable walk).
+  bool use_simd = true;
 
   template <class V>
   void visit(V& v) {
@@ -99,7 +102,8 @@ struct CellChange {
 //
 // Threads: const members never mutate anything (no hidden caches), so any number of threads may
 // query one map at once; insertScan() needs exclusive access, which is why the planner and the
-// safety task read snapshot()s while mapping goes on.
+// safety task read snapshot()s while mapping goes on. The mapping thread takes the snapshot
+// (it is a read of the live map) and hands it over, e.g. through a latest-value channel.
 //
 // Query costs (0.1 m, 8 m range; see tests/bench/mapping_occupancy_bench.cpp for figures):
 //   state(key)        one hash probe + one load, ~5–15 ns

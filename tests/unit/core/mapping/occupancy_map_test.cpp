@@ -7,9 +7,11 @@
 
 #include <cmath>
 #include <map>
+#include <mutex>
 #include <random>
 #include <set>
 #include <sstream>
+#include <thread>
 #include <tuple>
 
 #include "tests/unit/core/mapping/occupancy_scene.h"
@@ -239,6 +241,21 @@ TEST(OccupancyMap, RaysTooLongForAWindowAreWalkedDirectly) {
   EXPECT_EQ(direct.lastScanStats().windows, 0u);
 }
 
+TEST(OccupancyMap, PortableAndSimdWalksGiveTheSameMap) {
+  const synthetic::RoomScene scene;
+  OccupancyConfig portable;
+  portable.use_simd = false;
+  OccupancyMap a, b(portable);
+  for (const Pose3& pose : synthetic::RoomScene::poses()) {
+    const synthetic::SyntheticScan s = scene.scan(pose, 64, 512, 0.01, Vec3(0.1, 0.05, 0.0));
+    a.insertScan(s.origins, s.points);
+    b.insertScan(s.origins, s.points);
+  }
+  EXPECT_EQ(allLogOdds(a), allLogOdds(b));
+  EXPECT_EQ(a.lastScanStats().cells_walked, b.lastScanStats().cells_walked);
+  EXPECT_GT(a.numFree(), 50000u);
+}
+
 TEST(OccupancyMap, JournalListsStateChangesSinceAVersion) {
   OccupancyMap map;
   EXPECT_EQ(map.version(), 0u);
@@ -301,6 +318,57 @@ TEST(OccupancyMap, SnapshotKeepsItsStateWhileTheMapChanges) {
   std::vector<CellChange> changes;
   ASSERT_TRUE(snap->changesSince(0, changes));
   EXPECT_EQ(changes.size(), 11u);
+}
+
+// The mapping task inserts scans and publishes snapshots; another thread reads them meanwhile.
+// Each snapshot must stay internally consistent while the writer copies-on-write (run under
+// VANTAGE_SANITIZE=thread to check for races).
+TEST(OccupancyMap, SnapshotsStayConsistentWhileAnotherThreadMaps) {
+  const synthetic::RoomScene scene;
+  std::vector<synthetic::SyntheticScan> scans;
+  for (int i = 0; i < 12; ++i) {
+    const Pose3 pose = poseFromXyzRpy(-3.0 + 0.8 * i, 0.3 * (i % 3), 0.8, 0, 0, 0.4 * i);
+    scans.push_back(scene.scan(pose, 32, 256, 0.01, Vec3::Zero(), i));
+  }
+  OccupancyMap map;
+  std::mutex mutex;
+  std::shared_ptr<const OccupancyMap> latest = map.snapshot();
+  bool done = false;
+  std::thread writer([&] {
+    for (const synthetic::SyntheticScan& s : scans) {
+      map.insertScan(s.origins, s.points);
+      auto snap = map.snapshot();
+      std::lock_guard<std::mutex> lock(mutex);
+      latest = std::move(snap);
+    }
+    std::lock_guard<std::mutex> lock(mutex);
+    done = true;
+  });
+  std::size_t checked = 0;
+  for (bool finished = false; !finished;) {
+    std::shared_ptr<const OccupancyMap> snap;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      snap = latest;
+      finished = done;
+    }
+    std::size_t free = 0, occupied = 0;
+    snap->forEachKnown(
+        [&](const CellKey&, Occupancy s) { (s == Occupancy::Free ? free : occupied) += 1; });
+    ASSERT_EQ(free, snap->numFree());
+    ASSERT_EQ(occupied, snap->numOccupied());
+    std::vector<CellChange> changes;
+    ASSERT_TRUE(snap->changesSince(0, changes));
+    std::size_t known_from_journal = 0;
+    for (const CellChange& c : changes) {
+      known_from_journal += (c.before == Occupancy::Unknown) - (c.after == Occupancy::Unknown);
+    }
+    ASSERT_EQ(known_from_journal, free + occupied);
+    ++checked;
+  }
+  writer.join();
+  EXPECT_GT(checked, 0u);
+  EXPECT_EQ(latest->version(), scans.size());
 }
 
 TEST(OccupancyMap, CopyIsIndependentOfTheOriginal) {
