@@ -363,8 +363,7 @@ struct OccupancyMap::Impl {
 
   Occupancy classify(float lo) const {
     // NaN (unknown) compares false both ways; so does exactly the threshold (the contract).
-    return lo > threshold_lo ? Occupancy::Occupied
-                             : (lo < threshold_lo ? Occupancy::Free : Occupancy::Unknown);
+    return static_cast<Occupancy>(2 * (lo > threshold_lo) + (lo < threshold_lo));
   }
 
   const Block* findBlock(int bx, int by, int bz) const {

@@ -25,6 +25,8 @@
 namespace vantage::mapping {
 
 enum class Occupancy : std::uint8_t { Unknown = 0, Free = 1, Occupied = 2 };
+static_assert(static_cast<int>(Occupancy::Free) == 1 && static_cast<int>(Occupancy::Occupied) == 2,
+              "Accessor::state() computes the state arithmetically");
 
 using CellKey = Eigen::Vector3i;  // integer cell index: floor(W_p / resolution)
 
@@ -105,12 +107,17 @@ struct CellChange {
 // safety task read snapshot()s while mapping goes on. The mapping thread takes the snapshot
 // (it is a read of the live map) and hands it over, e.g. through a latest-value channel.
 //
-// Query costs (0.1 m, 8 m range; see tests/bench/mapping_occupancy_bench.cpp for figures):
-//   state(key)        one hash probe + one load, ~5–15 ns
-//   Accessor::state   ~1–3 ns when the cell is in the block of the previous query
-//   firstAlong(a, b)  ~2–4 ns per cell walked (Accessor + VoxelRay)
-//   isFrontier        7 state() look-ups
-//   frontierCells()   O(known cells), every frontier cell of the map
+// Costs, thread CPU time on this 2-core development VM (tests/bench/mapping_occupancy_bench.cpp,
+// 128 × 1024 scan of a furnished room, 0.1 m, 8 m, ~9.4 M cell steps, 314 k distinct cells):
+//   insertScan        16–20 ms on known ground, 25–34 ms on new ground (first-touch page
+//                     faults of the new blocks dominate the difference); OctoMap 1.9.7's
+//                     insertPointCloud: ~500 ms on the same scan (≈ 24× slower)
+//   snapshot()        ~20 µs for 1.4 k blocks (O(blocks): one reference count each)
+//   state(key)        ~8 ns at random (one hash probe + one load)
+//   Accessor::state   ~2–3 ns when the cell is in the block of the previous query
+//   VoxelRay + Accessor (information gain rays)  ~6 ns per cell
+//   firstAlong        ~160 ns for a 2 m edge
+//   isFrontier        7 state() look-ups; frontierCells() ~8 ms for 490 k known cells
 class OccupancyMap {
  public:
   static constexpr int kBlockShift = 3;  // blocks of 2^3 = 8 cells per axis
@@ -186,9 +193,9 @@ class OccupancyMap {
    public:
     explicit Accessor(const OccupancyMap& map);
     Occupancy state(const CellKey& key) {
+      // Branch-free: Occupied = 2, Free = 1, Unknown = 0 (NaN and the threshold itself).
       const float lo = logOddsOrNan(key);
-      return lo > threshold_ ? Occupancy::Occupied
-                             : (lo < threshold_ ? Occupancy::Free : Occupancy::Unknown);
+      return static_cast<Occupancy>(2 * (lo > threshold_) + (lo < threshold_));
     }
     // NaN for unknown cells.
     float logOddsOrNan(const CellKey& key) {

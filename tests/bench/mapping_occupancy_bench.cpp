@@ -5,7 +5,8 @@
 #include <benchmark/benchmark.h>
 #include <octomap/OcTree.h>
 
-#include <chrono>
+#include <time.h>
+
 #include <random>
 
 #include "core/mapping/occupancy_map.h"
@@ -107,7 +108,15 @@ void BM_OctomapInsertPointCloud(benchmark::State& state) {
 }
 BENCHMARK(BM_OctomapInsertPointCloud)->Unit(benchmark::kMillisecond)->Iterations(5);
 
-// Both in one loop, alternating, so that machine load hits both alike; reports the ratio.
+// This thread's CPU time: the machine is shared, so wall time says more about the neighbours.
+double threadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// Both in one loop, alternating, so that machine load hits both alike; reports the ratio of
+// their thread CPU times.
 void BM_OccupancyVsOctomapRatio(benchmark::State& state) {
   OccupancyMap map;
   octomap::OcTree tree(0.1);
@@ -118,17 +127,16 @@ void BM_OccupancyVsOctomapRatio(benchmark::State& state) {
   const SyntheticScan& s = scans()[0];
   const octomap::Pointcloud cloud = toOctomap(s);
   const octomap::point3d origin = originOf(s);
-  using Clock = std::chrono::steady_clock;
   double ours_s = 0, theirs_s = 0;
   int n = 0;
   for (auto _ : state) {
-    const auto t0 = Clock::now();
+    const double t0 = threadCpuSeconds();
     map.insertScan(s.origins, s.points);
-    const auto t1 = Clock::now();
+    const double t1 = threadCpuSeconds();
     tree.insertPointCloud(cloud, origin, 8.0);
-    const auto t2 = Clock::now();
-    ours_s += std::chrono::duration<double>(t1 - t0).count();
-    theirs_s += std::chrono::duration<double>(t2 - t1).count();
+    const double t2 = threadCpuSeconds();
+    ours_s += t1 - t0;
+    theirs_s += t2 - t1;
     ++n;
   }
   state.counters["ours_ms"] = 1e3 * ours_s / n;
