@@ -114,7 +114,7 @@ struct CellChange {
 //                     insertPointCloud: ~500 ms on the same scan (≈ 24× slower)
 //   snapshot()        ~20 µs for 1.4 k blocks (O(blocks): one reference count each)
 //   state(key)        ~8 ns at random (one hash probe + one load)
-//   Accessor::state   ~2–3 ns when the cell is in the block of the previous query
+//   Accessor::state   ~2 ns per cell over a neighbourhood in x-fastest order
 //   VoxelRay + Accessor (information gain rays)  ~6 ns per cell
 //   firstAlong        ~160 ns for a 2 m edge
 //   isFrontier        7 state() look-ups; frontierCells() ~8 ms for 490 k known cells
@@ -188,7 +188,8 @@ class OccupancyMap {
 
   // Fast repeated point queries: remembers the block of the previous query, so runs of nearby
   // cells (a ray, a neighbourhood) cost a compare and a load each. One per thread; it must not
-  // outlive the map and sees the map as it is (use it on a snapshot while mapping goes on).
+  // outlive the map, and insertScan() on the map invalidates it (it may hold a block the scan
+  // replaces): use it on a snapshot while mapping goes on.
   class Accessor {
    public:
     explicit Accessor(const OccupancyMap& map);

@@ -186,6 +186,22 @@ void BM_OccupancyAccessorRandom(benchmark::State& state) {
 }
 BENCHMARK(BM_OccupancyAccessorRandom);
 
+// Neighbourhood scans (frontier checks, inflation): keys in x-fastest order over a 2 m cube.
+void BM_OccupancyAccessorNeighbourhood(benchmark::State& state) {
+  const OccupancyMap& map = fullMap();
+  std::size_t occupied = 0;
+  for (auto _ : state) {
+    OccupancyMap::Accessor acc = map.accessor();
+    for (int z = 0; z < 20; ++z)
+      for (int y = -10; y < 10; ++y)
+        for (int x = 0; x < 20; ++x)
+          occupied += acc.state(CellKey(x, y, z)) == Occupancy::Occupied ? 1 : 0;
+  }
+  benchmark::DoNotOptimize(occupied);
+  state.counters["cells"] = 8000;
+}
+BENCHMARK(BM_OccupancyAccessorNeighbourhood)->Unit(benchmark::kMicrosecond);
+
 // Information-gain style: 8 m rays from a viewpoint, walked cell by cell until occupied.
 void BM_OccupancyRayWalk(benchmark::State& state) {
   const OccupancyMap& map = fullMap();
