@@ -10,9 +10,18 @@ namespace vantage::mapping {
 namespace {
 
 struct Entry {
-  std::int32_t x, y, z;
+  std::uint64_t key;  // packed (x, y, z) cell, ordered like the tuple
   std::uint32_t index;
+  std::int32_t x, y, z;
 };
+
+constexpr std::int64_t kKeyBias = 1 << 20;  // cells within ±2^20 of the origin pack in 21 bits
+
+std::uint64_t packCell(std::int32_t x, std::int32_t y, std::int32_t z) {
+  return (static_cast<std::uint64_t>(x + kKeyBias) << 42) |
+         (static_cast<std::uint64_t>(y + kKeyBias) << 21) |
+         static_cast<std::uint64_t>(z + kKeyBias);
+}
 
 struct Cell {
   std::int32_t x, y, z;
@@ -62,7 +71,7 @@ DbscanResult dbscan(std::span<const Vec3f> points, const DbscanConfig& config) {
   // Cells of edge ε/√3 have a diagonal of ε: all points of one cell are mutual neighbours.
   const double side = eps / std::sqrt(3.0);
   const std::size_t min_pts = static_cast<std::size_t>(std::max(1, config.min_points));
-  constexpr double kMaxCell = 1e9;
+  constexpr double kMaxCell = kKeyBias - 8;  // room for the neighbour offsets
 
   std::vector<Entry> entries;
   entries.reserve(n);
@@ -72,14 +81,12 @@ DbscanResult dbscan(std::span<const Vec3f> points, const DbscanConfig& config) {
     const double cx = std::floor(p.x() / side), cy = std::floor(p.y() / side),
                  cz = std::floor(p.z() / side);
     if (std::abs(cx) > kMaxCell || std::abs(cy) > kMaxCell || std::abs(cz) > kMaxCell) continue;
-    entries.push_back({static_cast<std::int32_t>(cx), static_cast<std::int32_t>(cy),
-                       static_cast<std::int32_t>(cz), static_cast<std::uint32_t>(i)});
+    const auto x = static_cast<std::int32_t>(cx), y = static_cast<std::int32_t>(cy),
+               z = static_cast<std::int32_t>(cz);
+    entries.push_back({packCell(x, y, z), static_cast<std::uint32_t>(i), x, y, z});
   }
   std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) {
-    if (a.x != b.x) return a.x < b.x;
-    if (a.y != b.y) return a.y < b.y;
-    if (a.z != b.z) return a.z < b.z;
-    return a.index < b.index;
+    return a.key != b.key ? a.key < b.key : a.index < b.index;
   });
 
   std::vector<std::uint32_t> order(entries.size());

@@ -34,7 +34,8 @@ struct DbscanResult {
 };
 
 // Border points (non-core within ε of a core point) join the cluster of the first such core
-// point in grid order, as DBSCAN leaves that choice open. Non-finite points are noise.
+// point in grid order, as DBSCAN leaves that choice open. Non-finite points, and points more
+// than 2^20 cells (≈ 60 km at ε = 0.1 m) from the origin, are noise.
 DbscanResult dbscan(std::span<const Vec3f> points, const DbscanConfig& config);
 
 }  // namespace vantage::mapping

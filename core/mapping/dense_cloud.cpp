@@ -6,6 +6,8 @@
 #include <cmath>
 #include <limits>
 
+#include <Eigen/Eigenvalues>
+
 namespace vantage::mapping {
 
 namespace {
@@ -45,7 +47,7 @@ struct DenseCloud::Block {
 DenseCloud::DenseCloud(const DenseCloudConfig& config)
     : config_(config),
       inv_res_(1.0 / config.resolution_m),
-      stride_(1u + static_cast<std::uint32_t>(std::max(1, config.max_points_per_voxel))),
+      stride_(static_cast<std::uint32_t>(std::max(1, config.max_points_per_voxel))),
       rng_(config.seed) {
   assert(config.resolution_m > 0.0);
 }
@@ -67,9 +69,10 @@ const std::uint32_t* DenseCloud::voxelData(std::uint32_t voxel) const {
 std::uint32_t DenseCloud::newVoxel() {
   const auto v = static_cast<std::uint32_t>(num_voxels_++);
   if ((v >> kPageBits) >= pages_.size()) {
-    pages_.push_back(std::make_unique<std::uint32_t[]>(static_cast<std::size_t>(kPageVoxels) *
-                                                       stride_));  // zeroed: seen = 0
+    pages_.push_back(std::make_unique_for_overwrite<std::uint32_t[]>(
+        static_cast<std::size_t>(kPageVoxels) * stride_));
   }
+  seen_.push_back(0);
   return v;
 }
 
@@ -90,66 +93,63 @@ CellKey DenseCloud::keyOf(const Vec3& W_p) const {
 }
 
 void DenseCloud::insert(const RegisteredScan& scan) {
-  // Filter by range into a scratch list only when needed; most returns pass.
   const float lo = static_cast<float>(config_.min_range_m);
   const float hi = static_cast<float>(config_.max_range_m);
-  std::vector<Vec3f> kept;
-  kept.reserve(scan.size());
+  InsertCursor cursor;
   for (std::size_t i = 0; i < scan.size(); ++i) {
     const float r = scan.range_m[i];
-    if (r >= lo && r <= hi) kept.push_back(scan.W_points[i]);
+    if (r >= lo && r <= hi) insertPoint(scan.W_points[i], cursor);
   }
-  insert(kept);
 }
 
 void DenseCloud::insert(std::span<const Vec3f> W_points) {
-  constexpr double kMaxKey = 1 << 23;  // block keys pack 21 bits per axis
-  const std::uint32_t K = stride_ - 1;
-  std::uint64_t last_key = std::numeric_limits<std::uint64_t>::max();
-  Block* last = nullptr;
-  for (const Vec3f& p : W_points) {
-    if (!p.allFinite()) continue;
-    const double fx = std::floor(p.x() * inv_res_), fy = std::floor(p.y() * inv_res_),
-                 fz = std::floor(p.z() * inv_res_);
-    if (std::abs(fx) >= kMaxKey || std::abs(fy) >= kMaxKey || std::abs(fz) >= kMaxKey) continue;
-    const int kx = static_cast<int>(fx), ky = static_cast<int>(fy), kz = static_cast<int>(fz);
-    const int bx = kx >> kBlockBits, by = ky >> kBlockBits, bz = kz >> kBlockBits;
-    const std::uint64_t bkey = packBlockKey(bx, by, bz);
-    if (bkey != last_key) {
-      last = block(bkey, CellKey(bx, by, bz));
-      last_key = bkey;
-    }
-    const int lx = kx & (kBlockEdge - 1), ly = ky & (kBlockEdge - 1), lz = kz & (kBlockEdge - 1);
-    std::uint32_t& slot = last->slot[lx + kBlockEdge * (ly + kBlockEdge * lz)];
-    if (slot == 0) slot = newVoxel() + 1;
-    std::uint32_t* d = voxelData(slot - 1);
+  InsertCursor cursor;
+  for (const Vec3f& p : W_points) insertPoint(p, cursor);
+}
 
-    // Position inside the voxel, 10 bits per axis.
-    const auto quant = [&](float v, int k) {
-      const float f = (v * static_cast<float>(inv_res_) - static_cast<float>(k)) * kQuantLevels;
-      return static_cast<std::uint32_t>(std::clamp(f, 0.0f, kQuantLevels - 1.0f));
-    };
-    const std::uint32_t q = quant(p.x(), kx) | (quant(p.y(), ky) << kQuantBits) |
-                            (quant(p.z(), kz) << (2 * kQuantBits));
-    const std::uint32_t seen = d[0];
-    if (seen < K) {
-      d[1 + seen] = q;
-    } else {
-      // Reservoir sampling (Vitter's algorithm R): every return so far is kept with equal
-      // probability K / (seen + 1).
-      const std::uint64_t r =
-          ((splitmix64(rng_) >> 32) * (static_cast<std::uint64_t>(seen) + 1)) >> 32;
-      if (r < K) d[1 + r] = q;
-    }
-    if (seen < kMaxSeen) d[0] = seen + 1;
-    ++inserted_;
+inline void DenseCloud::insertPoint(const Vec3f& p, InsertCursor& cursor) {
+  constexpr double kMaxKey = 1 << 23;  // block keys pack 21 bits per axis
+  if (!p.allFinite()) return;
+  const double fx = std::floor(p.x() * inv_res_), fy = std::floor(p.y() * inv_res_),
+               fz = std::floor(p.z() * inv_res_);
+  if (std::abs(fx) >= kMaxKey || std::abs(fy) >= kMaxKey || std::abs(fz) >= kMaxKey) return;
+  const int kx = static_cast<int>(fx), ky = static_cast<int>(fy), kz = static_cast<int>(fz);
+  const int bx = kx >> kBlockBits, by = ky >> kBlockBits, bz = kz >> kBlockBits;
+  const std::uint64_t bkey = packBlockKey(bx, by, bz);
+  if (bkey != cursor.block_key || cursor.block == nullptr) {
+    cursor.block = block(bkey, CellKey(bx, by, bz));
+    cursor.block_key = bkey;
   }
+  const int lx = kx & (kBlockEdge - 1), ly = ky & (kBlockEdge - 1), lz = kz & (kBlockEdge - 1);
+  std::uint32_t& slot = cursor.block->slot[lx + kBlockEdge * (ly + kBlockEdge * lz)];
+  if (slot == 0) slot = newVoxel() + 1;
+  const std::uint32_t v = slot - 1;
+  ++inserted_;
+  // The counters are compact: a saturated voxel rejects most returns without its page being
+  // touched.
+  std::uint32_t& seen = seen_[v];
+  const std::uint32_t K = stride_;
+  std::uint32_t at = seen;
+  if (seen >= K) {
+    // Reservoir sampling (Vitter's algorithm R): every return so far is kept with equal
+    // probability K / (seen + 1).
+    at = static_cast<std::uint32_t>(
+        ((splitmix64(rng_) >> 32) * (static_cast<std::uint64_t>(seen) + 1)) >> 32);
+  }
+  if (seen < kMaxSeen) ++seen;
+  if (at >= K) return;
+  // Position inside the voxel, 10 bits per axis.
+  const auto quant = [&](float c, int k) {
+    const float f = (c * static_cast<float>(inv_res_) - static_cast<float>(k)) * kQuantLevels;
+    return static_cast<std::uint32_t>(std::clamp(f, 0.0f, kQuantLevels - 1.0f));
+  };
+  voxelData(v)[at] =
+      quant(p.x(), kx) | (quant(p.y(), ky) << kQuantBits) | (quant(p.z(), kz) << (2 * kQuantBits));
 }
 
 std::size_t DenseCloud::numStored() const {
   std::size_t n = 0;
-  const std::uint32_t K = stride_ - 1;
-  for (std::uint32_t v = 0; v < num_voxels_; ++v) n += std::min(voxelData(v)[0], K);
+  for (std::uint32_t s : seen_) n += std::min(s, stride_);
   return n;
 }
 
@@ -177,19 +177,19 @@ std::uint32_t DenseCloud::seen(const CellKey& key) const {
   const int lx = key.x() & (kBlockEdge - 1), ly = key.y() & (kBlockEdge - 1),
             lz = key.z() & (kBlockEdge - 1);
   const std::uint32_t slot = b.slot[lx + kBlockEdge * (ly + kBlockEdge * lz)];
-  return slot == 0 ? 0 : voxelData(slot - 1)[0];
+  return slot == 0 ? 0 : seen_[slot - 1];
 }
 
 namespace {
 
-void decode(const std::uint32_t* d, std::uint32_t n, const CellKey& key, double res,
+void decode(const std::uint32_t* q_data, std::uint32_t n, const CellKey& key, double res,
             std::vector<Vec3f>& out) {
   const float r = static_cast<float>(res);
   const float step = r / kQuantLevels;
   const Vec3f corner = (key.cast<double>() * res).cast<float>();
   constexpr std::uint32_t kMask = (1u << kQuantBits) - 1;
   for (std::uint32_t i = 0; i < n; ++i) {
-    const std::uint32_t q = d[1 + i];
+    const std::uint32_t q = q_data[i];
     out.emplace_back(corner.x() + ((q & kMask) + 0.5f) * step,
                      corner.y() + (((q >> kQuantBits) & kMask) + 0.5f) * step,
                      corner.z() + (((q >> (2 * kQuantBits)) & kMask) + 0.5f) * step);
@@ -208,8 +208,7 @@ std::vector<Vec3f> DenseCloud::points(const CellKey& key) const {
             lz = key.z() & (kBlockEdge - 1);
   const std::uint32_t slot = b.slot[lx + kBlockEdge * (ly + kBlockEdge * lz)];
   if (slot == 0) return out;
-  const std::uint32_t* d = voxelData(slot - 1);
-  decode(d, std::min(d[0], stride_ - 1), key, config_.resolution_m, out);
+  decode(voxelData(slot - 1), std::min(seen_[slot - 1], stride_), key, config_.resolution_m, out);
   return out;
 }
 
@@ -217,7 +216,6 @@ void DenseCloud::forEachVoxel(
     int min_points,
     const std::function<void(const CellKey&, std::uint32_t, std::span<const Vec3f>)>& fn) const {
   std::vector<Vec3f> pts;
-  const std::uint32_t K = stride_ - 1;
   const auto min_seen = static_cast<std::uint32_t>(std::max(1, min_points));
   for (const auto& b : blocks_) {
     for (int z = 0; z < kBlockEdge; ++z) {
@@ -225,17 +223,39 @@ void DenseCloud::forEachVoxel(
         for (int x = 0; x < kBlockEdge; ++x) {
           const std::uint32_t slot = b->slot[x + kBlockEdge * (y + kBlockEdge * z)];
           if (slot == 0) continue;
-          const std::uint32_t* d = voxelData(slot - 1);
-          if (d[0] < min_seen) continue;
+          const std::uint32_t seen = seen_[slot - 1];
+          if (seen < min_seen) continue;
           const CellKey key(b->coord.x() * kBlockEdge + x, b->coord.y() * kBlockEdge + y,
                             b->coord.z() * kBlockEdge + z);
           pts.clear();
-          decode(d, std::min(d[0], K), key, config_.resolution_m, pts);
-          fn(key, d[0], pts);
+          decode(voxelData(slot - 1), std::min(seen, stride_), key, config_.resolution_m, pts);
+          fn(key, seen, pts);
         }
       }
     }
   }
+}
+
+bool projectOntoPlane(std::span<Vec3f> points, double planarity) {
+  constexpr std::size_t kMinPoints = 8;
+  if (planarity <= 0.0 || points.size() < kMinPoints) return false;
+  Vec3 mean = Vec3::Zero();
+  for (const Vec3f& p : points) mean += p.cast<double>();
+  mean /= static_cast<double>(points.size());
+  Mat3 cov = Mat3::Zero();
+  for (const Vec3f& p : points) {
+    const Vec3 d = p.cast<double>() - mean;
+    cov += d * d.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Mat3> eig(cov);  // eigenvalues ascending
+  const Vec3 lambda = eig.eigenvalues();
+  if (!(lambda(1) > 0.0) || lambda(0) > planarity * lambda(1)) return false;
+  const Vec3 n = eig.eigenvectors().col(0);
+  for (Vec3f& p : points) {
+    const Vec3 q = p.cast<double>();
+    p = (q - n * n.dot(q - mean)).cast<float>();
+  }
+  return true;
 }
 
 std::vector<Vec3f> DenseCloud::extract(const DenseExtractOptions& options,
@@ -246,8 +266,16 @@ std::vector<Vec3f> DenseCloud::extract(const DenseExtractOptions& options,
   const std::size_t cap = options.max_points_per_voxel > 0
                               ? static_cast<std::size_t>(options.max_points_per_voxel)
                               : std::numeric_limits<std::size_t>::max();
-  forEachVoxel(min_points, [&](const CellKey& key, std::uint32_t, std::span<const Vec3f> pts) {
+  const double planarity = options.planarity >= 0.0 ? options.planarity : config_.planarity;
+  std::vector<Vec3f> scratch;
+  forEachVoxel(min_points, [&](const CellKey& key, std::uint32_t, std::span<const Vec3f> kept) {
     if (keep && !keep(key)) return;
+    std::span<const Vec3f> pts = kept;
+    if (planarity > 0.0) {
+      scratch.assign(kept.begin(), kept.end());
+      projectOntoPlane(scratch, planarity);
+      pts = scratch;
+    }
     if (pts.size() <= cap) {
       out.insert(out.end(), pts.begin(), pts.end());
       return;

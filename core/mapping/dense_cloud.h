@@ -25,6 +25,9 @@ struct DenseCloudConfig {
   double min_range_m = 0.3;       // returns closer than this (the robot itself) are not stored
   double max_range_m = 8.0;       // effective range: farther returns are not stored
   std::uint64_t seed = 1;         // reservoir sampling; same seed + same input = same cloud
+  // Extraction removes range noise: a voxel whose kept points are planar (smallest over middle
+  // eigenvalue of their covariance at most this) has them moved onto their plane. 0 = raw.
+  double planarity = 0.35;
 
   template <class V>
   void visit(V& v) {
@@ -38,6 +41,10 @@ struct DenseCloudConfig {
     v.field("min_range_m", min_range_m, "closest return stored", cfg::Range{0, 10}, "m");
     v.field("max_range_m", max_range_m, "farthest return stored", cfg::Range{0.5, 200}, "m");
     v.field("seed", seed, "seed of the reservoir sampling", cfg::Range{0, 1e15}, "");
+    v.field("planarity", planarity,
+            "extraction: project a voxel's points onto their plane below this eigenvalue ratio "
+            "(0 = raw points)",
+            cfg::Range{0, 1}, "");
   }
   std::string validate() const {
     return min_range_m < max_range_m ? "" : "min_range_m must be below max_range_m";
@@ -47,7 +54,12 @@ struct DenseCloudConfig {
 struct DenseExtractOptions {
   int min_points_per_voxel = -1;  // -1: the config's
   int max_points_per_voxel = 0;   // 0: every kept point; else this many, spread over arrivals
+  double planarity = -1.0;        // -1: the config's; 0: raw points (see DenseCloudConfig)
 };
+
+// Moves the points onto their least-squares plane when they are planar enough (see
+// DenseCloudConfig::planarity) and there are at least 8 of them; returns whether it did.
+bool projectOntoPlane(std::span<Vec3f> points, double planarity);
 
 class DenseCloud {
  public:
@@ -88,6 +100,11 @@ class DenseCloud {
 
  private:
   struct Block;
+  struct InsertCursor {
+    std::uint64_t block_key = 0;
+    Block* block = nullptr;  // the block of the previous return: consecutive returns share it
+  };
+  void insertPoint(const Vec3f& W_p, InsertCursor& cursor);
   std::uint32_t* voxelData(std::uint32_t voxel);
   const std::uint32_t* voxelData(std::uint32_t voxel) const;
   std::uint32_t newVoxel();
@@ -95,10 +112,11 @@ class DenseCloud {
 
   DenseCloudConfig config_;
   double inv_res_;
-  std::uint32_t stride_;  // uint32 words per voxel: the seen counter, then K points
+  std::uint32_t stride_;  // K: quantised points per voxel in the pages
   std::vector<std::unique_ptr<Block>> blocks_;
   std::unordered_map<std::uint64_t, std::uint32_t> block_index_;
   std::vector<std::unique_ptr<std::uint32_t[]>> pages_;
+  std::vector<std::uint32_t> seen_;  // per voxel: returns filed
   std::size_t num_voxels_ = 0;
   std::uint64_t inserted_ = 0;
   std::uint64_t rng_;

@@ -17,6 +17,21 @@ int wrapX(int x, int width) {
 
 }  // namespace
 
+PanoramaProjector::PanoramaProjector(const PanoramaModel& model)
+    : width_(static_cast<float>(model.width)),
+      height_(static_cast<float>(model.height)),
+      w_over_2pi_(static_cast<float>(model.width / (2.0 * kPi))),
+      fy_(static_cast<float>(model.fy())),
+      y0_(static_cast<float>(model.y0())),
+      cylindrical_(model.cylindrical()) {}
+
+std::optional<Vec2> PanoramaProjector::project(const Vec3& C_p) const {
+  const Vec3f p = C_p.cast<float>();
+  float ix = 0, iy = 0, rho = 0;
+  if (!column(p, ix, rho) || !row(p, rho, iy)) return std::nullopt;
+  return Vec2(ix, iy);
+}
+
 DepthGrid DepthGrid::around(const cv::Rect& box, int image_width, int image_height, int cell_px,
                             double margin) {
   DepthGrid g;
@@ -157,19 +172,36 @@ FusionResult fuse(const RegisteredScan& scan, const CameraFrame& frame,
   if (active.empty()) return res;
 
   const float max_range = static_cast<float>(config.max_range_m);
+  const PanoramaProjector projector(cam);
+  // Each detection's depth grid spans a range of columns (it may wrap): a point outside all of
+  // them needs no row (the second arctangent) and no mask test.
+  struct Span {
+    float x0, width;
+  };
+  std::vector<Span> spans;
+  for (const Active& a : active) {
+    spans.push_back(
+        {static_cast<float>(a.depth.x0), static_cast<float>(a.depth.cols * a.depth.cell_px)});
+  }
+  const float W = static_cast<float>(cam.width);
   for (std::size_t i = 0; i < scan.size(); ++i) {
     if (scan.range_m[i] > max_range) continue;
     const Vec3f& W_p = scan.W_points[i];
     const Vec3f C_p = T_C_W.leftCols<3>() * W_p + T_C_W.col(3);
-    const auto px = cam.project(C_p.cast<double>());
-    if (!px) continue;
+    float ix = 0, iy = 0, rho = 0;
+    if (!projector.column(C_p, ix, rho)) continue;
+    bool any = false;
+    for (const Span& s : spans) {
+      float lx = ix - s.x0;
+      if (lx < 0) lx += W;
+      any = any || lx < s.width;
+    }
+    if (!any || !projector.row(C_p, rho, iy)) continue;
     ++res.points_projected;
     const float range = C_p.norm();
     for (Active& a : active) {
-      a.depth.add(px->x(), px->y(), range);
-      if (maskContains(a.det->box, a.det->mask, cam.width, px->x(), px->y())) {
-        a.gathered.push_back(W_p);
-      }
+      a.depth.add(ix, iy, range);
+      if (maskContains(a.det->box, a.det->mask, cam.width, ix, iy)) a.gathered.push_back(W_p);
     }
   }
 

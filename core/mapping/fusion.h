@@ -3,6 +3,7 @@
 // the cluster nearest the camera becomes, with the mask and the pose, one measurement z.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -58,6 +59,33 @@ struct FusionConfig {
     v.section("dbscan", dbscan);
   }
   std::string validate() const { return ""; }
+};
+
+// Eq. 1–2 of a PanoramaModel with its parameters evaluated once, in float (the points are
+// float: double buys nothing), split so that a scan can be culled by column before the row.
+class PanoramaProjector {
+ public:
+  explicit PanoramaProjector(const PanoramaModel& model);
+  // Eq. 1: the column of C_p in [0, W); false on the camera's vertical axis. rho = √(X² + Y²).
+  bool column(const Vec3f& C_p, float& ix, float& rho) const {
+    rho = std::sqrt(C_p.x() * C_p.x() + C_p.y() * C_p.y());
+    if (rho < 1e-9f) return false;
+    ix = w_over_2pi_ * (-std::atan2(C_p.y(), C_p.x()) + static_cast<float>(kPi));
+    if (ix >= width_) ix -= width_;
+    return true;
+  }
+  // Eq. 2: the row of C_p; false outside the image rows.
+  bool row(const Vec3f& C_p, float rho, float& iy) const {
+    const float t = -C_p.z() / rho;
+    iy = fy_ * (cylindrical_ ? t : std::atan(t)) + y0_;
+    return iy >= 0.0f && iy < height_;
+  }
+  // Same as PanoramaModel::project, to float rounding.
+  std::optional<Vec2> project(const Vec3& C_p) const;
+
+ private:
+  float width_, height_, w_over_2pi_, fy_, y0_;
+  bool cylindrical_;
 };
 
 // The nearest scan range (from the camera) per cell of a pixel grid around a detection box:

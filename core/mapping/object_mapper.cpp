@@ -21,8 +21,8 @@ ObjectMapper::FrameReport ObjectMapper::integrate(std::span<const Measurement> m
   std::set<int> touched;
   for (std::size_t i = 0; i < measurements.size(); ++i) {
     const Measurement& z = measurements[i];
-    if (z.W_points.empty()) continue;
     const Aabb3 z_box = voxelBoxOf(z.W_points, config_.resolution_m);
+    if (z_box.empty()) continue;
     int best = -1;
     double best_iou = 0.0;
     for (std::size_t k = 0; k < models_.size(); ++k) {
@@ -60,19 +60,23 @@ ObjectMapper::FrameReport ObjectMapper::integrate(std::span<const Measurement> m
 }
 
 void ObjectMapper::mergeOverlapping(FrameReport& report) {
+  std::vector<Aabb3> boxes;
+  boxes.reserve(models_.size());
+  for (const ObjectModel& m : models_) boxes.push_back(m.box());
   bool again = true;
   while (again) {
     again = false;
     for (std::size_t a = 0; a < models_.size() && !again; ++a) {
-      const Aabb3 box_a = models_[a].box();
-      if (box_a.empty()) continue;
+      if (boxes[a].empty()) continue;
       for (std::size_t b = a + 1; b < models_.size() && !again; ++b) {
         if (config_.match_label && models_[a].label() != models_[b].label()) continue;
-        if (ioMin(box_a, models_[b].box()) <= config_.t_iom) continue;
+        if (ioMin(boxes[a], boxes[b]) <= config_.t_iom) continue;
         // The older model (lower id, earlier in the list) absorbs the newer one.
         models_[a].absorb(models_[b]);
         models_.erase(models_.begin() + static_cast<std::ptrdiff_t>(b));
+        boxes.erase(boxes.begin() + static_cast<std::ptrdiff_t>(b));
         models_[a].raycastBack();
+        boxes[a] = models_[a].box();
         ++report.merged;
         again = true;
       }

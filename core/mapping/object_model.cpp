@@ -87,20 +87,32 @@ Vec3 ObjectModel::centerOf(const CellKey& key) const {
   return (key.cast<double>() + Vec3::Constant(0.5)) * config_.resolution_m;
 }
 
+namespace {
+
+// Points a model may hold: finite and within a million cells of the origin (keys are int).
+bool usable(const Vec3f& p, double resolution_m) {
+  return p.allFinite() && p.cwiseAbs().maxCoeff() < 1e6 * resolution_m;
+}
+
+}  // namespace
+
 Aabb3 voxelBoxOf(const std::vector<Vec3f>& W_points, double resolution_m) {
   Aabb3 b;
-  if (W_points.empty()) return b;
   const auto key = [&](const Vec3f& p) {
     return CellKey(static_cast<int>(std::floor(p.x() / resolution_m)),
                    static_cast<int>(std::floor(p.y() / resolution_m)),
                    static_cast<int>(std::floor(p.z() / resolution_m)));
   };
-  CellKey lo = key(W_points.front()), hi = lo;
+  bool any = false;
+  CellKey lo = CellKey::Zero(), hi = CellKey::Zero();
   for (const Vec3f& p : W_points) {
+    if (!usable(p, resolution_m)) continue;
     const CellKey k = key(p);
-    lo = lo.cwiseMin(k);
-    hi = hi.cwiseMax(k);
+    lo = any ? lo.cwiseMin(k) : k;
+    hi = any ? hi.cwiseMax(k) : k;
+    any = true;
   }
+  if (!any) return b;
   return Aabb3::fromMinMax(lo.cast<double>() * resolution_m,
                            (hi + CellKey::Ones()).cast<double>() * resolution_m);
 }
@@ -174,8 +186,8 @@ int ObjectModel::sectorFor(const Vec3& W_from) const {
 
 ObjectModel::Update ObjectModel::addObservation(const Measurement& z) {
   Update u;
-  if (z.W_points.empty()) return u;
   const Aabb3 z_box = voxelBox(z.W_points);
+  if (z_box.empty()) return u;  // no usable point
   Aabb3 m_box = box();
   if (m_box.empty()) m_box = z_box;  // a new model: the measurement defines it
   const Vec3 c = m_box.center();
@@ -201,7 +213,9 @@ ObjectModel::Update ObjectModel::addObservation(const Measurement& z) {
   // One hit per voxel per observation, however many points fell in it.
   std::vector<CellKey> keys;
   keys.reserve(z.W_points.size());
-  for (const Vec3f& p : z.W_points) keys.push_back(keyOf(p.cast<double>()));
+  for (const Vec3f& p : z.W_points) {
+    if (usable(p, config_.resolution_m)) keys.push_back(keyOf(p.cast<double>()));
+  }
   std::sort(keys.begin(), keys.end(), [](const CellKey& a, const CellKey& b) {
     return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
   });

@@ -38,8 +38,16 @@ LabelledCloud extractSceneCloud(const DenseCloud& dense, const ObjectMapper& obj
   const std::size_t cap = options.max_points_per_voxel > 0
                               ? static_cast<std::size_t>(options.max_points_per_voxel)
                               : std::numeric_limits<std::size_t>::max();
+  const double planarity = options.planarity >= 0.0 ? options.planarity : dense.config().planarity;
+  std::vector<Vec3f> scratch;
   dense.forEachVoxel(
-      min_points, [&](const CellKey& key, std::uint32_t, std::span<const Vec3f> pts) {
+      min_points, [&](const CellKey& key, std::uint32_t, std::span<const Vec3f> kept) {
+        std::span<const Vec3f> pts = kept;
+        if (planarity > 0.0) {
+          scratch.assign(kept.begin(), kept.end());
+          projectOntoPlane(scratch, planarity);
+          pts = scratch;
+        }
         const Vec3 centre = (key.cast<double>() + Vec3::Constant(0.5)) * res;
         const auto it = owner.find(model_key(centre));
         const ModelInfo* m = it == owner.end() ? nullptr : &info.at(it->second);

@@ -11,6 +11,7 @@ namespace vantage::mapping {
 struct SceneCloudOptions {
   int min_points_per_voxel = -1;  // -1: the dense cloud's config
   int max_points_per_voxel = 0;   // 0: every kept point
+  double planarity = -1.0;        // -1: the dense cloud's config; 0: raw points
   bool confirmed_only = true;     // only confirmed models claim their voxels
   // Points of an object's voxels below the model's ground height (the floor under the robot plus
   // the fusion's ground_height_m) are floor: they stay in the background.

@@ -118,6 +118,39 @@ TEST(DenseCloud, IgnoresNonFinitePoints) {
   EXPECT_EQ(cloud.numInserted(), 1u);
 }
 
+TEST(DenseCloud, ProjectsPlanarVoxelsOntoTheirPlaneAndLeavesCornersAlone) {
+  std::mt19937 rng(11);
+  std::normal_distribution<float> noise(0.0f, 0.015f);
+  std::uniform_real_distribution<float> u(0.0f, 0.1f);
+  // A tilted plane through the voxel, 1.5 cm noise along its normal.
+  const Vec3f n = Vec3f(0.3f, 0.1f, 1.0f).normalized();
+  const Vec3f a = n.unitOrthogonal(), b = n.cross(a);
+  std::vector<Vec3f> plane;
+  double before = 0, after = 0;
+  for (int i = 0; i < 96; ++i) {
+    plane.push_back(Vec3f(0.05f, 0.05f, 0.05f) + (u(rng) - 0.05f) * a + (u(rng) - 0.05f) * b +
+                    noise(rng) * n);
+    before += std::abs(n.dot(plane.back() - Vec3f(0.05f, 0.05f, 0.05f)));
+  }
+  const auto original = plane;
+  ASSERT_TRUE(projectOntoPlane(plane, 0.35));
+  for (std::size_t i = 0; i < plane.size(); ++i) {
+    after += std::abs(n.dot(plane[i] - Vec3f(0.05f, 0.05f, 0.05f)));
+    // Points move along the (fitted) normal only.
+    const Vec3f d = plane[i] - original[i];
+    EXPECT_LT((d - n * n.dot(d)).norm(), 5e-3f);
+  }
+  EXPECT_LT(after, 0.25 * before);
+  // Two perpendicular faces meeting in the voxel: not planar, untouched.
+  std::vector<Vec3f> corner;
+  for (int i = 0; i < 48; ++i) corner.emplace_back(0.0f + noise(rng) * 0.1f, u(rng), u(rng));
+  for (int i = 0; i < 48; ++i) corner.emplace_back(u(rng), u(rng), 0.0f + noise(rng) * 0.1f);
+  const auto corner_before = corner;
+  EXPECT_FALSE(projectOntoPlane(corner, 0.35));
+  EXPECT_EQ(corner, corner_before);
+  EXPECT_FALSE(projectOntoPlane(std::span<Vec3f>(plane.data(), 5), 0.35));  // too few
+}
+
 TEST(DenseCloud, MemoryPerOccupiedVoxelStaysUnderTheBudget) {
   // Ten full 128 × 1024 sweeps of a furnished 10 m room from different places.
   synth::Scene scene;

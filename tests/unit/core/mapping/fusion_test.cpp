@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include "tests/unit/core/mapping/synthetic_scene.h"
 
 namespace vantage::mapping {
@@ -271,6 +273,30 @@ TEST(Fusion, IgnoresUntargetedLabelsUnsureDetectionsAndMismatchedStamps) {
   const FusionResult no_pose =
       fuse(scan, frameAt(kT0, rig), DetectionFrame{kT0, {unsure}}, PoseHistory{}, rig.config);
   EXPECT_EQ(no_pose.status, FusionStatus::NoPose);
+}
+
+TEST(Fusion, ProjectorMatchesThePanoramaModel) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-10.0, 10.0);
+  for (const char* vertical : {"equirectangular", "cylindrical"}) {
+    PanoramaModel cam = camera();
+    cam.vertical = vertical;
+    const PanoramaProjector fast(cam);
+    int in_image = 0;
+    for (int i = 0; i < 20000; ++i) {
+      const Vec3 p(u(rng), u(rng), 0.3 * u(rng));
+      const auto a = cam.project(p);
+      const auto b = fast.project(p);
+      ASSERT_EQ(a.has_value(), b.has_value()) << p.transpose();
+      if (!a) continue;
+      ++in_image;
+      // Float arithmetic: within a thousandth of a pixel.
+      const double dx = std::abs(a->x() - b->x());
+      EXPECT_LT(std::min(dx, cam.width - dx), 1e-3);
+      EXPECT_NEAR(a->y(), b->y(), 1e-3);
+    }
+    EXPECT_GT(in_image, 10000) << vertical;
+  }
 }
 
 TEST(Fusion, CropsTheKeyframePictureAcrossTheSeam) {

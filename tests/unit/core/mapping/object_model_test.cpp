@@ -351,6 +351,23 @@ TEST(ObjectModel, ConfirmsAfterEnoughAcceptedObservations) {
   EXPECT_EQ(s.W_voxels.size(), m.voxels().size());
 }
 
+TEST(ObjectModel, IgnoresMeasurementsWithoutUsablePoints) {
+  ObjectMapper mapper;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const std::vector<Measurement> zs = {measurement({}, inSector(0), 0),
+                                       measurement({{nan, 0, 0}, {1e30f, 0, 0}}, inSector(0), 0)};
+  const auto r = mapper.integrate(zs);
+  EXPECT_EQ(r.created, 0);
+  EXPECT_EQ(r.model_of, (std::vector<int>{-1, -1}));
+  EXPECT_TRUE(mapper.models().empty());
+  // A stray non-finite point next to good ones is dropped, the rest is used.
+  auto pts = surface(kChairLo, kChairHi);
+  pts.emplace_back(nan, nan, nan);
+  const auto r2 = integrate(mapper, measurement(pts, inSector(0), 1));
+  EXPECT_EQ(r2.created, 1);
+  EXPECT_LT((mapper.models()[0].box().max - Vec3(0.6, 0.6, 0.9)).norm(), 1e-9);
+}
+
 TEST(ObjectModel, ObservationFromTooCloseIsFiledButDoesNotObserveTheSector) {
   ObjectModel m(0, "chair", ObjectModelConfig{}, SectorConfig{});
   m.addObservation(measurement(surface(kChairLo, kChairHi), inSector(0), 0));

@@ -30,6 +30,7 @@ struct Pipeline {
   ObjectMapper objects;
   DenseCloud dense;
   std::vector<FusionResult> results;
+  std::vector<Vec3f> all_points;  // every stored return, for the store-everything reference
 
   Pipeline() {
     cam.width = 720;
@@ -54,6 +55,12 @@ struct Pipeline {
         scene, [&](TimeNs) { return T_W_B; }, T_B_S, lidar, t0, 0.015, 100 + k);
     const RegisteredScan reg = registerScan(scan, poses, T_B_S);
     dense.insert(reg);
+    for (std::size_t i = 0; i < reg.size(); ++i) {
+      const float r = reg.range_m[i];
+      if (r >= dense.config().min_range_m && r <= dense.config().max_range_m) {
+        all_points.push_back(reg.W_points[i]);
+      }
+    }
 
     CameraFrame frame;
     frame.stamp = t0 + 50 * kNsPerMs;
@@ -162,24 +169,23 @@ TEST_F(ObjectPipeline, BuildsOneConfirmedModelPerObjectSeenFromAllSectors) {
   EXPECT_EQ(kf->image.at<cv::Vec3b>(0, 0)[0], 20 * 3);
 }
 
-TEST_F(ObjectPipeline, ObjectDenseCloudMeetsTheAccuracyTargets) {
-  Pipeline& pl = *pipeline_;
-  const LabelledCloud cloud = extractSceneCloud(pl.dense, pl.objects);
-  ASSERT_EQ(cloud.labels.size(), 2u);
-  const auto summaries = pl.objects.summaries();
-  ASSERT_FALSE(summaries.empty());
-  const LabelledCloud chair = cloud.subset(summaries[0].id);
-  const LabelledCloud background = cloud.subset(kBackgroundInstance);
-  ASSERT_GT(chair.size(), 1000u);
+struct CloudQuality {
+  double completeness = 0;
+  double mean_error_m = 0;
+  std::size_t points = 0;
+};
 
-  // Mean error: distance of the reconstructed points to the true surface (§V-D).
+// §V-D on the chair: completeness = share of true surface points (the four sides the LiDAR sees,
+// above the ground cut) with a reconstructed point within 2.5 cm; mean error = mean distance of
+// the reconstructed points to the true surface.
+CloudQuality quality(const std::vector<Vec3f>& pts, const synth::Box& b) {
+  CloudQuality q;
+  q.points = pts.size();
+  if (pts.empty()) return q;
   double sum = 0;
-  for (const Vec3f& p : chair.points) sum += distanceToBoxSurface(p.cast<double>(), pl.chair);
-  const double mean_error_m = sum / chair.size();
-  // Completeness: share of true surface points (the four sides the LiDAR sees, above the ground
-  // cut) with a reconstructed point within 2.5 cm.
+  for (const Vec3f& p : pts) sum += distanceToBoxSurface(p.cast<double>(), b);
+  q.mean_error_m = sum / pts.size();
   std::vector<Vec3> truth;
-  const synth::Box& b = pl.chair;
   for (double z = 0.06; z <= b.hi.z(); z += 0.01) {
     for (double s = 0.0; s <= 1.0; s += 0.01 / 0.6) {
       truth.emplace_back(b.lo.x() + s * (b.hi.x() - b.lo.x()), b.lo.y(), z);
@@ -188,16 +194,54 @@ TEST_F(ObjectPipeline, ObjectDenseCloudMeetsTheAccuracyTargets) {
       truth.emplace_back(b.hi.x(), b.lo.y() + s * (b.hi.y() - b.lo.y()), z);
     }
   }
-  const RadiusIndex index(chair.points, 0.025);
+  const RadiusIndex index(pts, 0.025);
   std::size_t covered = 0;
   for (const Vec3& g : truth) covered += index.anyWithin(g) ? 1 : 0;
-  const double completeness = static_cast<double>(covered) / truth.size();
-  RecordProperty("object_completeness", std::to_string(completeness));
-  RecordProperty("object_mean_error_m", std::to_string(mean_error_m));
-  std::printf("object dense cloud: %zu points, completeness %.4f, mean error %.4f m\n",
-              chair.size(), completeness, mean_error_m);
-  EXPECT_GE(completeness, 0.97);
-  EXPECT_LE(mean_error_m, 0.0175);
+  q.completeness = static_cast<double>(covered) / truth.size();
+  return q;
+}
+
+TEST_F(ObjectPipeline, ObjectDenseCloudMeetsTheAccuracyTargets) {
+  Pipeline& pl = *pipeline_;
+  const LabelledCloud cloud = extractSceneCloud(pl.dense, pl.objects, {.planarity = 0.0});
+  ASSERT_EQ(cloud.labels.size(), 2u);
+  const auto summaries = pl.objects.summaries();
+  ASSERT_FALSE(summaries.empty());
+  const int id = summaries[0].id;
+  const LabelledCloud chair = cloud.subset(id);
+  const LabelledCloud background = cloud.subset(kBackgroundInstance);
+  ASSERT_GT(chair.size(), 1000u);
+
+  // The reference: every return that fell in the chair's voxels, above the ground cut.
+  const auto owner = pl.objects.ownership(true);
+  const double ground_z = pl.objects.find(id)->groundZ();
+  std::vector<Vec3f> every;
+  for (const Vec3f& p : pl.all_points) {
+    const auto it = owner.find(pl.dense.keyOf(p.cast<double>()));
+    if (it != owner.end() && it->second == id && p.z() >= ground_z) every.push_back(p);
+  }
+  const CloudQuality ref = quality(every, pl.chair);
+  const CloudQuality ours = quality(chair.points, pl.chair);
+  const CloudQuality flat =
+      quality(extractSceneCloud(pl.dense, pl.objects).subset(id).points, pl.chair);
+  for (const auto& [name, q] : {std::pair{"every point", ref}, std::pair{"reservoir", ours},
+                                std::pair{"reservoir+plane", flat}}) {
+    std::printf("chair dense cloud, %-16s %7zu points, completeness %.4f, mean error %.2f cm\n",
+                name, q.points, q.completeness, 100 * q.mean_error_m);
+  }
+  RecordProperty("object_completeness", std::to_string(flat.completeness));
+  RecordProperty("object_mean_error_m", std::to_string(flat.mean_error_m));
+  EXPECT_GE(ours.completeness, 0.97);
+  EXPECT_LE(ours.mean_error_m, 0.0175);
+  EXPECT_GE(flat.completeness, 0.97);
+  EXPECT_LE(flat.mean_error_m, 0.0175);
+  // Equal accuracy to keeping every return.
+  EXPECT_GE(ours.completeness, ref.completeness - 0.002);
+  EXPECT_LE(ours.mean_error_m, ref.mean_error_m + 0.0005);
+  // Planes projected (the default extraction): half the error, a few edge points lost.
+  EXPECT_GE(flat.completeness, ref.completeness - 0.005);
+  EXPECT_LT(flat.mean_error_m, 0.6 * ref.mean_error_m);
+
   // The background keeps the floor and the walls, not the chair.
   ASSERT_GT(background.size(), 10000u);
   std::size_t chair_in_background = 0;
