@@ -9,6 +9,6 @@ size_y_m: 8
 height_m: 4.0
 ceiling_m: 4.0
 target_count: 5
-start: {x_m: 1.2, y_m: 4.6, yaw_deg: 0}
+start: {x_m: 1.9, y_m: 4.6, yaw_deg: 0}
 robot: spot
 effective_range_m: 3.5

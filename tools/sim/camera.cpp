@@ -98,7 +98,8 @@ DetectionFrame detectInstances(const World& world, const cv::Mat& instances,
     cv::Mat mask = (instances == id);
     if (config.mask_dilate_px != 0) {
       const int r = std::abs(config.mask_dilate_px);
-      const cv::Mat k = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1));
+      const cv::Mat k =
+          cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1));
       if (config.mask_dilate_px > 0) {
         cv::dilate(mask, mask, k);
       } else {
@@ -112,7 +113,8 @@ DetectionFrame detectInstances(const World& world, const cv::Mat& instances,
     if (labels.size() > 1 && config.label_confusion_rate > 0 &&
         uniform01(hashKeys(seed, frame_index, static_cast<std::uint64_t>(id), 2)) <
             config.label_confusion_rate) {
-      const auto pick = hashKeys(seed, frame_index, static_cast<std::uint64_t>(id), 3) % (labels.size() - 1);
+      const auto pick =
+          hashKeys(seed, frame_index, static_cast<std::uint64_t>(id), 3) % (labels.size() - 1);
       std::vector<std::string> others;
       for (const auto& l : labels) {
         if (l != d->label) others.push_back(l);
@@ -121,7 +123,8 @@ DetectionFrame detectInstances(const World& world, const cv::Mat& instances,
     }
     d->score = static_cast<float>(
         config.score_min +
-        (1.0 - config.score_min) * uniform01(hashKeys(seed, frame_index, static_cast<std::uint64_t>(id), 4)));
+        (1.0 - config.score_min) *
+            uniform01(hashKeys(seed, frame_index, static_cast<std::uint64_t>(id), 4)));
     out.detections.push_back(std::move(*d));
   }
   // False positives: elliptic blobs at random places, labelled as a random target label.
@@ -140,7 +143,8 @@ DetectionFrame detectInstances(const World& world, const cv::Mat& instances,
       const int W = instances.cols, H = instances.rows;
       cv::Mat mask = cv::Mat::zeros(H, W, CV_8U);
       const cv::Point c(static_cast<int>(r(1) * W), static_cast<int>(H * (0.35 + 0.4 * r(2))));
-      const cv::Size axes(static_cast<int>(8 + r(3) * W * 0.03), static_cast<int>(8 + r(4) * H * 0.06));
+      const cv::Size axes(static_cast<int>(8 + r(3) * W * 0.03),
+                          static_cast<int>(8 + r(4) * H * 0.06));
       cv::ellipse(mask, c, axes, 0, 0, 360, cv::Scalar(255), cv::FILLED);
       std::optional<Detection> d = detectionOfMask(mask);
       if (!d) continue;

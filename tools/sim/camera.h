@@ -17,12 +17,12 @@
 namespace vantage::sim {
 
 struct DetectorConfig {
-  int min_pixels = 40;                    // smaller visible instances are not detected
-  double false_negative_rate = 0.0;       // probability to miss a visible target
+  int min_pixels = 40;                     // smaller visible instances are not detected
+  double false_negative_rate = 0.0;        // probability to miss a visible target
   double false_positives_per_frame = 0.0;  // mean number of spurious blobs per frame
-  int mask_dilate_px = 0;                 // > 0 dilates, < 0 erodes every mask
-  double label_confusion_rate = 0.0;      // probability to report another target label
-  double score_min = 0.9;                 // true detections score in [score_min, 1]
+  int mask_dilate_px = 0;                  // > 0 dilates, < 0 erodes every mask
+  double label_confusion_rate = 0.0;       // probability to report another target label
+  double score_min = 0.9;                  // true detections score in [score_min, 1]
 
   template <class V>
   void visit(V& v) {
@@ -33,8 +33,8 @@ struct DetectorConfig {
             "mean number of spurious detections per frame", cfg::Range{0, 100}, "");
     v.field("mask_dilate_px", mask_dilate_px, "mask dilation (> 0) or erosion (< 0)",
             cfg::Range{-50, 50}, "px");
-    v.field("label_confusion_rate", label_confusion_rate,
-            "chance to report another target label", cfg::Range{0, 1}, "");
+    v.field("label_confusion_rate", label_confusion_rate, "chance to report another target label",
+            cfg::Range{0, 1}, "");
     v.field("score_min", score_min, "lowest score of a true detection", cfg::Range{0, 1}, "");
   }
 };

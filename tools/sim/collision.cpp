@@ -17,8 +17,8 @@ bool boxIntersectsTriangle(const OrientedBox& box, const Vec3& a, const Vec3& b,
     const double len2 = axis.squaredNorm();
     if (len2 < 1e-18) return false;  // parallel edges give no axis
     const double p0 = axis.dot(v[0]), p1 = axis.dot(v[1]), p2 = axis.dot(v[2]);
-    const double r = h.x() * std::abs(axis.x()) + h.y() * std::abs(axis.y()) +
-                     h.z() * std::abs(axis.z());
+    const double r =
+        h.x() * std::abs(axis.x()) + h.y() * std::abs(axis.y()) + h.z() * std::abs(axis.z());
     return std::min({p0, p1, p2}) > r || std::max({p0, p1, p2}) < -r;
   };
   for (int i = 0; i < 3; ++i) {

@@ -61,14 +61,14 @@ void generateOffice(const SceneConfig& c, World& w) {
   const double a = 18.8, b = 21.2;  // corridor edges
   const double D = 1.5;             // door width
   // Corridor walls with the quadrant doors.
-  addWall(w, walls, Vec2(0, a), Vec2(a, a), kWall, h, {{5, D}, {14, D}});          // SW north
-  addWall(w, walls, Vec2(a, 0), Vec2(a, a), kWall, h, {{9, D}});                   // SW east
-  addWall(w, walls, Vec2(b, a), Vec2(40, a), kWall, h, {{4, D}, {12, D}});         // SE north
-  addWall(w, walls, Vec2(b, 0), Vec2(b, a), kWall, h, {{9, D}});                   // SE west
-  addWall(w, walls, Vec2(0, b), Vec2(a, b), kWall, h, {{4.7, D}, {14, D}});        // NW south
-  addWall(w, walls, Vec2(a, b), Vec2(a, 40), kWall, h, {{3.8, D}, {13.8, D}});     // NW east
-  addWall(w, walls, Vec2(b, b), Vec2(40, b), kWall, h, {{3.8, D}, {13.8, D}});     // NE south
-  addWall(w, walls, Vec2(b, b), Vec2(b, 40), kWall, h, {{5.3, D}, {14.8, D}});     // NE west
+  addWall(w, walls, Vec2(0, a), Vec2(a, a), kWall, h, {{5, D}, {14, D}});       // SW north
+  addWall(w, walls, Vec2(a, 0), Vec2(a, a), kWall, h, {{9, D}});                // SW east
+  addWall(w, walls, Vec2(b, a), Vec2(40, a), kWall, h, {{4, D}, {12, D}});      // SE north
+  addWall(w, walls, Vec2(b, 0), Vec2(b, a), kWall, h, {{9, D}});                // SE west
+  addWall(w, walls, Vec2(0, b), Vec2(a, b), kWall, h, {{4.7, D}, {14, D}});     // NW south
+  addWall(w, walls, Vec2(a, b), Vec2(a, 40), kWall, h, {{3.8, D}, {13.8, D}});  // NW east
+  addWall(w, walls, Vec2(b, b), Vec2(40, b), kWall, h, {{3.8, D}, {13.8, D}});  // NE south
+  addWall(w, walls, Vec2(b, b), Vec2(b, 40), kWall, h, {{5.3, D}, {14.8, D}});  // NE west
   // NW rooms: a cross of inner walls with a door in each arm.
   addWall(w, walls, Vec2(9.4, b), Vec2(9.4, 40), kWall, h, {{4.7, D}, {14.1, D}});
   addWall(w, walls, Vec2(0, 30.6), Vec2(a, 30.6), kWall, h, {{4.7, D}, {14.1, D}});
@@ -135,7 +135,7 @@ void generateOffice(const SceneConfig& c, World& w) {
   for (double x : {4.0, 7.0}) addShelf(w, Pose2{x, 39.4, -kPi / 2}, 2.2, 0.5, 2.2, 4, rng);
   addBoxStack(w, Pose2{5.0, 34.5, 0.2}, rng);
   addCounter(w, Pose2{18.3, 36.0, kPi}, 4.0, 0.6, 0.9);  // kitchen
-  addCabinet(w, Pose2{18.3, 39.0, kPi}, 0.8, 0.7, 1.9);    // fridge
+  addCabinet(w, Pose2{18.3, 39.0, kPi}, 0.8, 0.7, 1.9);  // fridge
   addTable(w, Pose2{13.5, 35.5, 0}, 1.0, 1.0, true);
   addChair(w, numbered("chair", ++chair), facing(Vec2(12.6, 34.8), Vec2(13.5, 35.5), rng),
            ChairDesign::Office, rng);
@@ -174,7 +174,8 @@ void generateWarehouse(const SceneConfig& c, World& w) {
   }
   const double rows[] = {5.0, 10.6, 16.2, 21.8, 27.4, 33.0};
   for (double rx : rows) {
-    for (double cy : {16.1, 36.1}) {  // two segments of 6 bays (16.2 m) either side of the cross aisle
+    for (double cy :
+         {16.1, 36.1}) {  // two segments of 6 bays (16.2 m) either side of the cross aisle
       for (double dx : {-0.65, 0.65}) {
         addPalletRack(w, Pose2{rx + dx, cy, kPi / 2}, 6, 1.1, 4.5, 3, rng);
       }
@@ -259,7 +260,7 @@ void generateFactory(const SceneConfig& c, World& w) {
   for (double y : {4.0, 9.6, 15.2}) {
     addMachine(w, Pose2{33.5, y, kPi / 2}, 3.6, 2.2, 2.5, rng);
     addMachine(w, Pose2{40.2, y, kPi / 2}, 3.6, 2.2, 2.2, rng);
-    addCabinet(w, Pose2{31.0, y + 1.6, 0}, 1.0, 0.6, 1.0);   // tool cabinets leave ~1.4 m
+    addCabinet(w, Pose2{31.0, y + 1.6, 0}, 1.0, 0.6, 1.0);  // tool cabinets leave ~1.4 m
   }
   for (double y : {6.8, 12.4}) addTable(w, Pose2{36.85, y, kPi / 2}, 1.6, 0.7, false);
   // Press line in the middle east with narrow gaps.
@@ -312,7 +313,8 @@ void generateConstruction(const SceneConfig& c, World& w) {
   addBucket(w, Vec2(5.9, 4.7));
   const int bags = w.addInstance("cement_bags", "boxes");
   for (int i = 0; i < 3; ++i) {
-    Parts(w, bags, Pose2{0.6, 4.0 + 0.5 * i, 0}).box(Vec3(-0.3, -0.22, 0), Vec3(0.3, 0.22, 0.15 + 0.12 * (i % 2)));
+    Parts(w, bags, Pose2{0.6, 4.0 + 0.5 * i, 0})
+        .box(Vec3(-0.3, -0.22, 0), Vec3(0.3, 0.22, 0.15 + 0.12 * (i % 2)));
   }
   finishScene(c, w);
 }

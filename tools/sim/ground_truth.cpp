@@ -2,6 +2,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <unistd.h>
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -14,7 +15,6 @@
 #include <fstream>
 #include <sstream>
 #include <thread>
-#include <unistd.h>
 
 #include "tools/sim/random.h"
 
@@ -23,7 +23,7 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr std::uint32_t kMagic = 0x31544756;  // "VGT1"
-constexpr std::uint32_t kVersion = 4;          // bump whenever the algorithm changes
+constexpr std::uint32_t kVersion = 5;         // bump whenever the algorithm changes
 
 // ---------------------------------------------------------------- obstacle raster
 
@@ -159,7 +159,8 @@ void traverse(const Vec3& o, const Vec3& d, double start, double length, double 
   }
   for (int guard = 0; guard < 100000; ++guard) {
     seen.insert(k);
-    const int a = t_max[0] < t_max[1] ? (t_max[0] < t_max[2] ? 0 : 2) : (t_max[1] < t_max[2] ? 1 : 2);
+    const int a =
+        t_max[0] < t_max[1] ? (t_max[0] < t_max[2] ? 0 : 2) : (t_max[1] < t_max[2] ? 1 : 2);
     if (t_max[a] > length) break;
     k[a] += step[a];
     t_max[a] += t_delta[a];
@@ -236,7 +237,8 @@ void put(std::ostream& o, const T& v) {
 template <class T>
 void putVec(std::ostream& o, const std::vector<T>& v) {
   put<std::uint64_t>(o, v.size());
-  o.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(v.size() * sizeof(T)));
+  o.write(reinterpret_cast<const char*>(v.data()),
+          static_cast<std::streamsize>(v.size() * sizeof(T)));
 }
 void putStr(std::ostream& o, const std::string& s) {
   put<std::uint64_t>(o, s.size());
@@ -251,7 +253,8 @@ bool getVec(std::istream& in, std::vector<T>& v) {
   std::uint64_t n = 0;
   if (!get(in, n) || n > (1ull << 34)) return false;
   v.resize(n);
-  return static_cast<bool>(in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T))));
+  return static_cast<bool>(
+      in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T))));
 }
 bool getStr(std::istream& in, std::string& s) {
   std::uint64_t n = 0;
@@ -272,7 +275,8 @@ void putSet(std::ostream& o, const VoxelSet& s) {
 bool getSet(std::istream& in, VoxelSet& s) {
   Vec3i mk, dims;
   if (!get(in, mk) || !get(in, dims)) return false;
-  if ((dims.array() < 0).any() || static_cast<double>(dims.x()) * dims.y() * dims.z() > 1e11) return false;
+  if ((dims.array() < 0).any() || static_cast<double>(dims.x()) * dims.y() * dims.z() > 1e11)
+    return false;
   s = VoxelSet(mk, dims);
   std::vector<std::uint64_t> w;
   if (!getVec(in, w) || w.size() != s.words().size()) return false;
@@ -319,8 +323,8 @@ bool GroundTruth::isReachable(double x, double y) const {
 }
 
 std::size_t GroundTruth::reachableCells() const {
-  return static_cast<std::size_t>(std::count_if(reachable.begin(), reachable.end(),
-                                                [](std::uint8_t v) { return v != 0; }));
+  return static_cast<std::size_t>(
+      std::count_if(reachable.begin(), reachable.end(), [](std::uint8_t v) { return v != 0; }));
 }
 
 int GroundTruth::expectedSectors() const {
@@ -359,7 +363,8 @@ ReachableFloor computeReachableFloor(const World& world, const GroundTruthSettin
     for (int i = -kr; i <= kr; ++i) {
       for (int j = -kr; j <= kr; ++j) {
         const double x = j * g.res, y = i * g.res;
-        const double bx = std::cos(a) * x + std::sin(a) * y, by = -std::sin(a) * x + std::cos(a) * y;
+        const double bx = std::cos(a) * x + std::sin(a) * y,
+                     by = -std::sin(a) * x + std::cos(a) * y;
         if (std::abs(bx) <= hl && std::abs(by) <= hw) kernel.at<std::uint8_t>(i + kr, j + kr) = 1;
       }
     }
@@ -426,15 +431,15 @@ std::uint64_t groundTruthKey(const World& world, const GroundTruthSettings& s) {
   std::ostringstream o;
   o.precision(17);
   const GroundTruthConfig& c = s.config;
-  o << kVersion << ' ' << world.contentHash() << ' ' << c.resolution_m << ' '
-    << c.effective_range_m << ' ' << c.safe_distance_m << ' ' << c.floor_resolution_m << ' '
-    << c.headings << ' ' << c.pose_spacing_m << ' ' << c.rays_azimuth << ' ' << c.rays_elevation
-    << ' ' << c.sector_pose_spacing_m << ' ' << c.visibility_samples << ' '
-    << c.min_visible_fraction << ' ' << c.surface_spacing_m << ' ' << c.max_background_points
-    << ' ' << c.sectors.count << ' ' << c.sectors.radius_m << ' ' << c.sectors.min_radius_m
-    << ' ' << s.body_length_m << ' ' << s.body_width_m << ' ' << s.body_height_m << ' '
-    << s.ground_clearance_m << ' ' << s.sensor_height_m << ' ' << s.camera_height_m << ' '
-    << s.fov_up_deg << ' ' << s.fov_down_deg;
+  o << kVersion << ' ' << world.contentHash() << ' ' << c.resolution_m << ' ' << c.effective_range_m
+    << ' ' << c.safe_distance_m << ' ' << c.floor_resolution_m << ' ' << c.headings << ' '
+    << c.pose_spacing_m << ' ' << c.rays_azimuth << ' ' << c.rays_elevation << ' '
+    << c.sector_pose_spacing_m << ' ' << c.visibility_samples << ' ' << c.min_visible_fraction
+    << ' ' << c.surface_spacing_m << ' ' << c.max_background_points << ' ' << c.sectors.count << ' '
+    << c.sectors.radius_m << ' ' << c.sectors.min_radius_m << ' ' << s.body_length_m << ' '
+    << s.body_width_m << ' ' << s.body_height_m << ' ' << s.ground_clearance_m << ' '
+    << s.sensor_height_m << ' ' << s.camera_height_m << ' ' << s.fov_up_deg << ' '
+    << s.fov_down_deg;
   const std::string text = o.str();
   std::uint64_t h = 1469598103934665603ull;
   for (unsigned char ch : text) {
@@ -461,7 +466,8 @@ GroundTruth computeGroundTruth(const World& world, const GroundTruthSettings& s)
   gt.reachable = floor.reachable;
   // 2. Sensor poses: in each pose_spacing block, the reachable cell nearest the block centre.
   std::vector<Vec2> poses;
-  const int block = std::max(1, static_cast<int>(std::lround(c.pose_spacing_m / floor.resolution_m)));
+  const int block =
+      std::max(1, static_cast<int>(std::lround(c.pose_spacing_m / floor.resolution_m)));
   for (int br = 0; br < floor.rows; br += block) {
     for (int bc = 0; bc < floor.cols; bc += block) {
       double best = 1e300;
@@ -483,8 +489,9 @@ GroundTruth computeGroundTruth(const World& world, const GroundTruthSettings& s)
   gt.sensor_poses = poses.size();
   auto lap = [&](const char* what) {
     if (std::getenv("VANTAGE_GT_TIMING")) {
-      std::fprintf(stderr, "gt: %-12s %.1f s\n", what,
-                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count());
+      std::fprintf(
+          stderr, "gt: %-12s %.1f s\n", what,
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count());
     }
   };
   lap("floor");
@@ -497,8 +504,9 @@ GroundTruth computeGroundTruth(const World& world, const GroundTruthSettings& s)
   std::vector<Vec3f> el_dirs(n_el);  // (cos e, 0, sin e) pattern, rotated per azimuth below
   std::vector<float> cos_el(n_el), sin_el(n_el);
   for (int i = 0; i < n_el; ++i) {
-    const double e = (-s.fov_down_deg + (s.fov_up_deg + s.fov_down_deg) * i / std::max(1, n_el - 1)) *
-                     kPi / 180.0;
+    const double e =
+        (-s.fov_down_deg + (s.fov_up_deg + s.fov_down_deg) * i / std::max(1, n_el - 1)) * kPi /
+        180.0;
     cos_el[i] = static_cast<float>(std::cos(e));
     sin_el[i] = static_cast<float>(std::sin(e));
   }
@@ -545,7 +553,8 @@ GroundTruth computeGroundTruth(const World& world, const GroundTruthSettings& s)
   std::vector<VoxelSet> seen(threads, VoxelSet(kmin, dims)), occ(threads, VoxelSet(kmin, dims));
   {
     std::vector<std::thread> pool;
-    for (int i = 1; i < threads; ++i) pool.emplace_back(work, i, threads, std::ref(seen[i]), std::ref(occ[i]));
+    for (int i = 1; i < threads; ++i)
+      pool.emplace_back(work, i, threads, std::ref(seen[i]), std::ref(occ[i]));
     work(0, threads, seen[0], occ[0]);
     for (auto& th : pool) th.join();
   }
@@ -560,25 +569,31 @@ GroundTruth computeGroundTruth(const World& world, const GroundTruthSettings& s)
   const double density = 1.0 / (c.surface_spacing_m * c.surface_spacing_m);
   const auto& insts = world.instances();
   std::vector<Samples> samples(insts.size());
-  sampleSurfaces(world, density, [&](int id) { return insts[id - 1].target; }, samples);
+  sampleSurfaces(
+      world, density, [&](int id) { return insts[id - 1].target; }, samples);
   // Estimate the observable background area on a coarse sampling, then pick the keep share.
   {
     std::vector<Samples> coarse(insts.size());
     const double coarse_density = 100.0;
-    sampleSurfaces(world, coarse_density, [&](int id) { return !insts[id - 1].target; }, coarse);
+    sampleSurfaces(
+        world, coarse_density, [&](int id) { return !insts[id - 1].target; }, coarse);
     std::size_t kept = 0;
     for (auto& cs : coarse) {
-      for (const Vec3f& p : cs.points) kept += gt.observable.contains(keyOf(p.cast<double>(), c.resolution_m)) ? 1 : 0;
+      for (const Vec3f& p : cs.points)
+        kept += gt.observable.contains(keyOf(p.cast<double>(), c.resolution_m)) ? 1 : 0;
     }
     const double expected = static_cast<double>(kept) / coarse_density * density;
-    gt.background_keep_fraction = expected > c.max_background_points ? c.max_background_points / expected : 1.0;
-    sampleSurfaces(world, density * gt.background_keep_fraction,
-                   [&](int id) { return !insts[id - 1].target; }, samples);
+    gt.background_keep_fraction =
+        expected > c.max_background_points ? c.max_background_points / expected : 1.0;
+    sampleSurfaces(
+        world, density * gt.background_keep_fraction, [&](int id) { return !insts[id - 1].target; },
+        samples);
   }
   lap("sampling");
   // 5. Targets: sectors expected from reachable poses that see the object.
   const int M = c.sectors.count;
-  const int step = std::max(1, static_cast<int>(std::lround(c.sector_pose_spacing_m / floor.resolution_m)));
+  const int step =
+      std::max(1, static_cast<int>(std::lround(c.sector_pose_spacing_m / floor.resolution_m)));
   for (int id : world.targets()) {
     const Instance& inst = insts[id - 1];
     GroundTruthObject obj;
@@ -590,16 +605,21 @@ GroundTruth computeGroundTruth(const World& world, const GroundTruthSettings& s)
     Samples& smp = samples[id - 1];
     std::vector<Vec3f> probe;
     const std::size_t n = smp.points.size();
-    const std::size_t want = std::min<std::size_t>(n, static_cast<std::size_t>(c.visibility_samples));
+    const std::size_t want =
+        std::min<std::size_t>(n, static_cast<std::size_t>(c.visibility_samples));
     for (std::size_t i = 0; i < want; ++i) probe.push_back(smp.points[i * n / want]);
     const int need = std::max(3, static_cast<int>(std::ceil(c.min_visible_fraction * want)));
     // Candidate poses per sector.
     std::vector<std::vector<Vec2>> cand(M);
     const Aabb3 area = inst.W_box.inflated(c.sectors.radius_m);
-    const int c0 = std::max(0, static_cast<int>((area.min.x() - floor.origin_x) / floor.resolution_m));
-    const int c1 = std::min(floor.cols - 1, static_cast<int>((area.max.x() - floor.origin_x) / floor.resolution_m));
-    const int r0 = std::max(0, static_cast<int>((area.min.y() - floor.origin_y) / floor.resolution_m));
-    const int r1 = std::min(floor.rows - 1, static_cast<int>((area.max.y() - floor.origin_y) / floor.resolution_m));
+    const int c0 =
+        std::max(0, static_cast<int>((area.min.x() - floor.origin_x) / floor.resolution_m));
+    const int c1 = std::min(floor.cols - 1,
+                            static_cast<int>((area.max.x() - floor.origin_x) / floor.resolution_m));
+    const int r0 =
+        std::max(0, static_cast<int>((area.min.y() - floor.origin_y) / floor.resolution_m));
+    const int r1 = std::min(floor.rows - 1,
+                            static_cast<int>((area.max.y() - floor.origin_y) / floor.resolution_m));
     for (int r = r0; r <= r1; r += step) {
       for (int cc = c0; cc <= c1; cc += step) {
         if (!floor.reachable[static_cast<std::size_t>(r) * floor.cols + cc]) continue;
@@ -618,7 +638,8 @@ GroundTruth computeGroundTruth(const World& world, const GroundTruthSettings& s)
           const Vec3f dv = probe[i] - cam;
           const float dist = dv.norm();
           RayHit hit;
-          if (world.intersect(cam, dv / dist, 0.0f, dist + 0.05f, &hit) && hit.instance == id) ++seen_n;
+          if (world.intersect(cam, dv / dist, 0.0f, dist + 0.05f, &hit) && hit.instance == id)
+            ++seen_n;
         }
         if (seen_n >= need) {
           obj.sector_expected[m] = 1;
@@ -637,7 +658,24 @@ GroundTruth computeGroundTruth(const World& world, const GroundTruthSettings& s)
     Samples& smp = samples[i];
     restrictToObservable(gt.observable, c.resolution_m, smp.points, smp.normals);
     gt.background_points.insert(gt.background_points.end(), smp.points.begin(), smp.points.end());
-    gt.background_normals.insert(gt.background_normals.end(), smp.normals.begin(), smp.normals.end());
+    gt.background_normals.insert(gt.background_normals.end(), smp.normals.begin(),
+                                 smp.normals.end());
+  }
+  // Stochastic rounding can overshoot the cap a little: thin out uniformly to meet it.
+  const std::size_t cap = static_cast<std::size_t>(c.max_background_points);
+  if (gt.background_points.size() > cap) {
+    const std::size_t n = gt.background_points.size();
+    std::vector<Vec3f> p, nn;
+    p.reserve(cap);
+    nn.reserve(cap);
+    for (std::size_t i = 0; i < cap; ++i) {
+      const std::size_t k = i * n / cap;
+      p.push_back(gt.background_points[k]);
+      nn.push_back(gt.background_normals[k]);
+    }
+    gt.background_keep_fraction *= static_cast<double>(cap) / n;
+    gt.background_points = std::move(p);
+    gt.background_normals = std::move(nn);
   }
   gt.compute_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
@@ -648,8 +686,10 @@ GroundTruth computeGroundTruth(const World& world, const GroundTruthSettings& s)
 
 std::string defaultCacheDir() {
   if (const char* d = std::getenv("VANTAGE_CACHE_DIR"); d && *d) return d;
-  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return (fs::path(x) / "vantage").string();
-  if (const char* h = std::getenv("HOME"); h && *h) return (fs::path(h) / ".cache" / "vantage").string();
+  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x)
+    return (fs::path(x) / "vantage").string();
+  if (const char* h = std::getenv("HOME"); h && *h)
+    return (fs::path(h) / ".cache" / "vantage").string();
   return (fs::temp_directory_path() / "vantage-cache").string();
 }
 
@@ -702,9 +742,12 @@ bool loadGroundTruth(const std::string& path, std::uint64_t expected_key, Ground
   GroundTruth gt;
   if (!get(in, magic) || magic != kMagic || !get(in, version) || version != kVersion) return false;
   if (!get(in, gt.key) || gt.key != expected_key) return false;
-  if (!get(in, gt.resolution_m) || !getSet(in, gt.observable) || !getSet(in, gt.observable_occupied)) return false;
-  if (!get(in, gt.floor_resolution_m) || !get(in, gt.floor_origin_x) || !get(in, gt.floor_origin_y) ||
-      !get(in, gt.floor_cols) || !get(in, gt.floor_rows) || !getVec(in, gt.reachable)) {
+  if (!get(in, gt.resolution_m) || !getSet(in, gt.observable) ||
+      !getSet(in, gt.observable_occupied))
+    return false;
+  if (!get(in, gt.floor_resolution_m) || !get(in, gt.floor_origin_x) ||
+      !get(in, gt.floor_origin_y) || !get(in, gt.floor_cols) || !get(in, gt.floor_rows) ||
+      !getVec(in, gt.reachable)) {
     return false;
   }
   std::uint64_t n = 0;

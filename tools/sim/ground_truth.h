@@ -25,9 +25,9 @@
 namespace vantage::sim {
 
 struct GroundTruthConfig {
-  double resolution_m = 0.1;        // voxel edge (the occupancy map's)
-  double effective_range_m = 8.0;   // mission's effective mapping range
-  double safe_distance_m = 0.1;     // footprint inflation for reachability
+  double resolution_m = 0.1;         // voxel edge (the occupancy map's)
+  double effective_range_m = 8.0;    // mission's effective mapping range
+  double safe_distance_m = 0.1;      // footprint inflation for reachability
   double floor_resolution_m = 0.05;  // reachability grid
   int headings = 16;                 // heading bins over [0, π) (the footprint is symmetric)
   double pose_spacing_m = 1.0;       // sensor pose sampling of the reachable area
@@ -43,20 +43,24 @@ struct GroundTruthConfig {
   template <class V>
   void visit(V& v) {
     v.field("resolution_m", resolution_m, "voxel edge", cfg::Range{0.02, 1}, "m");
-    v.field("effective_range_m", effective_range_m, "effective mapping range", cfg::Range{0.5, 200}, "m");
+    v.field("effective_range_m", effective_range_m, "effective mapping range", cfg::Range{0.5, 200},
+            "m");
     v.field("safe_distance_m", safe_distance_m, "footprint inflation", cfg::Range{0, 2}, "m");
-    v.field("floor_resolution_m", floor_resolution_m, "reachability grid cell", cfg::Range{0.01, 0.5}, "m");
+    v.field("floor_resolution_m", floor_resolution_m, "reachability grid cell",
+            cfg::Range{0.01, 0.5}, "m");
     v.field("headings", headings, "heading bins over 180 deg", cfg::Range{1, 64}, "");
     v.field("pose_spacing_m", pose_spacing_m, "sensor pose sampling", cfg::Range{0.1, 10}, "m");
     v.field("rays_azimuth", rays_azimuth, "rays per pose in azimuth", cfg::Range{16, 8192}, "");
-    v.field("rays_elevation", rays_elevation, "rays per pose in elevation", cfg::Range{2, 1024}, "");
+    v.field("rays_elevation", rays_elevation, "rays per pose in elevation", cfg::Range{2, 1024},
+            "");
     v.field("sector_pose_spacing_m", sector_pose_spacing_m, "candidate pose spacing in sectors",
             cfg::Range{0.05, 5}, "m");
     v.field("visibility_samples", visibility_samples, "surface samples per visibility test",
             cfg::Range{4, 10000}, "");
     v.field("min_visible_fraction", min_visible_fraction, "share that must be seen",
             cfg::Range{0.001, 1}, "");
-    v.field("surface_spacing_m", surface_spacing_m, "surface sample spacing", cfg::Range{0.001, 0.5}, "m");
+    v.field("surface_spacing_m", surface_spacing_m, "surface sample spacing",
+            cfg::Range{0.001, 0.5}, "m");
     v.field("max_background_points", max_background_points, "background subsample cap",
             cfg::Range{1000, 1e9}, "");
     v.section("sectors", sectors);
@@ -68,7 +72,7 @@ struct GroundTruthSettings {
   GroundTruthConfig config;
   double body_length_m = 0.99, body_width_m = 0.67;  // footprint
   double body_height_m = 0.8, ground_clearance_m = 0.1;
-  double sensor_height_m = 0.8;   // LiDAR origin above the floor
+  double sensor_height_m = 0.8;  // LiDAR origin above the floor
   double camera_height_m = 0.9;
   double fov_up_deg = 21.0, fov_down_deg = 21.9;  // LiDAR vertical field of view
 };
@@ -80,7 +84,7 @@ class VoxelSet {
   VoxelSet(const Vec3i& min_key, const Vec3i& dims);
   bool contains(const Vec3i& key) const;
   void insert(const Vec3i& key);
-  std::size_t size() const;  // number of members
+  std::size_t size() const;           // number of members
   void merge(const VoxelSet& other);  // same grid
   const Vec3i& minKey() const { return min_key_; }
   const Vec3i& dims() const { return dims_; }

@@ -62,7 +62,8 @@ HilStats runHil(Simulator& sim, const HilOptions& opt, HilBridge& bridge,
   UdpSender lidar(opt.dest_host, opt.lidar_port);
   HilStats stats;
   const DurationNs tick = static_cast<DurationNs>(std::llround(1e9 / opt.tick_hz));
-  const DurationNs cam_period = static_cast<DurationNs>(std::llround(1e9 / sim.config().camera.rate_hz));
+  const DurationNs cam_period =
+      static_cast<DurationNs>(std::llround(1e9 / sim.config().camera.rate_hz));
   const DurationNs odom_period = static_cast<DurationNs>(std::llround(1e9 / opt.odometry_hz));
   // Simulated time = real time since start, offset by the simulator's current time.
   const TimeNs sim0 = sim.time();

@@ -35,9 +35,9 @@ class LidarOnlyBridge : public HilBridge {
 struct HilOptions {
   std::string dest_host = "127.0.0.1";
   int lidar_port = 7502;
-  double tick_hz = 200.0;      // real-time loop rate (physics is integrated inside)
+  double tick_hz = 200.0;  // real-time loop rate (physics is integrated inside)
   double odometry_hz = 50.0;
-  double duration_s = 0.0;     // 0 = until stop is set
+  double duration_s = 0.0;  // 0 = until stop is set
 };
 
 struct HilStats {

@@ -32,7 +32,8 @@ std::string LidarSimConfig::validate() const {
   if (columns != 512 && columns != 1024 && columns != 2048) {
     return "columns = " + std::to_string(columns) + ": use 512, 1024 or 2048";
   }
-  if (rate_hz != 10 && rate_hz != 20) return "rate_hz = " + std::to_string(rate_hz) + ": use 10 or 20";
+  if (rate_hz != 10 && rate_hz != 20)
+    return "rate_hz = " + std::to_string(rate_hz) + ": use 10 or 20";
   if (columns == 2048 && rate_hz != 10) return "columns = 2048 runs at rate_hz = 10 only";
   if (min_range_m >= max_range_m) return "min_range_m must be below max_range_m";
   return "";
@@ -52,7 +53,8 @@ LidarSim::LidarSim(const World& world, const LidarSimConfig& config, const Pose3
   const std::string err = config.validate();
   if (!err.empty()) throw ouster::MetadataError("lidar", err);
   label_reflectivity_.reserve(world.instances().size());
-  for (const Instance& inst : world.instances()) label_reflectivity_.push_back(reflectivityOf(inst.label));
+  for (const Instance& inst : world.instances())
+    label_reflectivity_.push_back(reflectivityOf(inst.label));
 }
 
 TimeNs LidarSim::columnTime(std::int64_t frame, int measurement_id) const {
@@ -94,10 +96,11 @@ void LidarSim::simulateColumn(std::int64_t frame, int measurement_id, const Pose
       ret.instance = inst[i];
       ret.reflectivity = label_reflectivity_[inst[i] - 1];
       const double cos_inc = std::abs(static_cast<double>(n[i].dot(d[i])));
-      const double sig = 2.0e4 * ret.reflectivity / 100.0 * (0.2 + 0.8 * cos_inc) /
-                         std::max(1.0, range * range);
+      const double sig =
+          2.0e4 * ret.reflectivity / 100.0 * (0.2 + 0.8 * cos_inc) / std::max(1.0, range * range);
       ret.signal = static_cast<std::uint16_t>(std::clamp(sig + 3.0, 0.0, 65535.0));
-      ret.nir = static_cast<std::uint16_t>(std::clamp(150.0 + 4.0 * ret.reflectivity, 0.0, 65535.0));
+      ret.nir =
+          static_cast<std::uint16_t>(std::clamp(150.0 + 4.0 * ret.reflectivity, 0.0, 65535.0));
     }
   }
 }

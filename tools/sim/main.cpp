@@ -45,7 +45,7 @@ double msSince(std::chrono::steady_clock::time_point t0) {
 
 struct Common {
   std::string scene = "office";
-  std::string robot;  // "" = the scene's default
+  std::string robot;   // "" = the scene's default
   double range_m = 0;  // 0 = the scene's default
   std::uint64_t seed = 1;
 };
@@ -117,7 +117,8 @@ int main(int argc, char** argv) {
       const auto t1 = std::chrono::steady_clock::now();
       const Panorama pano = renderPanorama(world, model, toPose3(p) * cfg.robot.camera.pose());
       std::printf("rendered %dx%d in %.0f ms\n", width, height, msSince(t1));
-      const DetectionFrame det = detectInstances(world, pano.instances, cfg.camera.detector, 1, 0, 0);
+      const DetectionFrame det =
+          detectInstances(world, pano.instances, cfg.camera.detector, 1, 0, 0);
       for (const Detection& d : det.detections) {
         std::printf("  detection %-18s %-13s box %4d,%4d %4dx%-4d %6d px\n",
                     world.instance(d.track_id).name.c_str(), d.label.c_str(), d.box.x, d.box.y,
@@ -131,13 +132,15 @@ int main(int argc, char** argv) {
       cv::Mat mask;
       if (reachable) {
         const ReachableFloor f = computeReachableFloor(world, sim.groundTruthSettings());
-        mask = cv::Mat(f.rows, f.cols, CV_8U, const_cast<std::uint8_t*>(f.reachable.data())).clone();
+        mask =
+            cv::Mat(f.rows, f.cols, CV_8U, const_cast<std::uint8_t*>(f.reachable.data())).clone();
         opt.reachable = &mask;
         opt.reachable_origin_x = f.origin_x;
         opt.reachable_origin_y = f.origin_y;
         opt.reachable_res_m = f.resolution_m;
       }
-      if (!cv::imwrite(out, renderTopdown(world, opt))) throw std::runtime_error("cannot write " + out);
+      if (!cv::imwrite(out, renderTopdown(world, opt)))
+        throw std::runtime_error("cannot write " + out);
     } else if (gt->parsed()) {
       const auto t1 = std::chrono::steady_clock::now();
       const GroundTruth& g = sim.groundTruth();

@@ -29,8 +29,8 @@ double Mesh::area() const {
 Mesh makeBox(const Vec3& lo, const Vec3& hi) {
   Mesh m;
   for (int i = 0; i < 8; ++i) {
-    m.addVertex(Vec3((i & 1) ? hi.x() : lo.x(), (i & 2) ? hi.y() : lo.y(),
-                     (i & 4) ? hi.z() : lo.z()));
+    m.addVertex(
+        Vec3((i & 1) ? hi.x() : lo.x(), (i & 2) ? hi.y() : lo.y(), (i & 4) ? hi.z() : lo.z()));
   }
   // Outward-facing quads (counter-clockwise seen from outside).
   m.addQuad(0, 2, 3, 1);  // -z
@@ -76,8 +76,8 @@ Mesh makeSphere(const Vec3& c, double r, int rings, int segments) {
     const double th = kPi * i / rings - 0.5 * kPi;
     for (int j = 0; j < segments; ++j) {
       const double ph = 2.0 * kPi * j / segments;
-      m.addVertex(c + r * Vec3(std::cos(th) * std::cos(ph), std::cos(th) * std::sin(ph),
-                               std::sin(th)));
+      m.addVertex(c +
+                  r * Vec3(std::cos(th) * std::cos(ph), std::cos(th) * std::sin(ph), std::sin(th)));
     }
   }
   const std::uint32_t top = m.addVertex(c + Vec3(0, 0, r));
@@ -89,7 +89,8 @@ Mesh makeSphere(const Vec3& c, double r, int rings, int segments) {
     m.addTriangle(top, at(rings - 1, j), at(rings - 1, j + 1));
   }
   for (int i = 1; i < rings - 1; ++i) {
-    for (int j = 0; j < segments; ++j) m.addQuad(at(i, j), at(i, j + 1), at(i + 1, j + 1), at(i + 1, j));
+    for (int j = 0; j < segments; ++j)
+      m.addQuad(at(i, j), at(i, j + 1), at(i + 1, j + 1), at(i + 1, j));
   }
   return m;
 }

@@ -47,8 +47,8 @@ void Parts::sphere(const Vec3& c, double r, int rings, int segments) {
 void Parts::ring(const Vec3& c, double radius, double tube, int segments) {
   for (int i = 0; i < segments; ++i) {
     const double a0 = 2 * kPi * i / segments, a1 = 2 * kPi * (i + 1) / segments;
-    cyl(c + radius * Vec3(std::cos(a0), std::sin(a0), 0), c + radius * Vec3(std::cos(a1), std::sin(a1), 0),
-        tube, 6);
+    cyl(c + radius * Vec3(std::cos(a0), std::sin(a0), 0),
+        c + radius * Vec3(std::cos(a1), std::sin(a1), 0), tube, 6);
   }
 }
 
@@ -56,8 +56,8 @@ void Parts::mesh(const Mesh& m) { world_.addMesh(instance_, m, T_W_O_); }
 
 // ---------------------------------------------------------------- building shell
 
-void addWall(World& w, int instance, const Vec2& a, const Vec2& b, double thickness,
-             double height, const std::vector<Door>& doors) {
+void addWall(World& w, int instance, const Vec2& a, const Vec2& b, double thickness, double height,
+             const std::vector<Door>& doors) {
   const Vec2 d = b - a;
   const double len = d.norm();
   if (len < 1e-6) return;
@@ -124,10 +124,10 @@ void diningChair(Parts& p, Rng& rng) {
       p.box(Vec3(x - leg, y - leg, 0), Vec3(x + leg, y + leg, top));
     }
   }
-  p.box(Vec3(-s, -s, seat_z - 0.05), Vec3(s, s, seat_z));            // seat
+  p.box(Vec3(-s, -s, seat_z - 0.05), Vec3(s, s, seat_z));  // seat
   for (double y : {-s + leg, s - leg}) p.box(Vec3(-s, y - 0.01, 0.15), Vec3(s, y + 0.01, 0.18));
   p.box(Vec3(-s, -s, back_top - 0.10), Vec3(-s + 2 * leg, s, back_top));  // top rail
-  for (double y : {-0.09, 0.0, 0.09}) {                                // slats
+  for (double y : {-0.09, 0.0, 0.09}) {                                   // slats
     p.box(Vec3(-s + 0.005, y - 0.02, seat_z), Vec3(-s + 2 * leg - 0.005, y + 0.02, back_top - 0.1));
   }
 }
@@ -138,17 +138,17 @@ void armchair(Parts& p, Rng& rng) {
   for (double x : {-hd + 0.05, hd - 0.05}) {
     for (double y : {-hw + 0.05, hw - 0.05}) p.cyl(Vec3(x, y, 0), Vec3(x, y, 0.12), 0.025, 8);
   }
-  p.box(Vec3(-hd, -hw, 0.12), Vec3(hd, hw, 0.30));                    // base
-  p.box(Vec3(-hd + 0.18, -hw + 0.14, 0.30), Vec3(hd - 0.02, hw - 0.14, 0.44));  // cushion
-  p.box(Vec3(-hd, -hw, 0.30), Vec3(-hd + 0.18, hw, 0.85));            // back
+  p.box(Vec3(-hd, -hw, 0.12), Vec3(hd, hw, 0.30));                                        // base
+  p.box(Vec3(-hd + 0.18, -hw + 0.14, 0.30), Vec3(hd - 0.02, hw - 0.14, 0.44));            // cushion
+  p.box(Vec3(-hd, -hw, 0.30), Vec3(-hd + 0.18, hw, 0.85));                                // back
   for (double y : {-hw, hw - 0.14}) p.box(Vec3(-hd, y, 0.30), Vec3(hd, y + 0.14, 0.60));  // arms
 }
 
 void barStool(Parts& p, Rng& rng) {
   const double seat_z = uni(rng, 0.72, 0.78);
-  p.cyl(Vec3(0, 0, 0), Vec3(0, 0, 0.03), 0.22, 16);                   // base disc
-  p.cyl(Vec3(0, 0, 0.03), Vec3(0, 0, seat_z - 0.05), 0.03, 10);        // column
-  p.ring(Vec3(0, 0, 0.30), 0.17, 0.012, 12);                           // foot ring
+  p.cyl(Vec3(0, 0, 0), Vec3(0, 0, 0.03), 0.22, 16);              // base disc
+  p.cyl(Vec3(0, 0, 0.03), Vec3(0, 0, seat_z - 0.05), 0.03, 10);  // column
+  p.ring(Vec3(0, 0, 0.30), 0.17, 0.012, 12);                     // foot ring
   for (int i = 0; i < 4; ++i) {
     const double a = kPi / 2 * i;
     p.cyl(Vec3(0, 0, 0.30), Vec3(0.17 * std::cos(a), 0.17 * std::sin(a), 0.30), 0.01, 6);
@@ -161,8 +161,8 @@ void barStool(Parts& p, Rng& rng) {
     p.cyl(q, q + Vec3(0, 0, 0.22), 0.012, 6);
     if (i < 2) {
       const double b = kPi + (i + 1) * 0.35;
-      p.cyl(q + Vec3(0, 0, 0.22), Vec3(0.17 * std::cos(b), 0.17 * std::sin(b), seat_z + 0.25),
-            0.02, 6);
+      p.cyl(q + Vec3(0, 0, 0.22), Vec3(0.17 * std::cos(b), 0.17 * std::sin(b), seat_z + 0.25), 0.02,
+            6);
     }
   }
 }
@@ -171,22 +171,22 @@ void cantilever(Parts& p, Rng& rng) {
   const double seat_z = 0.46, hw = 0.22, r = 0.012;
   const double lean = uni(rng, 0.05, 0.12);
   for (double y : {-hw, hw}) {
-    p.cyl(Vec3(-0.25, y, r), Vec3(0.25, y, r), r, 6);                 // floor runner
-    p.cyl(Vec3(0.25, y, r), Vec3(0.20, y, seat_z - 0.03), r, 6);     // front upright
+    p.cyl(Vec3(-0.25, y, r), Vec3(0.25, y, r), r, 6);                          // floor runner
+    p.cyl(Vec3(0.25, y, r), Vec3(0.20, y, seat_z - 0.03), r, 6);               // front upright
     p.cyl(Vec3(0.20, y, seat_z - 0.03), Vec3(-0.20, y, seat_z - 0.03), r, 6);  // seat rail
     p.cyl(Vec3(-0.20, y, seat_z - 0.03), Vec3(-0.22 - lean, y, seat_z + 0.42), r, 6);  // back
   }
   p.cyl(Vec3(-0.25, -hw, r), Vec3(-0.25, hw, r), r, 6);
   p.box(Vec3(-0.21, -hw - 0.01, seat_z - 0.02), Vec3(0.22, hw + 0.01, seat_z + 0.02));  // seat
   p.rbox(Vec3(-0.21 - 0.7 * lean, 0, seat_z + 0.30), Vec3(0.025, 2 * hw + 0.02, 0.22),
-         rotY(-std::atan2(lean, 0.45)));                                // back panel
+         rotY(-std::atan2(lean, 0.45)));  // back panel
 }
 
 void tubChair(Parts& p, Rng& rng) {
   const double r = uni(rng, 0.34, 0.38);
-  p.cyl(Vec3(0, 0, 0), Vec3(0, 0, 0.03), 0.28, 16);                   // swivel base
+  p.cyl(Vec3(0, 0, 0), Vec3(0, 0, 0.03), 0.28, 16);  // swivel base
   p.cyl(Vec3(0, 0, 0.03), Vec3(0, 0, 0.22), 0.05, 10);
-  p.cyl(Vec3(0, 0, 0.22), Vec3(0, 0, 0.42), r, 20);                   // seat tub
+  p.cyl(Vec3(0, 0, 0.22), Vec3(0, 0, 0.42), r, 20);  // seat tub
   // Back shell: an arc of panels around the rear half, with an arm height at the sides.
   const int n = 10;
   for (int i = 0; i <= n; ++i) {
@@ -204,12 +204,24 @@ int addChair(World& w, const std::string& name, const Pose2& pose, ChairDesign d
   const int id = w.addInstance(name, "chair", target);
   Parts p(w, id, pose);
   switch (design) {
-    case ChairDesign::Office: officeChair(p, rng); break;
-    case ChairDesign::Dining: diningChair(p, rng); break;
-    case ChairDesign::Armchair: armchair(p, rng); break;
-    case ChairDesign::BarStool: barStool(p, rng); break;
-    case ChairDesign::Cantilever: cantilever(p, rng); break;
-    case ChairDesign::Tub: tubChair(p, rng); break;
+    case ChairDesign::Office:
+      officeChair(p, rng);
+      break;
+    case ChairDesign::Dining:
+      diningChair(p, rng);
+      break;
+    case ChairDesign::Armchair:
+      armchair(p, rng);
+      break;
+    case ChairDesign::BarStool:
+      barStool(p, rng);
+      break;
+    case ChairDesign::Cantilever:
+      cantilever(p, rng);
+      break;
+    case ChairDesign::Tub:
+      tubChair(p, rng);
+      break;
   }
   return id;
 }
@@ -220,8 +232,9 @@ int addDesk(World& w, const Pose2& pose, double length, double depth) {
   const int id = w.addInstance("desk", "desk");
   Parts p(w, id, pose);
   const double hx = depth / 2, hy = length / 2;
-  p.box(Vec3(-hx, -hy, 0.72), Vec3(hx, hy, 0.75));                     // top
-  for (double y : {-hy + 0.02, hy - 0.05}) p.box(Vec3(-hx + 0.03, y, 0), Vec3(hx - 0.03, y + 0.03, 0.72));
+  p.box(Vec3(-hx, -hy, 0.72), Vec3(hx, hy, 0.75));  // top
+  for (double y : {-hy + 0.02, hy - 0.05})
+    p.box(Vec3(-hx + 0.03, y, 0), Vec3(hx - 0.03, y + 0.03, 0.72));
   p.box(Vec3(hx - 0.05, -hy + 0.05, 0.35), Vec3(hx - 0.03, hy - 0.05, 0.72));  // modesty panel
   // Monitor and keyboard on top.
   p.box(Vec3(0.15, -0.03, 0.75), Vec3(0.22, 0.03, 0.90));
@@ -247,8 +260,8 @@ int addTable(World& w, const Pose2& pose, double length, double depth, bool roun
   return id;
 }
 
-int addShelf(World& w, const Pose2& pose, double length, double depth, double height,
-             int levels, Rng& rng) {
+int addShelf(World& w, const Pose2& pose, double length, double depth, double height, int levels,
+             Rng& rng) {
   const int id = w.addInstance("shelf", "shelf");
   Parts p(w, id, pose);
   const double hx = depth / 2, hy = length / 2;
@@ -264,7 +277,9 @@ int addShelf(World& w, const Pose2& pose, double length, double depth, double he
     while (y < hy - 0.12) {
       const double wy = uni(rng, 0.03, 0.25);
       const double hz = uni(rng, 0.4, 0.85) * level_h;
-      if (uni(rng, 0, 1) < 0.8) p.box(Vec3(-hx + 0.03, y, z + 0.025), Vec3(hx - 0.02, std::min(y + wy, hy - 0.05), z + 0.025 + hz));
+      if (uni(rng, 0, 1) < 0.8)
+        p.box(Vec3(-hx + 0.03, y, z + 0.025),
+              Vec3(hx - 0.02, std::min(y + wy, hy - 0.05), z + 0.025 + hz));
       y += wy + uni(rng, 0.0, 0.1);
     }
   }
@@ -317,7 +332,8 @@ int addCounter(World& w, const Pose2& pose, double length, double depth, double 
   const int id = w.addInstance("counter", "counter");
   Parts p(w, id, pose);
   p.box(Vec3(-depth / 2, -length / 2, 0.08), Vec3(depth / 2, length / 2, height - 0.04));
-  p.box(Vec3(-depth / 2 + 0.05, -length / 2 + 0.02, 0), Vec3(depth / 2 - 0.05, length / 2 - 0.02, 0.08));
+  p.box(Vec3(-depth / 2 + 0.05, -length / 2 + 0.02, 0),
+        Vec3(depth / 2 - 0.05, length / 2 - 0.02, 0.08));
   p.box(Vec3(-depth / 2 - 0.03, -length / 2 - 0.03, height - 0.04),
         Vec3(depth / 2 + 0.05, length / 2 + 0.03, height));
   return id;
@@ -341,19 +357,19 @@ int addForklift(World& w, const std::string& name, const Pose2& pose, Rng& rng, 
   Parts p(w, id, pose);
   // Frame: x forward (forks), origin under the chassis centre. Overall ~2.6 m x 1.15 m.
   const double hw = 0.55;
-  p.box(Vec3(-0.75, -hw, 0.15), Vec3(0.75, hw, 0.55));                 // chassis
-  p.box(Vec3(-1.10, -hw, 0.15), Vec3(-0.75, hw, 0.95));                // counterweight
-  p.cyl(Vec3(-1.10, -hw, 0.55), Vec3(-1.10, hw, 0.55), 0.40, 12);       // rounded rear
-  for (double y : {-hw - 0.02, hw - 0.18}) {                           // wheels
+  p.box(Vec3(-0.75, -hw, 0.15), Vec3(0.75, hw, 0.55));             // chassis
+  p.box(Vec3(-1.10, -hw, 0.15), Vec3(-0.75, hw, 0.95));            // counterweight
+  p.cyl(Vec3(-1.10, -hw, 0.55), Vec3(-1.10, hw, 0.55), 0.40, 12);  // rounded rear
+  for (double y : {-hw - 0.02, hw - 0.18}) {                       // wheels
     p.cyl(Vec3(0.55, y, 0.30), Vec3(0.55, y + 0.20, 0.30), 0.30, 14);
     p.cyl(Vec3(-0.75, y + 0.02, 0.24), Vec3(-0.75, y + 0.18, 0.24), 0.24, 14);
   }
-  p.box(Vec3(-0.65, -0.30, 0.55), Vec3(-0.20, 0.30, 0.68));            // seat base
-  p.box(Vec3(-0.55, -0.25, 0.68), Vec3(-0.15, 0.25, 0.76));            // seat
-  p.rbox(Vec3(-0.58, 0, 0.98), Vec3(0.08, 0.48, 0.45), rotY(-0.15));    // seat back
-  p.box(Vec3(0.20, -0.45, 0.55), Vec3(0.65, 0.45, 0.85));              // dashboard / cowl
+  p.box(Vec3(-0.65, -0.30, 0.55), Vec3(-0.20, 0.30, 0.68));           // seat base
+  p.box(Vec3(-0.55, -0.25, 0.68), Vec3(-0.15, 0.25, 0.76));           // seat
+  p.rbox(Vec3(-0.58, 0, 0.98), Vec3(0.08, 0.48, 0.45), rotY(-0.15));  // seat back
+  p.box(Vec3(0.20, -0.45, 0.55), Vec3(0.65, 0.45, 0.85));             // dashboard / cowl
   p.cyl(Vec3(0.35, 0, 0.85), Vec3(0.20, 0, 1.05), 0.03, 6);           // steering column
-  p.ring(Vec3(0.18, 0, 1.07), 0.16, 0.015, 10);                        // steering wheel
+  p.ring(Vec3(0.18, 0, 1.07), 0.16, 0.015, 10);                       // steering wheel
   // Overhead guard: four posts and a grid roof.
   const double roof = 2.10;
   for (double x : {-0.70, 0.45}) {
@@ -374,7 +390,8 @@ int addForklift(World& w, const std::string& name, const Pose2& pose, Rng& rng, 
   for (double z : {0.5, 1.4, mast_h - 0.1}) p.box(Vec3(0.80, -0.38, z), Vec3(0.88, 0.38, z + 0.08));
   p.cyl(Vec3(0.80, 0, 0.15), Vec3(0.80, 0, mast_h - 0.4), 0.05, 8);
   p.box(Vec3(0.92, -0.45, 0.10 + lift), Vec3(0.97, 0.45, 0.65 + lift));  // carriage
-  for (double z : {0.15, 0.40, 0.62}) p.box(Vec3(0.92, -0.45, z + lift), Vec3(0.98, 0.45, z + lift + 0.03));
+  for (double z : {0.15, 0.40, 0.62})
+    p.box(Vec3(0.92, -0.45, z + lift), Vec3(0.98, 0.45, z + lift + 0.03));
   for (double y : {-0.30, 0.20}) {
     p.box(Vec3(0.97, y, 0.05 + lift), Vec3(1.02, y + 0.10, 0.60 + lift));  // fork shank
     p.box(Vec3(0.97, y, 0.05 + lift), Vec3(2.05, y + 0.10, 0.10 + lift));  // tine
@@ -385,12 +402,12 @@ int addForklift(World& w, const std::string& name, const Pose2& pose, Rng& rng, 
 int addRobotArm(World& w, const std::string& name, const Pose2& pose, Rng& rng, bool target) {
   const int id = w.addInstance(name, "robot_arm", target);
   Parts p(w, id, pose);
-  p.box(Vec3(-0.35, -0.35, 0), Vec3(0.35, 0.35, 0.45));                 // pedestal
-  p.cyl(Vec3(0, 0, 0.45), Vec3(0, 0, 0.70), 0.28, 20);                 // base
-  const double q0 = uni(rng, -kPi, kPi);       // turret yaw
-  const double q1 = uni(rng, -0.9, 0.2);       // shoulder pitch from vertical
-  const double q2 = uni(rng, 0.6, 1.8);        // elbow
-  const double q3 = uni(rng, -0.8, 0.8);       // wrist pitch
+  p.box(Vec3(-0.35, -0.35, 0), Vec3(0.35, 0.35, 0.45));  // pedestal
+  p.cyl(Vec3(0, 0, 0.45), Vec3(0, 0, 0.70), 0.28, 20);   // base
+  const double q0 = uni(rng, -kPi, kPi);                 // turret yaw
+  const double q1 = uni(rng, -0.9, 0.2);                 // shoulder pitch from vertical
+  const double q2 = uni(rng, 0.6, 1.8);                  // elbow
+  const double q3 = uni(rng, -0.8, 0.8);                 // wrist pitch
   const Mat3 R0 = rotZ(q0);
   const Vec3 shoulder(0.0, 0.0, 0.95);
   // Turret with the shoulder motor housing.
@@ -482,12 +499,13 @@ int addConveyor(World& w, const Pose2& pose, double length, double width) {
   Parts p(w, id, pose);
   const double hx = length / 2, hy = width / 2, z = 0.85;
   for (double y : {-hy, hy - 0.06}) p.box(Vec3(-hx, y, z - 0.15), Vec3(hx, y + 0.06, z + 0.05));
-  p.box(Vec3(-hx, -hy + 0.06, z - 0.02), Vec3(hx, hy - 0.06, z));     // belt
-  for (double x = -hx + 0.1; x < hx; x += 1.5) {                       // leg frames
-    for (double y : {-hy + 0.02, hy - 0.06}) p.box(Vec3(x, y, 0), Vec3(x + 0.05, y + 0.05, z - 0.15));
+  p.box(Vec3(-hx, -hy + 0.06, z - 0.02), Vec3(hx, hy - 0.06, z));  // belt
+  for (double x = -hx + 0.1; x < hx; x += 1.5) {                   // leg frames
+    for (double y : {-hy + 0.02, hy - 0.06})
+      p.box(Vec3(x, y, 0), Vec3(x + 0.05, y + 0.05, z - 0.15));
     p.box(Vec3(x, -hy, 0.2), Vec3(x + 0.05, hy, 0.25));
   }
-  for (double x = -hx + 0.6; x < hx - 0.5; x += 2.3) {                 // parts on the belt
+  for (double x = -hx + 0.6; x < hx - 0.5; x += 2.3) {  // parts on the belt
     p.box(Vec3(x, -0.15, z), Vec3(x + 0.3, 0.15, z + 0.2));
   }
   return id;
@@ -497,10 +515,10 @@ int addMachine(World& w, const Pose2& pose, double length, double depth, double 
   const int id = w.addInstance("machine", "machine");
   Parts p(w, id, pose);
   const double hx = length / 2, hy = depth / 2;
-  p.box(Vec3(-hx, -hy, 0), Vec3(hx, hy, 0.25));                        // plinth
-  p.box(Vec3(-hx + 0.05, -hy + 0.05, 0.25), Vec3(hx - 0.05, hy - 0.05, height));  // enclosure
+  p.box(Vec3(-hx, -hy, 0), Vec3(hx, hy, 0.25));                                     // plinth
+  p.box(Vec3(-hx + 0.05, -hy + 0.05, 0.25), Vec3(hx - 0.05, hy - 0.05, height));    // enclosure
   p.box(Vec3(-hx * 0.6, hy - 0.05, 0.9), Vec3(hx * 0.4, hy + 0.02, height - 0.3));  // door panel
-  p.box(Vec3(hx * 0.5, hy - 0.05, 1.0), Vec3(hx * 0.9, hy + 0.25, 1.6));  // control panel
+  p.box(Vec3(hx * 0.5, hy - 0.05, 1.0), Vec3(hx * 0.9, hy + 0.25, 1.6));            // control panel
   p.box(Vec3(-hx * 0.8, -hy * 0.6, height), Vec3(-hx * 0.3, hy * 0.2, height + uni(rng, 0.2, 0.6)));
   p.cyl(Vec3(hx * 0.3, 0, height), Vec3(hx * 0.3, 0, height + 0.8), 0.08, 10);  // duct
   p.box(Vec3(hx * 0.2, -0.1, height + 0.7), Vec3(hx * 0.7, 0.1, height + 0.9));
@@ -541,7 +559,8 @@ int addFence(World& w, const std::vector<Vec2>& points, double height,
       // Wire mesh: vertical wires every 0.1 m (the panel a person sees through).
       for (double t = s0 + 0.1; t < s1 - 0.05; t += 0.1) {
         const Vec2 q = a + t * u;
-        p.box(Vec3(q.x() - 0.004, q.y() - 0.004, 0.15), Vec3(q.x() + 0.004, q.y() + 0.004, height - 0.04));
+        p.box(Vec3(q.x() - 0.004, q.y() - 0.004, 0.15),
+              Vec3(q.x() + 0.004, q.y() + 0.004, height - 0.04));
       }
     }
   }
@@ -577,9 +596,9 @@ int addWindowFrame(World& w, const std::string& name, const Pose2& pose, double 
   Parts p(w, id, pose);
   // The frame stands in the y-z plane on two feet along x.
   const double hw = width / 2, z0 = 0.25, z1 = z0 + height, t = 0.07, d = 0.06;
-  p.box(Vec3(-d, -hw, z0), Vec3(d, hw, z0 + t));           // sill
-  p.box(Vec3(-d, -hw, z1 - t), Vec3(d, hw, z1));           // head
-  p.box(Vec3(-d, -hw, z0), Vec3(d, -hw + t, z1));          // jambs
+  p.box(Vec3(-d, -hw, z0), Vec3(d, hw, z0 + t));   // sill
+  p.box(Vec3(-d, -hw, z1 - t), Vec3(d, hw, z1));   // head
+  p.box(Vec3(-d, -hw, z0), Vec3(d, -hw + t, z1));  // jambs
   p.box(Vec3(-d, hw - t, z0), Vec3(d, hw, z1));
   p.box(Vec3(-d * 0.7, -0.03, z0), Vec3(d * 0.7, 0.03, z1));  // mullion
   const double zt = z0 + 0.62 * height;
@@ -608,24 +627,26 @@ int addWorkPlatform(World& w, const std::string& name, const Pose2& pose, bool t
   const double hx = 0.9, hy = 0.4, deck = 1.2, top = 2.25, r = 0.025;
   for (double x : {-hx, hx}) {
     for (double y : {-hy, hy}) {
-      p.cyl(Vec3(x, y, 0.16), Vec3(x, y, top), r, 8);                       // upright
-      p.cyl(Vec3(x, y, 0.08), Vec3(x, y, 0.16), 0.015, 6);                   // caster stem
+      p.cyl(Vec3(x, y, 0.16), Vec3(x, y, top), r, 8);       // upright
+      p.cyl(Vec3(x, y, 0.08), Vec3(x, y, 0.16), 0.015, 6);  // caster stem
       p.cyl(Vec3(x - 0.04, y - 0.02, 0.07), Vec3(x - 0.04, y + 0.02, 0.07), 0.07, 10);  // wheel
     }
   }
-  for (double z : {0.3, deck - 0.05}) {                                       // frame rails
+  for (double z : {0.3, deck - 0.05}) {  // frame rails
     for (double y : {-hy, hy}) p.cyl(Vec3(-hx, y, z), Vec3(hx, y, z), r, 6);
     for (double x : {-hx, hx}) p.cyl(Vec3(x, -hy, z), Vec3(x, hy, z), r, 6);
   }
-  for (double y : {-hy, hy}) p.cyl(Vec3(-hx, y, 0.3), Vec3(hx, y, deck - 0.05), 0.018, 6);  // braces
-  p.box(Vec3(-hx, -hy, deck - 0.03), Vec3(hx, hy, deck + 0.03));             // deck
-  p.box(Vec3(-hx, -hy, deck + 0.03), Vec3(hx, -hy + 0.02, deck + 0.18));    // toe boards
+  for (double y : {-hy, hy})
+    p.cyl(Vec3(-hx, y, 0.3), Vec3(hx, y, deck - 0.05), 0.018, 6);         // braces
+  p.box(Vec3(-hx, -hy, deck - 0.03), Vec3(hx, hy, deck + 0.03));          // deck
+  p.box(Vec3(-hx, -hy, deck + 0.03), Vec3(hx, -hy + 0.02, deck + 0.18));  // toe boards
   p.box(Vec3(-hx, hy - 0.02, deck + 0.03), Vec3(hx, hy, deck + 0.18));
-  for (double z : {deck + 0.55, top}) {                                       // guardrails
+  for (double z : {deck + 0.55, top}) {  // guardrails
     for (double y : {-hy, hy}) p.cyl(Vec3(-hx, y, z), Vec3(hx, y, z), r, 6);
     p.cyl(Vec3(hx, -hy, z), Vec3(hx, hy, z), r, 6);
   }
-  for (double z = 0.45; z < deck; z += 0.3) p.cyl(Vec3(-hx, -hy, z), Vec3(-hx, hy, z), 0.018, 6);  // ladder
+  for (double z = 0.45; z < deck; z += 0.3)
+    p.cyl(Vec3(-hx, -hy, z), Vec3(-hx, hy, z), 0.018, 6);  // ladder
   return id;
 }
 
@@ -647,7 +668,8 @@ int addLumberStack(World& w, const Pose2& pose, Rng& rng) {
     const double z = 0.1 + l * 0.09;
     for (int k = 0; k < 8; ++k) {
       const double y = -0.42 + k * 0.105;
-      p.box(Vec3(-1.25 + uni(rng, -0.05, 0.05), y, z), Vec3(1.25 + uni(rng, -0.05, 0.05), y + 0.09, z + 0.045));
+      p.box(Vec3(-1.25 + uni(rng, -0.05, 0.05), y, z),
+            Vec3(1.25 + uni(rng, -0.05, 0.05), y + 0.09, z + 0.045));
     }
   }
   return id;

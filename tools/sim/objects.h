@@ -22,7 +22,7 @@ class Parts {
   Parts(World& world, int instance, const Pose2& pose) : Parts(world, instance, toPose3(pose)) {}
 
   void box(const Vec3& lo, const Vec3& hi);
-  void obox(const Vec3& c, const Vec3& size, double yaw);  // box rotated about z
+  void obox(const Vec3& c, const Vec3& size, double yaw);     // box rotated about z
   void rbox(const Vec3& c, const Vec3& size, const Mat3& R);  // box with any rotation
   void cyl(const Vec3& a, const Vec3& b, double r, int segments = 10);
   void cone(const Vec3& a, const Vec3& b, double r_a, double r_b, int segments = 16);
@@ -46,8 +46,8 @@ struct Door {
   double height_m = 2.1;
 };
 // A wall from a to b with door openings (a lintel above each door).
-void addWall(World& w, int instance, const Vec2& a, const Vec2& b, double thickness,
-             double height, const std::vector<Door>& doors = {});
+void addWall(World& w, int instance, const Vec2& a, const Vec2& b, double thickness, double height,
+             const std::vector<Door>& doors = {});
 // Floor slab (top at z = 0) and ceiling slab (bottom at z = ceiling) over [0,x] × [0,y].
 void addFloorAndCeiling(World& w, double size_x, double size_y, double ceiling_m,
                         bool with_ceiling = true);
@@ -60,8 +60,8 @@ int addChair(World& w, const std::string& name, const Pose2& pose, ChairDesign d
 // ---- furniture (background) ----
 int addDesk(World& w, const Pose2& pose, double length = 1.6, double depth = 0.8);
 int addTable(World& w, const Pose2& pose, double length, double depth, bool round = false);
-int addShelf(World& w, const Pose2& pose, double length, double depth, double height,
-             int levels, Rng& rng);
+int addShelf(World& w, const Pose2& pose, double length, double depth, double height, int levels,
+             Rng& rng);
 int addCabinet(World& w, const Pose2& pose, double length, double depth, double height);
 int addSofa(World& w, const Pose2& pose, double length);
 int addPlant(World& w, const Pose2& pose, double height);
@@ -69,10 +69,8 @@ int addCounter(World& w, const Pose2& pose, double length, double depth, double 
 int addPillar(World& w, const Vec2& c, double size, double height, bool round);
 
 // ---- industrial ----
-int addForklift(World& w, const std::string& name, const Pose2& pose, Rng& rng,
-                bool target = true);
-int addRobotArm(World& w, const std::string& name, const Pose2& pose, Rng& rng,
-                bool target = true);
+int addForklift(World& w, const std::string& name, const Pose2& pose, Rng& rng, bool target = true);
+int addRobotArm(World& w, const std::string& name, const Pose2& pose, Rng& rng, bool target = true);
 // Pallet rack: `bays` bays of 2.7 m along x, depth along y, beam levels up to height.
 int addPalletRack(World& w, const Pose2& pose, int bays, double depth, double height, int levels,
                   Rng& rng);

@@ -95,9 +95,9 @@ cv::Mat colorizeInstances(const cv::Mat& instances) {
         continue;
       }
       const unsigned h = static_cast<unsigned>(id) * 2654435761u;
-      out.at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<uchar>(40 + h % 215),
-                                          static_cast<uchar>(40 + (h >> 8) % 215),
-                                          static_cast<uchar>(40 + (h >> 16) % 215));
+      out.at<cv::Vec3b>(y, x) =
+          cv::Vec3b(static_cast<uchar>(40 + h % 215), static_cast<uchar>(40 + (h >> 8) % 215),
+                    static_cast<uchar>(40 + (h >> 16) % 215));
     }
   }
   return out;
@@ -131,8 +131,8 @@ cv::Mat renderTopdown(const World& world, const TopdownOptions& opt) {
       // sideways — from inside, the first face met faces away from the probe's origin.
       RayHit side;
       const Vec3f o_cut(static_cast<float>(x), static_cast<float>(y), top);
-      const bool inside = world.intersect(o_cut, Vec3f(1, 0, 0), 0.0f, 50.0f, &side) &&
-                          side.W_normal.x() > 0.5f;
+      const bool inside =
+          world.intersect(o_cut, Vec3f(1, 0, 0), 0.0f, 50.0f, &side) && side.W_normal.x() > 0.5f;
       const int shown = inside ? side.instance : hit.instance;
       const float z = inside ? zspan : o.z() - hit.t;
       const Instance& inst = world.instance(shown);
@@ -141,7 +141,8 @@ cv::Mat renderTopdown(const World& world, const TopdownOptions& opt) {
       const float k = (0.45f + 0.55f * std::clamp(z / zspan, 0.0f, 1.0f) * 1.4f) *
                       (inside ? 1.0f : 0.75f + 0.25f * std::abs(hit.W_normal.z()));
       cv::Vec3b c;
-      for (int i = 0; i < 3; ++i) c[i] = cv::saturate_cast<uchar>(base[i] * tint[i] * std::min(k, 1.15f));
+      for (int i = 0; i < 3; ++i)
+        c[i] = cv::saturate_cast<uchar>(base[i] * tint[i] * std::min(k, 1.15f));
       img.at<cv::Vec3b>(v, u) = c;
     }
   }
@@ -173,7 +174,8 @@ cv::Mat renderTopdown(const World& world, const TopdownOptions& opt) {
   // Start pose.
   const Pose2& st = world.start();
   const cv::Point sp = toPx(st.x, st.y);
-  cv::circle(img, sp, std::max(3, static_cast<int>(0.35 * s)), cv::Scalar(0, 220, 0), 2, cv::LINE_AA);
+  cv::circle(img, sp, std::max(3, static_cast<int>(0.35 * s)), cv::Scalar(0, 220, 0), 2,
+             cv::LINE_AA);
   cv::arrowedLine(img, sp, toPx(st.x + 0.9 * std::cos(st.yaw), st.y + 0.9 * std::sin(st.yaw)),
                   cv::Scalar(0, 220, 0), 2, cv::LINE_AA, 0, 0.3);
   if (opt.labels) {

@@ -27,8 +27,8 @@ cv::Mat colorizeInstances(const cv::Mat& instances);
 
 struct TopdownOptions {
   double px_per_m = 20.0;
-  double cut_z_m = 2.05;              // plan-view cut: geometry above is not drawn (lintels)
-  bool labels = true;                 // box and name the targets
+  double cut_z_m = 2.05;               // plan-view cut: geometry above is not drawn (lintels)
+  bool labels = true;                  // box and name the targets
   const cv::Mat* reachable = nullptr;  // optional CV_8U mask over the same area to tint
   double reachable_origin_x = 0, reachable_origin_y = 0, reachable_res_m = 0.05;
   std::vector<Vec2> path;  // optional polyline to draw (world frame)

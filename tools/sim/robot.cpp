@@ -51,10 +51,14 @@ void RobotSim::step(TimeNs t, const VelocityCommand& cmd) {
     const bool moving = std::abs(v_) > 1e-9 || std::abs(w_) > 1e-9;
     std::optional<Contact> contact = moving ? contactAt(next) : std::nullopt;
     if (contact) {
-      // The world pushes back: the base does not enter the obstacle and stops.
-      if (in_contact_ && !pending_.empty()) {
+      // The world pushes back: the base does not enter the obstacle and stops. A base that
+      // keeps pushing creeps up in tiny accelerated steps and is refused again; contacts within
+      // 0.5 s of the last refused step are one event.
+      const bool same = last_contact_ns_ >= 0 && t_ - last_contact_ns_ <= kNsPerSec / 2 &&
+                        !pending_.empty() && pending_.back().instance == contact->instance;
+      if (same) {
         ++pending_.back().blocked_steps;
-      } else if (!in_contact_) {
+      } else if (!in_contact_ || pending_.empty()) {
         CollisionEvent e;
         e.stamp = t_;
         e.pose = next;
@@ -64,6 +68,7 @@ void RobotSim::step(TimeNs t, const VelocityCommand& cmd) {
         pending_.push_back(e);
         ++collision_count_;
       }
+      last_contact_ns_ = t_;
       in_contact_ = true;
       v_ = 0;
       w_ = 0;

@@ -19,12 +19,12 @@
 namespace vantage::sim {
 
 struct CollisionEvent {
-  TimeNs stamp = 0;       // first physics step of the contact
-  Pose2 pose;             // the pose the base tried to move to
+  TimeNs stamp = 0;  // first physics step of the contact
+  Pose2 pose;        // the pose the base tried to move to
   int instance = kNoInstance;
-  std::string label;      // label of the touched instance
+  std::string label;  // label of the touched instance
   Vec3 W_point = Vec3::Zero();
-  int blocked_steps = 1;  // physics steps the contact lasted (while the base pushed on)
+  int blocked_steps = 1;  // physics steps refused while the base kept pushing on it
 };
 
 struct OdometryNoiseConfig {
@@ -79,6 +79,7 @@ class RobotSim {
   PoseHistory history_{10 * kNsPerSec};
   std::vector<CollisionEvent> pending_;
   bool in_contact_ = false;
+  TimeNs last_contact_ns_ = -1;  // refused steps this close together belong to one contact
   std::size_t collision_count_ = 0;
 };
 

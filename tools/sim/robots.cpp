@@ -45,14 +45,16 @@ RobotProfile spotProfile() {
 
 RobotProfile loadRobotProfile(const std::string& name_or_path) {
   namespace fs = std::filesystem;
-  if (fs::path(name_or_path).extension() == ".yaml" || name_or_path.find('/') != std::string::npos) {
+  if (fs::path(name_or_path).extension() == ".yaml" ||
+      name_or_path.find('/') != std::string::npos) {
     return cfg::loadFile<RobotProfile>(name_or_path);
   }
   const fs::path file = fs::path(VANTAGE_SIM_ROBOT_DIR) / (name_or_path + ".yaml");
   if (fs::exists(file)) return cfg::loadFile<RobotProfile>(file.string());
   if (name_or_path == "husky") return huskyProfile();
   if (name_or_path == "spot") return spotProfile();
-  throw cfg::Error("robot '" + name_or_path + "': no " + file.string() + " and no built-in profile");
+  throw cfg::Error("robot '" + name_or_path + "': no " + file.string() +
+                   " and no built-in profile");
 }
 
 }  // namespace vantage::sim

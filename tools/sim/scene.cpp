@@ -20,7 +20,8 @@ std::vector<std::string> sceneSearchPath() {
 
 LoadedScene loadScene(const std::string& name_or_path, const std::vector<std::string>& overrides) {
   std::string file;
-  if (name_or_path.find('/') != std::string::npos || fs::path(name_or_path).extension() == ".yaml") {
+  if (name_or_path.find('/') != std::string::npos ||
+      fs::path(name_or_path).extension() == ".yaml") {
     file = name_or_path;
   } else {
     for (const std::string& d : sceneSearchPath()) {
@@ -72,7 +73,8 @@ World buildWorld(const LoadedScene& scene) {
     std::vector<std::string> warnings;
     opt.warnings = &warnings;
     loadSdfWorld(resolve(c.sdf.world_file), opt, w);
-    for (const std::string& m : warnings) std::fprintf(stderr, "vantage-sim: warning: %s\n", m.c_str());
+    for (const std::string& m : warnings)
+      std::fprintf(stderr, "vantage-sim: warning: %s\n", m.c_str());
     w.setBounds(opt.W_bounds);
     w.setStart(Pose2{c.start.x_m, c.start.y_m, c.start.yaw_deg * kPi / 180.0});
   } else {

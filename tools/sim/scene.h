@@ -62,8 +62,8 @@ struct SceneConfig {
   std::string generator = "office";
   int seed = 1;
   double size_x_m = 40, size_y_m = 40;
-  double height_m = 5.0;       // bounds height (V's extent in z)
-  double ceiling_m = 3.0;      // ceiling height (walls reach it)
+  double height_m = 5.0;   // bounds height (V's extent in z)
+  double ceiling_m = 3.0;  // ceiling height (walls reach it)
   bool ceiling = true;
   int target_count = 13;
   StartConfig start;
@@ -75,9 +75,9 @@ struct SceneConfig {
   template <class V>
   void visit(V& v) {
     v.field("name", name, "scene name");
-    v.field("generator", generator, "how the world is made",
-            cfg::Choices{"office", "warehouse", "factory", "construction", "lobby", "box_room",
-                         "sdf"});
+    v.field(
+        "generator", generator, "how the world is made",
+        cfg::Choices{"office", "warehouse", "factory", "construction", "lobby", "box_room", "sdf"});
     v.field("seed", seed, "generator seed", cfg::Range{0, 2147483647}, "");
     v.field("size_x_m", size_x_m, "extent in x", cfg::Range{1, 1000}, "m");
     v.field("size_y_m", size_y_m, "extent in y", cfg::Range{1, 1000}, "m");

@@ -1,10 +1,10 @@
 #include "tools/sim/sdf.h"
 
-#include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 #include <libxml/parser.h>
 #include <libxml/tree.h>
+#include <assimp/Importer.hpp>
 
 #include <algorithm>
 #include <cctype>
@@ -66,15 +66,53 @@ struct Doc {
 // Elements of SDF that carry nothing for geometry; they are accepted and skipped. Anything not
 // here and not interpreted is an error, so that a typo or an unsupported construct is seen.
 const std::set<std::string>& skipped() {
-  static const std::set<std::string> s = {
-      "light", "physics", "scene", "gui", "plugin", "spherical_coordinates", "gravity",
-      "magnetic_field", "atmosphere", "wind", "state", "inertial", "material", "sensor",
-      "joint", "self_collide", "kinematic", "enable_wind", "frame", "surface", "laser_retro",
-      "max_contacts", "transparency", "cast_shadows", "meta", "visibility_flags", "audio_sink",
-      "audio_source", "battery", "projector", "velocity_decay", "must_be_base_link",
-      "allow_auto_disable", "population", "road", "actor", "placement_frame", "gripper",
-      "particle_emitter", "light_direction", "lighting", "collision", "density",
-      "auto_inertia", "enable_collision", "urdf", "experimental"};
+  static const std::set<std::string> s = {"light",
+                                          "physics",
+                                          "scene",
+                                          "gui",
+                                          "plugin",
+                                          "spherical_coordinates",
+                                          "gravity",
+                                          "magnetic_field",
+                                          "atmosphere",
+                                          "wind",
+                                          "state",
+                                          "inertial",
+                                          "material",
+                                          "sensor",
+                                          "joint",
+                                          "self_collide",
+                                          "kinematic",
+                                          "enable_wind",
+                                          "frame",
+                                          "surface",
+                                          "laser_retro",
+                                          "max_contacts",
+                                          "transparency",
+                                          "cast_shadows",
+                                          "meta",
+                                          "visibility_flags",
+                                          "audio_sink",
+                                          "audio_source",
+                                          "battery",
+                                          "projector",
+                                          "velocity_decay",
+                                          "must_be_base_link",
+                                          "allow_auto_disable",
+                                          "population",
+                                          "road",
+                                          "actor",
+                                          "placement_frame",
+                                          "gripper",
+                                          "particle_emitter",
+                                          "light_direction",
+                                          "lighting",
+                                          "collision",
+                                          "density",
+                                          "auto_inertia",
+                                          "enable_collision",
+                                          "urdf",
+                                          "experimental"};
   return s;
 }
 
@@ -233,7 +271,8 @@ class Loader {
       if (s && !text(s).empty()) sdf_file = (fs::path(dir) / text(s)).string();
     }
     const std::string found = resolveCaseInsensitive(sdf_file);
-    if (found.empty()) fail(d, inc, "model '" + uri + "' has no " + fs::path(sdf_file).filename().string());
+    if (found.empty())
+      fail(d, inc, "model '" + uri + "' has no " + fs::path(sdf_file).filename().string());
     auto md = parse(found);
     const xmlNode* root = xmlDocGetRootElement(md->doc);
     if (!root || name(root) != "sdf") fail(*md, root, "the root element must be <sdf>");
@@ -272,8 +311,7 @@ class Loader {
         loadModelInto(d, c, T_W_M, model, dir, false);
       } else if (n == "include") {
         loadInclude(d, c, T_W_M, &model);
-      } else if (n == "pose" || n == "static" || n == "allow_auto_disable" ||
-                 skipped().count(n)) {
+      } else if (n == "pose" || n == "static" || n == "allow_auto_disable" || skipped().count(n)) {
         continue;
       } else {
         fail(d, c, "unknown element <" + n + "> in <model>");
@@ -337,9 +375,9 @@ class Loader {
         }
         Pose3 R = Pose3::Identity();
         R.linear() = Quat::FromTwoVectors(Vec3::UnitZ(), normal).toRotationMatrix();
-        model.mesh.append(makeBox(Vec3(-size.x() / 2, -size.y() / 2, -0.05),
-                                  Vec3(size.x() / 2, size.y() / 2, 0)),
-                          T * R);
+        model.mesh.append(
+            makeBox(Vec3(-size.x() / 2, -size.y() / 2, -0.05), Vec3(size.x() / 2, size.y() / 2, 0)),
+            T * R);
       } else if (n == "mesh") {
         const xmlNode* u = child(c, "uri");
         if (!u) fail(d, c, "<mesh> without <uri>");
@@ -463,7 +501,8 @@ void loadSdfWorld(const std::string& world_file, const SdfOptions& options, Worl
       const Aabb3 grown = options.W_bounds.inflated(options.far_outside_m);
       if (intersection(box, grown).empty()) {
         if (options.warnings) {
-          options.warnings->push_back("model '" + m.name + "' lies far outside the world bounds; ignored");
+          options.warnings->push_back("model '" + m.name +
+                                      "' lies far outside the world bounds; ignored");
         }
         continue;
       }

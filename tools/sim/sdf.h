@@ -23,7 +23,7 @@ class SdfError : public std::runtime_error {
 struct SdfOptions {
   std::vector<std::string> model_paths;  // absolute folders holding model folders
   std::vector<LabelRule> label_map;
-  Aabb3 W_bounds;              // models whose box lies farther than far_outside_m are dropped
+  Aabb3 W_bounds;  // models whose box lies farther than far_outside_m are dropped
   double far_outside_m = 50.0;
   std::vector<std::string>* warnings = nullptr;  // where ignored-model warnings go (optional)
 };

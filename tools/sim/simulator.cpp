@@ -46,7 +46,8 @@ void Simulator::step(TimeNs t, const VelocityCommand& cmd) { robot_->step(t, cmd
 Odometry Simulator::odometry() const { return robot_->odometry(); }
 
 void Simulator::lidarPackets(TimeNs t0, TimeNs t1, std::vector<std::vector<std::uint8_t>>& out) {
-  lidar_->packets(t0, t1, [this](TimeNs t) { return robot_->T_W_B_at(t); }, out);
+  lidar_->packets(
+      t0, t1, [this](TimeNs t) { return robot_->T_W_B_at(t); }, out);
 }
 
 Simulator::CameraOutput Simulator::camera(TimeNs t) {
@@ -84,8 +85,8 @@ GroundTruthSettings Simulator::groundTruthSettings() const {
 
 const GroundTruth& Simulator::groundTruth() {
   if (!ground_truth_) {
-    ground_truth_ = loadOrComputeGroundTruth(*world_, groundTruthSettings(), scene_name_,
-                                             config_.cache_dir);
+    ground_truth_ =
+        loadOrComputeGroundTruth(*world_, groundTruthSettings(), scene_name_, config_.cache_dir);
   }
   return *ground_truth_;
 }

@@ -35,7 +35,7 @@ struct SimConfig {
   StartConfig start;
   double physics_rate_hz = 200.0;
   GroundTruthConfig ground_truth;  // effective range, sectors, sampling (mission settings)
-  std::string cache_dir;           // ground-truth cache; "" = $VANTAGE_CACHE_DIR or ~/.cache/vantage
+  std::string cache_dir;  // ground-truth cache; "" = $VANTAGE_CACHE_DIR or ~/.cache/vantage
 
   template <class V>
   void visit(V& v) {

@@ -85,7 +85,8 @@ void World::addMesh(int instance, const Mesh& mesh, const Pose3& T_W_M) {
     throw std::out_of_range("World::addMesh: unknown instance " + std::to_string(instance));
   }
   const auto base = static_cast<std::uint32_t>(vertices_.size());
-  for (const Vec3f& v : mesh.vertices) vertices_.push_back((T_W_M * v.cast<double>()).cast<float>());
+  for (const Vec3f& v : mesh.vertices)
+    vertices_.push_back((T_W_M * v.cast<double>()).cast<float>());
   const bool flip = T_W_M.linear().determinant() < 0;
   for (const Tri& t : mesh.triangles) {
     const Vec3f& a = vertices_[base + t[0]];
@@ -215,8 +216,8 @@ bool World::occluded(const Vec3f& o, const Vec3f& d, float t_near, float t_far) 
   return r.tfar < 0.0f;  // Embree sets tfar = -inf on a hit
 }
 
-void World::intersect16(const Vec3f* o, const Vec3f* d, float t_near, float t_far, int n,
-                        float* t, int* instance, Vec3f* normal, bool coherent) const {
+void World::intersect16(const Vec3f* o, const Vec3f* d, float t_near, float t_far, int n, float* t,
+                        int* instance, Vec3f* normal, bool coherent) const {
   alignas(64) int valid[16];
   alignas(64) RTCRayHit16 rh;
   for (int i = 0; i < 16; ++i) {
@@ -240,7 +241,8 @@ void World::intersect16(const Vec3f* o, const Vec3f* d, float t_near, float t_fa
   }
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
-  ctx.flags = coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+  ctx.flags =
+      coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
   rtcIntersect16(valid, scene_, &ctx, &rh);
   for (int i = 0; i < n; ++i) {
     if (!valid[i] || rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) {

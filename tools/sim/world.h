@@ -20,15 +20,15 @@ constexpr int kNoInstance = 0;
 
 struct Instance {
   int id = kNoInstance;
-  std::string name;   // e.g. "chair_03", "wall"
-  std::string label;  // semantic label, e.g. "chair", "wall", "floor"
+  std::string name;     // e.g. "chair_03", "wall"
+  std::string label;    // semantic label, e.g. "chair", "wall", "floor"
   bool target = false;  // a target object of the mission (its label is in the target set)
   Aabb3 W_box;          // box of its triangles
   std::size_t triangle_count = 0;
 };
 
 struct RayHit {
-  float t = 0.0f;          // distance along the (unit) direction
+  float t = 0.0f;  // distance along the (unit) direction
   int instance = kNoInstance;
   std::uint32_t triangle = 0;
   Vec3f W_normal = Vec3f::Zero();  // unit geometric normal of the hit triangle
