@@ -79,7 +79,7 @@ void LidarSim::simulateColumn(std::int64_t frame, int measurement_id, const Pose
       d[i] = R * lut_.direction(r0 + i, measurement_id);
       hit_t[i] = 0.0f;
     }
-    world_.intersect16(o, d, 0.0f, far, cnt, hit_t, inst, n, false);
+    world_.intersect16(o, d, 0.0f, far, cnt, hit_t, inst, n, true);
     for (int i = 0; i < cnt; ++i) {
       if (hit_t[i] < 0) continue;
       const int row = r0 + i;

@@ -10,10 +10,18 @@
 namespace vantage::sim {
 namespace {
 
-cv::Vec3b shade(const World& world, int instance, const Vec3f& W_n, const Vec3f& W_d, float t) {
-  const Instance& inst = world.instance(instance);
-  const cv::Vec3b base = labelColor(inst.label);
-  const cv::Vec3f tint = instanceTint(instance);
+// Base colour of every instance (label colour × instance tint), looked up once per image.
+std::vector<cv::Vec3f> instanceColors(const World& world) {
+  std::vector<cv::Vec3f> out(world.instances().size() + 1, cv::Vec3f(0, 0, 0));
+  for (const Instance& inst : world.instances()) {
+    const cv::Vec3b base = labelColor(inst.label);
+    const cv::Vec3f tint = instanceTint(inst.id);
+    out[inst.id] = cv::Vec3f(base[0] * tint[0], base[1] * tint[1], base[2] * tint[2]);
+  }
+  return out;
+}
+
+cv::Vec3b shade(const cv::Vec3f& base, const Vec3f& W_n, const Vec3f& W_d, float t) {
   Vec3f n = W_n;
   if (n.dot(W_d) > 0) n = -n;  // two-sided: the face towards the viewer
   static const Vec3f sun = Vec3f(0.35f, 0.45f, 0.82f).normalized();
@@ -21,9 +29,8 @@ cv::Vec3b shade(const World& world, int instance, const Vec3f& W_n, const Vec3f&
   const float lambert = 0.28f + 0.47f * head + 0.25f * std::max(0.0f, n.dot(sun));
   const float falloff = 0.55f + 0.45f * std::exp(-t / 18.0f);
   const float k = lambert * falloff;
-  cv::Vec3b out;
-  for (int c = 0; c < 3; ++c) out[c] = cv::saturate_cast<uchar>(base[c] * tint[c] * k);
-  return out;
+  return cv::Vec3b(cv::saturate_cast<uchar>(base[0] * k), cv::saturate_cast<uchar>(base[1] * k),
+                   cv::saturate_cast<uchar>(base[2] * k));
 }
 
 }  // namespace
@@ -49,6 +56,7 @@ Panorama renderPanorama(const World& world, const PanoramaModel& model, const Po
   const Eigen::Matrix3f R = T_W_C.linear().cast<float>();
   const Vec3f o = T_W_C.translation().cast<float>();
   const cv::Vec3b sky(235, 206, 170);
+  const std::vector<cv::Vec3f> colors = instanceColors(world);
   Vec3f orig[16], dir[16], nrm[16];
   float t[16];
   int inst[16];
@@ -76,7 +84,7 @@ Panorama renderPanorama(const World& world, const PanoramaModel& model, const Po
           out.depth.at<float>(py[i], px[i]) = 0.0f;
           continue;
         }
-        out.bgr.at<cv::Vec3b>(py[i], px[i]) = shade(world, inst[i], nrm[i], dir[i], t[i]);
+        out.bgr.at<cv::Vec3b>(py[i], px[i]) = shade(colors[inst[i]], nrm[i], dir[i], t[i]);
         out.instances.at<std::int32_t>(py[i], px[i]) = inst[i];
         out.depth.at<float>(py[i], px[i]) = t[i];
       }
