@@ -40,8 +40,9 @@ void BM_SimLidarPacketsOffice128x1024(benchmark::State& state) {
   std::int64_t frame = 0;
   for (auto _ : state) {
     packets.clear();
-    lidar.packets(frame * lidar.framePeriodNs(), (frame + 1) * lidar.framePeriodNs(),
-                  [&](TimeNs) { return T_W_B; }, packets);
+    lidar.packets(
+        frame * lidar.framePeriodNs(), (frame + 1) * lidar.framePeriodNs(),
+        [&](TimeNs) { return T_W_B; }, packets);
     ++frame;
     benchmark::DoNotOptimize(packets.data());
   }

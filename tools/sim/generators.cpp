@@ -268,20 +268,33 @@ void generateFactory(const SceneConfig& c, World& w) {
   addConveyor(w, Pose2{33.4, 30.6, 0}, 14.0, 0.7);
   for (double x : {28.0, 36.0}) addPallet(w, Pose2{x, 38.5, 0}, true, rng);
   addBoxStack(w, Pose2{42.5, 40.5, 0}, rng);
-  // Storage zone in the north: racks, pallets, forklifts.
-  for (double x : {4.0, 10.0, 16.0}) addPalletRack(w, Pose2{x, 60.0, kPi / 2}, 5, 1.1, 4.0, 3, rng);
-  for (int i = 0; i < 4; ++i) addPallet(w, Pose2{30.0 + 1.4 * i, 66.5, kPi / 2}, true, rng);
-  for (int i = 0; i < 3; ++i) addPallet(w, Pose2{42.0, 54.0 + 1.4 * i, 0}, i != 2, rng);
-  // North-east assembly area: tables and carts.
-  for (double x : {29.0, 35.0}) {
-    addTable(w, Pose2{x, 56.0, 0}, 2.4, 1.0, false);
-    addCabinet(w, Pose2{x, 59.0, 0}, 1.2, 0.6, 1.0);
+  // Storage zone in the north: four rack rows with 2.5 m aisles, pallets.
+  for (double x : {3.5, 7.1, 10.7, 14.3}) {
+    addPalletRack(w, Pose2{x, 60.0, kPi / 2}, 5, 1.1, 4.0, 3, rng);
   }
+  for (int i = 0; i < 4; ++i) addPallet(w, Pose2{30.0 + 1.4 * i, 66.5, kPi / 2}, true, rng);
+  // North-east assembly: two conveyor lines with workbenches, parts shelves on the east wall.
+  for (double y : {53.5, 60.0}) {
+    addConveyor(w, Pose2{34.0, y, 0}, 13.0, 0.7);
+    for (double x : {29.0, 32.5, 36.0}) {
+      addTable(w, Pose2{x, y + 1.75, 0}, 1.6, 0.7, false);
+      addCabinet(w, Pose2{x + 1.2, y + 1.75, 0}, 0.5, 0.5, 0.9);
+    }
+  }
+  for (double y : {52.0, 56.0, 64.0}) addShelf(w, Pose2{44.5, y, kPi}, 2.4, 0.5, 2.2, 4, rng);
+  // Middle east: a second machine row behind the press line, tight gaps.
+  for (double x : {29.0, 33.6, 38.2}) addMachine(w, Pose2{x, 43.6, 0}, 3.0, 2.2, 2.3, rng);
+  addShelf(w, Pose2{42.8, 43.6, kPi / 2}, 1.8, 0.5, 2.0, 4, rng);
+  // West: shelving and a workbench north of the last cell, parts along the main aisle.
+  for (double x : {2.5, 5.2}) addShelf(w, Pose2{x, 46.8, -kPi / 2}, 2.4, 0.5, 2.2, 4, rng);
+  addTable(w, Pose2{10.0, 46.5, 0}, 1.8, 0.8, false);
+  for (double y : {5.0, 9.0, 27.0, 31.0}) addPallet(w, Pose2{18.6, y, 0}, true, rng);
+  addBoxStack(w, Pose2{18.6, 37.0, 0.2}, rng);
   for (const Vec2& p : {Vec2(27.0, 45.0), Vec2(27.8, 45.0), Vec2(43.8, 25.5)}) addBarrel(w, p);
   // Forklifts: main aisle, cross aisle, storage zone.
   addForklift(w, numbered("forklift", ++fl), Pose2{21.3, 30.0, kPi / 2 + jitter(rng, 0.1)}, rng);
   addForklift(w, numbered("forklift", ++fl), Pose2{36.0, 23.4, kPi + jitter(rng, 0.1)}, rng);
-  addForklift(w, numbered("forklift", ++fl), Pose2{7.0, 52.5, 0.3}, rng);
+  addForklift(w, numbered("forklift", ++fl), Pose2{10.0, 50.3, 0.3}, rng);
   addForklift(w, numbered("forklift", ++fl), Pose2{24.0, 64.0, -kPi / 2 + 0.3}, rng);
   // Building columns along the main aisle.
   for (double y : {11.0, 35.5, 58.0}) {
@@ -337,7 +350,7 @@ void generateLobby(const SceneConfig& c, World& w) {
     addChair(w, numbered("chair", ++n), facing(p, look, rng, 0.03), d, rng);
   };
   // Reception.
-  addCounter(w, Pose2{6.0, 19.2, 0}, 3.6, 0.7, 1.1);
+  addCounter(w, Pose2{6.0, 19.2, kPi / 2}, 3.6, 0.7, 1.1);
   addShelf(w, Pose2{6.0, 22.6, -kPi / 2}, 3.0, 0.4, 2.0, 4, rng);
   chair(Vec2(6.2, 20.5), Vec2(6.2, 19.0), ChairDesign::Office);
   // Lounge in the south-west.
@@ -362,8 +375,13 @@ void generateLobby(const SceneConfig& c, World& w) {
   addCounter(w, Pose2{11.5, 16.0, 0}, 3.0, 0.6, 1.05);
   chair(Vec2(10.55, 15.1), Vec2(11.5, 15.1), ChairDesign::BarStool);
   chair(Vec2(10.55, 16.9), Vec2(11.5, 16.9), ChairDesign::BarStool);
-  // Benches along the west wall.
+  // Waiting area along the west wall, plants at the pillars, a water cooler and a stand.
   addSofa(w, Pose2{0.6, 17.0, 0}, 2.4);
+  addTable(w, Pose2{1.9, 17.0, 0}, 0.9, 0.5, false);
+  addSofa(w, Pose2{11.4, 7.5, kPi}, 2.0);
+  for (const Vec2& p : {Vec2(4.6, 8.0), Vec2(7.4, 15.0)}) addPlant(w, Pose2{p.x(), p.y(), 0}, 1.2);
+  addCabinet(w, Pose2{11.6, 20.5, kPi}, 0.4, 0.4, 1.3);
+  addCabinet(w, Pose2{3.2, 1.2, 0}, 0.6, 0.4, 1.4);
   finishScene(c, w);
 }
 

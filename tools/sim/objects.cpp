@@ -440,8 +440,11 @@ int addRobotArm(World& w, const std::string& name, const Pose2& pose, Rng& rng, 
 
 int addPalletRack(World& w, const Pose2& pose, int bays, double depth, double height, int levels,
                   Rng& rng) {
+  // Frame, pallets and goods are separate instances, so that each gets its own colour.
   const int id = w.addInstance("rack", "rack");
   Parts p(w, id, pose);
+  Parts pallets(w, w.addInstance("rack_pallets", "pallet"), pose);
+  Parts goods(w, w.addInstance("rack_goods", "boxes"), pose);
   const double bay = 2.7, len = bays * bay, hd = depth / 2;
   const double x0 = -len / 2;
   for (int i = 0; i <= bays; ++i) {  // upright frames with bracing
@@ -461,11 +464,11 @@ int addPalletRack(World& w, const Pose2& pose, int bays, double depth, double he
         if (uni(rng, 0, 1) < 0.25) continue;
         const double cx = x0 + i * bay + 0.1 + k * 1.25 + 0.6;
         const double top = z + 0.12;
-        p.box(Vec3(cx - 0.55, -hd + 0.05, top), Vec3(cx + 0.55, hd - 0.05, top + 0.14));  // pallet
+        pallets.box(Vec3(cx - 0.55, -hd + 0.05, top), Vec3(cx + 0.55, hd - 0.05, top + 0.14));
         const double lh = std::min(uni(rng, 0.5, 1.1), (height - 0.3) / levels - 0.35);
         if (lh > 0.15) {
-          p.box(Vec3(cx - 0.5, -hd + 0.1, top + 0.14),
-                Vec3(cx + uni(rng, 0.2, 0.5), hd - 0.1, top + 0.14 + lh));
+          goods.box(Vec3(cx - 0.5, -hd + 0.1, top + 0.14),
+                    Vec3(cx + uni(rng, 0.2, 0.5), hd - 0.1, top + 0.14 + lh));
         }
       }
     }
@@ -553,8 +556,8 @@ int addFence(World& w, const std::vector<Vec2>& points, double height,
         p.box(Vec3(q.x() - 0.03, q.y() - 0.03, 0), Vec3(q.x() + 0.03, q.y() + 0.03, height));
       }
       const Vec2 qa = a + s0 * u, qb = a + s1 * u;
-      for (double z : {0.15, height * 0.5, height - 0.04}) {
-        w.addMesh(id, makeWall(qa, qb, 0.03, z, z + 0.04));
+      for (double z : {0.15, height * 0.5, height - 0.05}) {
+        w.addMesh(id, makeWall(qa, qb, 0.05, z, z + 0.05));
       }
       // Wire mesh: vertical wires every 0.1 m (the panel a person sees through).
       for (double t = s0 + 0.1; t < s1 - 0.05; t += 0.1) {
