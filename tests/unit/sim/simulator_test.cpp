@@ -4,6 +4,7 @@
 
 #include "drivers/ouster/metadata.h"
 #include "drivers/ouster/scan_assembler.h"
+#include "firmware/config/config.h"
 #include "tests/unit/sim/sim_test_util.h"
 
 namespace vantage::sim {
@@ -78,6 +79,40 @@ TEST(SimSimulator, GroundTruthSettingsFollowTheRobotAndTheSensor) {
   EXPECT_EQ(s.body_length_m, config().robot.length_m);
   EXPECT_EQ(s.sensor_height_m, config().robot.lidar.z_m);
   EXPECT_NEAR(s.fov_up_deg + s.fov_down_deg, 42.9, 0.5);
+}
+
+}  // namespace
+}  // namespace vantage::sim
+
+namespace vantage::sim {
+namespace {
+
+TEST(SimConfigYaml, LoadsFromYamlWithOverridesAndNamesABadKey) {
+  const cfg::Source src = cfg::Source::fromString(R"(scene: lobby
+robot: {name: spot, length_m: 1.1, width_m: 0.5, height_m: 0.9, lidar: {z_m: 0.85}}
+lidar: {columns: 2048, rate_hz: 10, profile: LEGACY, noise_sigma_m: 0.02}
+camera: {rate_hz: 1.5, model: {width_px: 960, height_px: 440}, detector: {false_negative_rate: 0.1}}
+ground_truth: {effective_range_m: 5.0, sectors: {count: 8}}
+)",
+                                                  "sim.yaml");
+  SimConfig c;
+  cfg::load(src, c);
+  EXPECT_EQ(c.scene, "lobby");
+  EXPECT_EQ(c.robot.name, "spot");
+  EXPECT_EQ(c.lidar.columns, 2048);
+  EXPECT_EQ(c.lidar.profile, "LEGACY");
+  EXPECT_EQ(c.camera.model.width, 960);
+  EXPECT_DOUBLE_EQ(c.camera.detector.false_negative_rate, 0.1);
+  EXPECT_DOUBLE_EQ(c.ground_truth.effective_range_m, 5.0);
+  EXPECT_NE(cfg::dump(c).find("noise_sigma_m: 0.02"), std::string::npos);
+  cfg::Source bad = cfg::Source::fromString("lidar: {columns: 4096}\n", "bad.yaml");
+  try {
+    SimConfig b;
+    cfg::load(bad, b);
+    FAIL();
+  } catch (const cfg::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("columns"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
