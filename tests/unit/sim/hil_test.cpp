@@ -81,7 +81,7 @@ TEST(SimHil, SendsRealTimeOusterPacketsOverUdpThatTheDecoderAssembles) {
   EXPECT_GE(complete, 1);
   EXPECT_GE(bridge.frames, 1);  // 2 Hz camera
   EXPECT_EQ(bridge.width, 320);
-  EXPECT_GE(bridge.odometry, 15);  // 50 Hz
+  EXPECT_GE(bridge.odometry, 15);                           // 50 Hz
   EXPECT_GT(sim.groundTruthPose().translation().x(), 3.0);  // the bridge's command drove it
 }
 
