@@ -10,20 +10,28 @@
 namespace vantage::sim {
 namespace {
 
-cv::Vec3b shade(const World& world, int instance, const Vec3f& W_n, const Vec3f& W_d, float t) {
-  const Instance& inst = world.instance(instance);
-  const cv::Vec3b base = labelColor(inst.label);
-  const cv::Vec3f tint = instanceTint(instance);
+// Base colour of every instance (label colour × instance tint), looked up once per image.
+std::vector<cv::Vec3f> instanceColors(const World& world) {
+  std::vector<cv::Vec3f> out(world.instances().size() + 1, cv::Vec3f(0, 0, 0));
+  for (const Instance& inst : world.instances()) {
+    const cv::Vec3b base = labelColor(inst.label);
+    const cv::Vec3f tint = instanceTint(inst.id);
+    out[inst.id] = cv::Vec3f(base[0] * tint[0], base[1] * tint[1], base[2] * tint[2]);
+  }
+  return out;
+}
+
+cv::Vec3b shade(const cv::Vec3f& base, const Vec3f& W_n, const Vec3f& W_d, float t) {
   Vec3f n = W_n;
   if (n.dot(W_d) > 0) n = -n;  // two-sided: the face towards the viewer
   static const Vec3f sun = Vec3f(0.35f, 0.45f, 0.82f).normalized();
   const float head = std::abs(n.dot(W_d));
-  const float lambert = 0.28f + 0.47f * head + 0.25f * std::max(0.0f, n.dot(sun));
+  const float lambert = 0.28f + 0.47f * head + 0.25f * std::max(0.0f, n.dot(sun)) +
+                        0.15f * std::max(0.0f, -n.z());  // bounce light on ceilings
   const float falloff = 0.55f + 0.45f * std::exp(-t / 18.0f);
   const float k = lambert * falloff;
-  cv::Vec3b out;
-  for (int c = 0; c < 3; ++c) out[c] = cv::saturate_cast<uchar>(base[c] * tint[c] * k);
-  return out;
+  return cv::Vec3b(cv::saturate_cast<uchar>(base[0] * k), cv::saturate_cast<uchar>(base[1] * k),
+                   cv::saturate_cast<uchar>(base[2] * k));
 }
 
 }  // namespace
@@ -49,6 +57,7 @@ Panorama renderPanorama(const World& world, const PanoramaModel& model, const Po
   const Eigen::Matrix3f R = T_W_C.linear().cast<float>();
   const Vec3f o = T_W_C.translation().cast<float>();
   const cv::Vec3b sky(235, 206, 170);
+  const std::vector<cv::Vec3f> colors = instanceColors(world);
   Vec3f orig[16], dir[16], nrm[16];
   float t[16];
   int inst[16];
@@ -76,7 +85,7 @@ Panorama renderPanorama(const World& world, const PanoramaModel& model, const Po
           out.depth.at<float>(py[i], px[i]) = 0.0f;
           continue;
         }
-        out.bgr.at<cv::Vec3b>(py[i], px[i]) = shade(world, inst[i], nrm[i], dir[i], t[i]);
+        out.bgr.at<cv::Vec3b>(py[i], px[i]) = shade(colors[inst[i]], nrm[i], dir[i], t[i]);
         out.instances.at<std::int32_t>(py[i], px[i]) = inst[i];
         out.depth.at<float>(py[i], px[i]) = t[i];
       }
@@ -95,9 +104,9 @@ cv::Mat colorizeInstances(const cv::Mat& instances) {
         continue;
       }
       const unsigned h = static_cast<unsigned>(id) * 2654435761u;
-      out.at<cv::Vec3b>(y, x) = cv::Vec3b(static_cast<uchar>(40 + h % 215),
-                                          static_cast<uchar>(40 + (h >> 8) % 215),
-                                          static_cast<uchar>(40 + (h >> 16) % 215));
+      out.at<cv::Vec3b>(y, x) =
+          cv::Vec3b(static_cast<uchar>(40 + h % 215), static_cast<uchar>(40 + (h >> 8) % 215),
+                    static_cast<uchar>(40 + (h >> 16) % 215));
     }
   }
   return out;
@@ -131,8 +140,8 @@ cv::Mat renderTopdown(const World& world, const TopdownOptions& opt) {
       // sideways — from inside, the first face met faces away from the probe's origin.
       RayHit side;
       const Vec3f o_cut(static_cast<float>(x), static_cast<float>(y), top);
-      const bool inside = world.intersect(o_cut, Vec3f(1, 0, 0), 0.0f, 50.0f, &side) &&
-                          side.W_normal.x() > 0.5f;
+      const bool inside =
+          world.intersect(o_cut, Vec3f(1, 0, 0), 0.0f, 50.0f, &side) && side.W_normal.x() > 0.5f;
       const int shown = inside ? side.instance : hit.instance;
       const float z = inside ? zspan : o.z() - hit.t;
       const Instance& inst = world.instance(shown);
@@ -141,7 +150,8 @@ cv::Mat renderTopdown(const World& world, const TopdownOptions& opt) {
       const float k = (0.45f + 0.55f * std::clamp(z / zspan, 0.0f, 1.0f) * 1.4f) *
                       (inside ? 1.0f : 0.75f + 0.25f * std::abs(hit.W_normal.z()));
       cv::Vec3b c;
-      for (int i = 0; i < 3; ++i) c[i] = cv::saturate_cast<uchar>(base[i] * tint[i] * std::min(k, 1.15f));
+      for (int i = 0; i < 3; ++i)
+        c[i] = cv::saturate_cast<uchar>(base[i] * tint[i] * std::min(k, 1.15f));
       img.at<cv::Vec3b>(v, u) = c;
     }
   }
@@ -173,7 +183,8 @@ cv::Mat renderTopdown(const World& world, const TopdownOptions& opt) {
   // Start pose.
   const Pose2& st = world.start();
   const cv::Point sp = toPx(st.x, st.y);
-  cv::circle(img, sp, std::max(3, static_cast<int>(0.35 * s)), cv::Scalar(0, 220, 0), 2, cv::LINE_AA);
+  cv::circle(img, sp, std::max(3, static_cast<int>(0.35 * s)), cv::Scalar(0, 220, 0), 2,
+             cv::LINE_AA);
   cv::arrowedLine(img, sp, toPx(st.x + 0.9 * std::cos(st.yaw), st.y + 0.9 * std::sin(st.yaw)),
                   cv::Scalar(0, 220, 0), 2, cv::LINE_AA, 0, 0.3);
   if (opt.labels) {
