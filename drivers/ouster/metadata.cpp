@@ -326,8 +326,8 @@ std::string validate(const Metadata& m) {
       return bad("column_window", std::to_string(m.column_window[i]) + " outside [0, " +
                                       std::to_string(m.columns_per_frame - 1) + "]");
   }
-  if (!(m.frame_rate_hz > 0 && m.frame_rate_hz <= 100))
-    return bad("fps", "frame rate must be in (0, 100] Hz");
+  if (!(m.frame_rate_hz >= 0.1 && m.frame_rate_hz <= 100))
+    return bad("fps", "frame rate must be in [0.1, 100] Hz");
   const auto n = static_cast<std::size_t>(m.pixels_per_column);
   if (m.beam_altitude_angles.size() != n)
     return bad("beam_altitude_angles", "has " + std::to_string(m.beam_altitude_angles.size()) +

@@ -7,6 +7,17 @@
 
 namespace vantage::ouster {
 
+namespace {
+// Sensor timestamps are arbitrary 64-bit values on the wire; arithmetic on them wraps (defined
+// in C++20) instead of overflowing, so garbage in gives garbage times, never undefined behaviour.
+TimeNs wrapAdd(TimeNs a, TimeNs b) {
+  return static_cast<TimeNs>(static_cast<std::uint64_t>(a) + static_cast<std::uint64_t>(b));
+}
+TimeNs wrapSub(TimeNs a, TimeNs b) {
+  return static_cast<TimeNs>(static_cast<std::uint64_t>(a) - static_cast<std::uint64_t>(b));
+}
+}  // namespace
+
 void OusterCounters::count(PacketStatus s) {
   switch (s) {
     case PacketStatus::Ok:
@@ -154,7 +165,7 @@ void ScanAssembler::addPacket(const LidarPacketView& v, TimeNs receive_time_ns) 
     const auto t = static_cast<TimeNs>(v.columnTimestampNs(c));
     scan_.column_time_ns[m] = t;
     if (receive_time_ns != 0) {
-      const TimeNs off = receive_time_ns - t;
+      const TimeNs off = wrapSub(receive_time_ns, t);
       if (!have_offset_ || off < min_offset_ns_) min_offset_ns_ = off;
       have_offset_ = true;
     }
@@ -194,12 +205,12 @@ void ScanAssembler::deliver() {
     const double dt_ns = 1e9 / meta_.frame_rate_hz / cols;
     for (int m = 0; m < cols; ++m) {
       if (!received_[m])
-        scan_.column_time_ns[m] =
-            scan_.column_time_ns[ref] + static_cast<TimeNs>(std::llround((m - ref) * dt_ns));
+        scan_.column_time_ns[m] = wrapAdd(scan_.column_time_ns[ref],
+                                          static_cast<TimeNs>(std::llround((m - ref) * dt_ns)));
     }
   }
   if (cfg_.stamp_with_receive_time && have_offset_) {
-    for (auto& t : scan_.column_time_ns) t += min_offset_ns_;
+    for (auto& t : scan_.column_time_ns) t = wrapAdd(t, min_offset_ns_);
   }
   ++counters_.frames;
   if (scan_.complete)
@@ -213,6 +224,18 @@ void ScanAssembler::deliver() {
 }
 
 void ScanAssembler::flush() { deliver(); }
+
+void ScanAssembler::reset() {
+  in_frame_ = false;
+  scan_ = LidarScan{};
+  received_.clear();
+  received_in_window_ = 0;
+  last_mid_ = -1;
+  have_offset_ = false;
+  last_delivered_.reset();
+  ready_.clear();
+  counters_ = OusterCounters{};
+}
 
 std::optional<LidarScan> ScanAssembler::popScan() {
   if (ready_.empty()) return std::nullopt;

@@ -66,6 +66,9 @@ class ScanAssembler {
   void addPacket(const LidarPacketView& view, TimeNs receive_time_ns = 0);
   // Delivers the frame in progress (end of stream). It is complete only if nothing is missing.
   void flush();
+  // Forgets the frame in progress, the frame history, queued scans and counters (a new stream,
+  // e.g. after the sensor re-initialised).
+  void reset();
 
   // Delivered scans, oldest first.
   bool hasScan() const { return !ready_.empty(); }

@@ -222,6 +222,33 @@ TEST(OusterScan, StampsWithTheLeastDelayedReceiveTime) {
   EXPECT_NEAR(s->column_time_ns[0], 6'000'500'000, 2);
 }
 
+TEST(OusterScan, ResetForgetsFrameHistoryAndCounters) {
+  const Metadata m = small();
+  ScanAssembler a(m);
+  const auto f = framePackets(m, 100, rangeOf);
+  for (const auto& p : f) a.addPacket(p);
+  a.reset();
+  EXPECT_FALSE(a.hasScan());
+  EXPECT_EQ(a.counters().frames, 0u);
+  // Frame 100 again after a reset is a new stream, not a late duplicate.
+  for (const auto& p : f) a.addPacket(p);
+  EXPECT_TRUE(a.hasScan());
+  EXPECT_EQ(a.counters().out_of_order, 0u);
+}
+
+TEST(OusterScan, GarbageTimestampsGiveGarbageTimesNotUndefinedBehaviour) {
+  // Found by the fuzzer: a column timestamp above 2^63 ns once overflowed the offset arithmetic.
+  const Metadata m = small();
+  ScanAssemblerConfig cfg;
+  cfg.stamp_with_receive_time = true;
+  ScanAssembler a(m, cfg);
+  auto f = framePackets(m, 1, rangeOf, 0xFFFFFFFFFFFF0000ull);
+  for (const auto& p : f) a.addPacket(p, -9'000'000'000'000'000'000);
+  const auto s = a.popScan();
+  ASSERT_TRUE(s);
+  EXPECT_TRUE(s->complete);
+}
+
 TEST(OusterDestagger, ShiftsRowsByPixelShiftAndInverts) {
   const int rows = 2, cols = 8;
   std::vector<int> in(rows * cols);
