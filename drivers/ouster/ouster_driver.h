@@ -27,6 +27,8 @@ class OusterDriver {
   void flush() { assembler_.flush(); }
 
   std::optional<LidarScan> popScan() { return assembler_.popScan(); }
+  // Return a consumed scan's buffers (see ScanAssembler::recycle).
+  void recycle(LidarScan&& s) { assembler_.recycle(std::move(s)); }
   std::optional<ImuSample> popImu();
 
   const OusterCounters& counters() const { return assembler_.counters(); }

@@ -10,17 +10,23 @@ namespace vantage::ouster {
 
 namespace {
 
-constexpr std::array<std::uint64_t, 256> makeCrcTable() {
+// Slicing-by-8 tables for the reflected CRC-64: table[0] is the classic byte table, table[k]
+// advances a byte k further, so eight bytes fold in with eight lookups (the sensor's ~25 kB
+// packets at 640/s must not cost more than the decoding itself).
+using CrcTables = std::array<std::array<std::uint64_t, 256>, 8>;
+constexpr CrcTables makeCrcTables() {
   constexpr std::uint64_t kPoly = 0xC96C5795D7870F42ull;  // ECMA-182, bit-reflected
-  std::array<std::uint64_t, 256> t{};
+  CrcTables t{};
   for (std::uint32_t i = 0; i < 256; ++i) {
     std::uint64_t r = i;
     for (int b = 0; b < 8; ++b) r = (r & 1) ? (r >> 1) ^ kPoly : r >> 1;
-    t[i] = r;
+    t[0][i] = r;
   }
+  for (int k = 1; k < 8; ++k)
+    for (int i = 0; i < 256; ++i) t[k][i] = (t[k - 1][i] >> 8) ^ t[0][t[k - 1][i] & 0xFF];
   return t;
 }
-constexpr auto kCrcTable = makeCrcTable();
+constexpr CrcTables kCrc = makeCrcTables();
 
 template <class T>
 void store(std::uint8_t* p, T v) {
@@ -84,7 +90,16 @@ bool lowBandwidth(Profile p) {
 
 std::uint64_t crc64(const std::uint8_t* data, std::size_t size) {
   std::uint64_t crc = ~0ull;
-  for (std::size_t i = 0; i < size; ++i) crc = kCrcTable[(crc ^ data[i]) & 0xFF] ^ (crc >> 8);
+  std::size_t i = 0;
+  for (; i + 8 <= size; i += 8) {
+    std::uint64_t w;
+    std::memcpy(&w, data + i, 8);  // little-endian host (static_assert'ed layouts assume it)
+    crc ^= w;
+    crc = kCrc[7][crc & 0xFF] ^ kCrc[6][(crc >> 8) & 0xFF] ^ kCrc[5][(crc >> 16) & 0xFF] ^
+          kCrc[4][(crc >> 24) & 0xFF] ^ kCrc[3][(crc >> 32) & 0xFF] ^ kCrc[2][(crc >> 40) & 0xFF] ^
+          kCrc[1][(crc >> 48) & 0xFF] ^ kCrc[0][crc >> 56];
+  }
+  for (; i < size; ++i) crc = kCrc[0][(crc ^ data[i]) & 0xFF] ^ (crc >> 8);
   return ~crc;
 }
 

@@ -2,6 +2,7 @@
 // reject, and an encoder producing byte-identical sensor packets (for the simulator and tests).
 #pragma once
 
+#include <bit>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
@@ -126,6 +127,7 @@ struct LegacyImuPacket {
 };
 #pragma pack(pop)
 
+static_assert(std::endian::native == std::endian::little, "the parser reads wire fields in place");
 static_assert(sizeof(LegacyColumnHeader) == 16);
 static_assert(offsetof(LegacyColumnHeader, measurement_id) == 8);
 static_assert(offsetof(LegacyColumnHeader, frame_id) == 10);

@@ -73,6 +73,9 @@ class ScanAssembler {
   // Delivered scans, oldest first.
   bool hasScan() const { return !ready_.empty(); }
   std::optional<LidarScan> popScan();
+  // Hands a consumed scan's buffers back, so the next frame reuses them instead of allocating
+  // and page-faulting 2.5 MB (an OS-1-128 frame) ten times a second.
+  void recycle(LidarScan&& scan);
 
   const OusterCounters& counters() const { return counters_; }
   OusterCounters& counters() { return counters_; }
@@ -100,6 +103,7 @@ class ScanAssembler {
   bool have_offset_ = false;
   std::optional<std::uint32_t> last_delivered_;
   std::deque<LidarScan> ready_;
+  std::vector<LidarScan> spare_;
   OusterCounters counters_;
 };
 

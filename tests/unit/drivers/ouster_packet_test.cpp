@@ -130,6 +130,20 @@ TEST(OusterPacket, Crc64MatchesTheStandardCheckValue) {
             0x995DC9BBDF1939FAull);
 }
 
+TEST(OusterPacket, Crc64MatchesABitwiseReferenceAtEveryLength) {
+  std::mt19937 rng(11);
+  std::vector<std::uint8_t> buf(100);
+  for (auto& b : buf) b = static_cast<std::uint8_t>(rng());
+  for (std::size_t n = 0; n <= buf.size(); ++n) {
+    std::uint64_t crc = ~0ull;  // one bit at a time, straight from the definition
+    for (std::size_t i = 0; i < n; ++i) {
+      crc ^= buf[i];
+      for (int b = 0; b < 8; ++b) crc = (crc & 1) ? (crc >> 1) ^ 0xC96C5795D7870F42ull : crc >> 1;
+    }
+    ASSERT_EQ(crc64(buf.data(), n), ~crc) << n;
+  }
+}
+
 TEST(OusterPacket, DropsEveryBitFlipWithBadCrc) {
   const PacketFormat f(meta(Profile::Rng19Rfl8Sig16Nir16));
   ASSERT_TRUE(f.hasCrc());

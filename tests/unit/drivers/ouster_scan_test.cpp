@@ -249,6 +249,29 @@ TEST(OusterScan, GarbageTimestampsGiveGarbageTimesNotUndefinedBehaviour) {
   EXPECT_TRUE(s->complete);
 }
 
+TEST(OusterScan, RecycledBuffersCarryNothingOver) {
+  const Metadata m = small();
+  ScanAssembler a(m);
+  for (const auto& p : framePackets(m, 1, rangeOf)) a.addPacket(p);
+  auto first = a.popScan();
+  ASSERT_TRUE(first && first->complete);
+  a.recycle(std::move(*first));
+  // Next frame: packet 0 lost, and pixel (0, 20) without a return.
+  auto f2 = framePackets(m, 2, [](int r, int c) { return r == 0 && c == 20 ? 0u : 3000u; });
+  f2.erase(f2.begin());
+  for (const auto& p : f2) a.addPacket(p);
+  a.flush();
+  const auto s = a.popScan();
+  ASSERT_TRUE(s);
+  EXPECT_FALSE(s->complete);
+  EXPECT_EQ(s->range_m[s->index(3, 5)], 0.0f);  // lost column: not frame 1's value
+  EXPECT_EQ(s->S_points[s->index(3, 5)], Vec3f::Zero());
+  EXPECT_EQ(s->signal[s->index(3, 5)], 0);
+  EXPECT_EQ(s->range_m[s->index(0, 20)], 0.0f);
+  EXPECT_EQ(s->S_points[s->index(0, 20)], Vec3f::Zero());
+  EXPECT_FLOAT_EQ(s->range_m[s->index(1, 20)], 3.0f);
+}
+
 TEST(OusterDestagger, ShiftsRowsByPixelShiftAndInverts) {
   const int rows = 2, cols = 8;
   std::vector<int> in(rows * cols);
