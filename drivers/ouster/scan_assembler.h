@@ -66,10 +66,16 @@ class ScanAssembler {
   void addPacket(const LidarPacketView& view, TimeNs receive_time_ns = 0);
   // Delivers the frame in progress (end of stream). It is complete only if nothing is missing.
   void flush();
+  // Forgets the frame in progress, the frame history, queued scans and counters (a new stream,
+  // e.g. after the sensor re-initialised).
+  void reset();
 
   // Delivered scans, oldest first.
   bool hasScan() const { return !ready_.empty(); }
   std::optional<LidarScan> popScan();
+  // Hands a consumed scan's buffers back, so the next frame reuses them instead of allocating
+  // and page-faulting 2.5 MB (an OS-1-128 frame) ten times a second.
+  void recycle(LidarScan&& scan);
 
   const OusterCounters& counters() const { return counters_; }
   OusterCounters& counters() { return counters_; }
@@ -97,6 +103,7 @@ class ScanAssembler {
   bool have_offset_ = false;
   std::optional<std::uint32_t> last_delivered_;
   std::deque<LidarScan> ready_;
+  std::vector<LidarScan> spare_;
   OusterCounters counters_;
 };
 
