@@ -1,8 +1,22 @@
 # Mock construction site (§V-C): 12 × 8 m, three window frames, a work platform and a cone.
-# Spot, 5 m grid, 3.5 m effective range, 0.1 m resolution, M = 8 sectors, 0.1 m safe distance.
+# Spot at 0.7 m/s and 0.4 rad/s; 5 m exploration grid, 3.5 m effective range, 0.1 m resolution,
+# M = 8 sectors, 0.1 m safe distance (§V-A).
 seed: 1
+resolution_m: 0.1
+effective_range_m: 3.5
+safe_distance_m: 0.1
+sectors:
+  count: 8
+  radius_m: 2.5
+  min_radius_m: 0.4
 mission:
   name: construction
   platform: sim
   max_mission_time_s: 600
 robot: spot
+planning:
+  regions:
+    grid_size_m: 5
+    lph_half_m: 6
+sim:
+  scene: construction
