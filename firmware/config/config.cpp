@@ -133,10 +133,14 @@ void Source::set(const std::string& assignment) {
 
 YAML::Node Source::at(const std::string& path) const {
   if (path.empty()) return root_;
+  // Const access throughout: yaml-cpp's non-const operator[] would insert the keys it looks up.
   YAML::Node cur = root_;
   for (const auto& p : splitPath(path)) {
-    if (!cur.IsMap() || !cur[p]) return YAML::Node();
-    cur.reset(cur[p]);
+    const YAML::Node& c = cur;
+    if (!c.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
+    const YAML::Node next = c[p];
+    if (!next.IsDefined()) return YAML::Node(YAML::NodeType::Undefined);
+    cur.reset(next);
   }
   return cur;
 }

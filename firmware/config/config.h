@@ -13,6 +13,7 @@
 #include <stdexcept>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "core/common/config_fields.h"
@@ -90,7 +91,7 @@ class Reader {
     (void)help;
     seen_.insert(key);
     if (!node_ || !node_.IsMap()) return;
-    const YAML::Node n = node_[key];
+    const YAML::Node n = std::as_const(node_)[key];
     if (!n) return;
     const std::string p = detail::join(path_, key);
     readValue(p, n, value, range, unit);
@@ -100,7 +101,7 @@ class Reader {
     (void)help;
     seen_.insert(key);
     if (!node_ || !node_.IsMap()) return;
-    const YAML::Node n = node_[key];
+    const YAML::Node n = std::as_const(node_)[key];
     if (!n) return;
     const std::string p = detail::join(path_, key);
     if (!n.IsScalar()) fail(p, n, std::string(key) + ": expected a string");
@@ -124,7 +125,7 @@ class Reader {
   void section(const char* key, S& sub) {
     seen_.insert(key);
     const std::string p = detail::join(path_, key);
-    YAML::Node n = (node_ && node_.IsMap()) ? node_[key] : YAML::Node();
+    YAML::Node n = (node_ && node_.IsMap()) ? std::as_const(node_)[key] : YAML::Node();
     if (n && !n.IsMap() && !n.IsNull()) fail(p, n, std::string(key) + ": expected a mapping");
     read(src_, p, n, sub);
   }
@@ -134,7 +135,7 @@ class Reader {
   void list(const char* key, std::vector<S>& items) {
     seen_.insert(key);
     if (!node_ || !node_.IsMap()) return;
-    const YAML::Node n = node_[key];
+    const YAML::Node n = std::as_const(node_)[key];
     if (!n) return;
     const std::string p = detail::join(path_, key);
     if (!n.IsSequence()) fail(p, n, std::string(key) + ": expected a list");

@@ -237,3 +237,19 @@ TEST(RobotProfiles, ShippedProfilesCarryThePapersSpeeds) {
 
 }  // namespace
 }  // namespace vantage::cfg
+
+namespace vantage::cfg {
+namespace {
+
+TEST(Config, LookingUpAndLoadingDoNotInsertKeys) {
+  Source src = Source::fromString("mode: fast\n", "F.yaml");
+  EXPECT_FALSE(src.has("lidar.max_range_m"));
+  Outer o;
+  load(src, o);
+  EXPECT_FALSE(src.has("lidar"));
+  EXPECT_FALSE(src.has("lidar.max_range_m"));
+  EXPECT_TRUE(src.has("mode"));
+}
+
+}  // namespace
+}  // namespace vantage::cfg
