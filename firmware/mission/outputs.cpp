@@ -278,12 +278,17 @@ nlohmann::json writeOutputs(const OutputInputs& in) {
                          {"gt_points", a.gt_points},
                          {"points", a.reconstructed_points}};
     }
-    metrics::SurfaceSamples gt_bg;
-    gt_bg.points = in.gt->background_points;
-    gt_bg.normals = in.gt->background_normals;
-    gt_bg.spacing_m = in.gt->surface_spacing_m;
-    if (!gt_bg.points.empty()) {
-      const metrics::CloudAccuracy a = metrics::cloudAccuracy(gt_bg, background.points);
+    // Background errors are measured to every surface (background and objects: points on an
+    // object no model claimed are not background geometry errors); completeness over the
+    // background's own samples.
+    metrics::SurfaceSamples all = gt_obj;
+    all.points.insert(all.points.end(), in.gt->background_points.begin(),
+                      in.gt->background_points.end());
+    all.normals.insert(all.normals.end(), in.gt->background_normals.begin(),
+                       in.gt->background_normals.end());
+    if (!in.gt->background_points.empty()) {
+      const metrics::CloudAccuracy a =
+          metrics::cloudAccuracy(all, in.gt->background_points, background.points);
       s["background_map"] = {{"completeness_2p5cm", a.completeness},
                              {"mean_error_m", a.mean_error_m},
                              {"gt_points", a.gt_points},
