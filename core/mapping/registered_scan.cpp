@@ -1,6 +1,5 @@
 #include "core/mapping/registered_scan.h"
 
-#include <cassert>
 #include <cmath>
 
 namespace vantage::mapping {
@@ -57,6 +56,25 @@ RegisteredScan registerScan(const LidarScan& scan, const PoseHistory& poses, con
     }
   }
   return out;
+}
+
+void ScanBuffer::push(RegisteredScan scan) {
+  scans_.push_back(std::move(scan));
+  while (scans_.size() > capacity_) scans_.pop_front();
+}
+
+const RegisteredScan* ScanBuffer::match(TimeNs t, DurationNs tolerance_ns) const {
+  const RegisteredScan* best = nullptr;
+  DurationNs best_offset = 0;
+  for (const RegisteredScan& s : scans_) {
+    if (s.empty()) continue;
+    const DurationNs d = s.timeOffset(t);
+    if (d <= tolerance_ns && (!best || d <= best_offset)) {
+      best = &s;
+      best_offset = d;
+    }
+  }
+  return best;
 }
 
 }  // namespace vantage::mapping

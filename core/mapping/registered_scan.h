@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <deque>
 #include <vector>
 
 #include "core/common/time.h"
@@ -37,5 +38,21 @@ struct RegisteredScan {
 RegisteredScan registerScan(const LidarScan& scan, const PoseHistory& poses, const Pose3& T_B_S,
                             double min_range_m = 0.3,
                             DurationNs max_extrapolation_ns = 50 * kNsPerMs);
+
+// The last few registered sweeps, so that a camera frame (which arrives after the sweep it
+// overlaps, and at 1–5 Hz against the LiDAR's 10 Hz) can be fused with the sweep nearest in time.
+class ScanBuffer {
+ public:
+  explicit ScanBuffer(std::size_t capacity = 3) : capacity_(capacity < 1 ? 1 : capacity) {}
+  void push(RegisteredScan scan);
+  // The sweep whose span is nearest to t (the later one on a tie), if within tolerance_ns.
+  const RegisteredScan* match(TimeNs t, DurationNs tolerance_ns) const;
+  std::size_t size() const { return scans_.size(); }
+  void clear() { scans_.clear(); }
+
+ private:
+  std::size_t capacity_;
+  std::deque<RegisteredScan> scans_;
+};
 
 }  // namespace vantage::mapping

@@ -311,6 +311,28 @@ TEST(Fusion, CropsTheKeyframePictureAcrossTheSeam) {
   EXPECT_EQ(crop.at<cv::Vec3b>(1, 3)[0], 1);
 }
 
+TEST(Fusion, ScanBufferPicksTheSweepNearestTheFrame) {
+  ScanBuffer buffer(2);
+  const auto sweep = [](TimeNs t0) {
+    RegisteredScan s;
+    s.t_begin_ns = t0;
+    s.t_end_ns = t0 + 99 * kNsPerMs;
+    s.W_points.emplace_back(1.0f, 0.0f, 0.0f);
+    s.range_m.push_back(1.0f);
+    return s;
+  };
+  buffer.push(sweep(0));
+  buffer.push(sweep(100 * kNsPerMs));
+  buffer.push(sweep(200 * kNsPerMs));  // the first one drops out
+  EXPECT_EQ(buffer.size(), 2u);
+  const DurationNs tol = 50 * kNsPerMs;
+  EXPECT_EQ(buffer.match(150 * kNsPerMs, tol)->t_begin_ns, 100 * kNsPerMs);
+  EXPECT_EQ(buffer.match(199 * kNsPerMs + kNsPerMs / 2, tol)->t_begin_ns, 200 * kNsPerMs);
+  EXPECT_EQ(buffer.match(320 * kNsPerMs, tol)->t_begin_ns, 200 * kNsPerMs);
+  EXPECT_EQ(buffer.match(350 * kNsPerMs, tol), nullptr);
+  EXPECT_EQ(buffer.match(40 * kNsPerMs, tol), nullptr);  // its sweep is gone
+}
+
 TEST(Fusion, RegistersOnlyValidColumnsWithAPose) {
   Rig rig;
   const auto object = patch(Vec3(3.0, 0.0, 0.5), 2, 0.02);  // 25 points
