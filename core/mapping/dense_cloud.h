@@ -1,6 +1,11 @@
 // The dense point cloud of §IV-B: every registered return is filed in the 0.1 m voxel it falls
 // in. A voxel keeps a uniform sample (reservoir) of at most K of its points, each quantised to
 // 10 bits per axis relative to the voxel, so memory per voxel is bounded whatever the dwell time.
+//
+// Raw points rather than per-sub-cell running means: 3D bins split the range noise along the
+// surface normal, so the means of the outer bins are as far off as their points and every bin
+// counts once (on a plane with σ = 1.5 cm: 1.5–2.3 cm mean error for 2 cm bins, 1.15 cm for raw
+// points). Noise is removed on extraction instead, by projecting planar voxels onto their plane.
 #pragma once
 
 #include <cstdint>
@@ -78,8 +83,8 @@ class DenseCloud {
   std::size_t numVoxels() const { return num_voxels_; }
   std::uint64_t numInserted() const { return inserted_; }
   std::size_t numStored() const;
-  // Every heap byte the cloud holds (blocks, voxel pages, the block index), allocator headers
-  // included as 16 bytes per allocation.
+  // Every heap byte the cloud holds (blocks, voxel pages, counters, the block index), allocator
+  // headers included as 16 bytes per allocation.
   std::size_t memoryBytes() const;
 
   CellKey keyOf(const Vec3& W_p) const;
