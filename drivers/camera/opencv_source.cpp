@@ -1,9 +1,9 @@
 // OpenCV-backed camera frames, and the frame normalisation every source shares.
 #include "drivers/camera/opencv_source.h"
 
+#include <cctype>
 #include <chrono>
 #include <opencv2/imgproc.hpp>
-#include <regex>
 #include <stdexcept>
 
 namespace vantage::camera {
@@ -51,12 +51,25 @@ bool makeFrame(const cv::Mat& image, TimeNs stamp, const CameraConfig& cfg, bool
 }
 
 bool OpenCvFrameSource::isStreamUrl(const std::string& uri) {
-  return std::regex_search(uri, std::regex("^[a-zA-Z][a-zA-Z0-9+.-]*://")) &&
-         uri.rfind("file://", 0) != 0;
+  // "<scheme>://", scheme = letter followed by letters, digits, '+', '-', '.'.
+  const auto sep = uri.find("://");
+  if (sep == std::string::npos || sep == 0 || !std::isalpha(static_cast<unsigned char>(uri[0])))
+    return false;
+  for (std::size_t i = 1; i < sep; ++i) {
+    const unsigned char c = static_cast<unsigned char>(uri[i]);
+    if (!std::isalnum(c) && c != '+' && c != '-' && c != '.') return false;
+  }
+  return uri.compare(0, sep, "file") != 0;
 }
 
 bool OpenCvFrameSource::isImageSequence(const std::string& uri) {
-  return std::regex_search(uri, std::regex("%0?[0-9]*d"));
+  // A printf integer conversion: '%', optional '0', optional width digits, 'd'.
+  for (std::size_t i = uri.find('%'); i != std::string::npos; i = uri.find('%', i + 1)) {
+    std::size_t j = i + 1;
+    while (j < uri.size() && std::isdigit(static_cast<unsigned char>(uri[j]))) ++j;
+    if (j < uri.size() && uri[j] == 'd') return true;
+  }
+  return false;
 }
 
 OpenCvFrameSource::OpenCvFrameSource(const OpenCvSourceConfig& src, const CameraConfig& cam,
