@@ -22,6 +22,25 @@ CellIndex::CellIndex(std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed,
     items_.push_back(keyed[i].second);
   }
   begin_.push_back(static_cast<std::uint32_t>(keyed.size()));
+  // Super-cell index over the occupied cells.
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> coarse;
+  coarse.reserve(cells_.size());
+  for (std::uint32_t ci = 0; ci < cells_.size(); ++ci) {
+    const int x = floorDiv(cells_[ci].x()), y = floorDiv(cells_[ci].y()),
+              z = floorDiv(cells_[ci].z());
+    if (!VoxelBlockTable::packable(x, y, z)) continue;
+    coarse.emplace_back(VoxelBlockTable::pack(x, y, z), ci);
+  }
+  std::sort(coarse.begin(), coarse.end());
+  coarse_cells_.reserve(coarse.size());
+  for (std::size_t i = 0; i < coarse.size(); ++i) {
+    if (i == 0 || coarse[i].first != coarse[i - 1].first) {
+      coarse_table_.insert(coarse[i].first, static_cast<std::uint32_t>(coarse_begin_.size()));
+      coarse_begin_.push_back(static_cast<std::uint32_t>(i));
+    }
+    coarse_cells_.push_back(coarse[i].second);
+  }
+  coarse_begin_.push_back(static_cast<std::uint32_t>(coarse.size()));
 }
 
 namespace {

@@ -37,8 +37,8 @@ class CellIndex {
   }
 
   // Nearest-item search: calls visit(item) for the items of cells in order of increasing
-  // distance from p (shells of cells, then, far from every item, all occupied cells sorted by
-  // distance) until no unvisited cell can hold anything closer than best() returns.
+  // distance from p (shells of cells, then shells of super-cells) until no unvisited cell can
+  // hold anything closer than best() returns.
   template <class Visit, class Best>
   void searchOutward(const Vec3& p, Visit&& visit, Best&& best) const {
     if (items_.empty()) return;
@@ -56,22 +56,25 @@ class CellIndex {
       // Anything in shell k + 1 or beyond is at least k cells away.
       if (best() <= k * cell_) return;
     }
-    // Far from everything: every occupied cell, nearest first, by the distance to its box.
-    std::vector<std::pair<double, std::uint32_t>> order;
-    order.reserve(cells_.size());
-    for (std::uint32_t ci = 0; ci < cells_.size(); ++ci) {
-      double d2 = 0;
-      for (int a = 0; a < 3; ++a) {
-        const double lo = cells_[ci][a] * cell_, hi = lo + cell_;
-        const double d = std::max({lo - p[a], 0.0, p[a] - hi});
-        d2 += d * d;
+    // Far from everything: the same shell search over super-cells of kCoarse³ cells, so a
+    // query far from all items costs a bounded number of lookups (instead of visiting every
+    // occupied cell); beyond the coarse shells, every occupied cell as a last resort.
+    const int sc[3] = {floorDiv(c[0]), floorDiv(c[1]), floorDiv(c[2])};
+    const double coarse = cell_ * kCoarse;
+    for (int k = 0; k <= kCoarseShells; ++k) {
+      for (int dz = -k; dz <= k; ++dz) {
+        for (int dy = -k; dy <= k; ++dy) {
+          const bool face = std::abs(dz) == k || std::abs(dy) == k;
+          for (int dx = -k; dx <= k; dx += face ? 1 : std::max(1, 2 * k)) {
+            for (std::uint32_t ci : coarseAt(sc[0] + dx, sc[1] + dy, sc[2] + dz)) {
+              for (std::uint32_t i = begin_[ci]; i < begin_[ci + 1]; ++i) visit(items_[i]);
+            }
+          }
+        }
       }
-      order.emplace_back(d2, ci);
+      if (best() <= k * coarse) return;
     }
-    std::sort(order.begin(), order.end());
-    for (const auto& [d2, ci] : order) {
-      const double b = best();
-      if (d2 > b * b) break;
+    for (std::uint32_t ci = 0; ci < cells_.size(); ++ci) {
       for (std::uint32_t i = begin_[ci]; i < begin_[ci + 1]; ++i) visit(items_[i]);
     }
   }
@@ -83,6 +86,20 @@ class CellIndex {
   std::vector<std::uint32_t> begin_;    // cell c: items_[begin_[c], begin_[c + 1])
   std::vector<Eigen::Vector3i> cells_;  // coordinates of cell c
   mapping::VoxelBlockTable table_;      // packed cell key → c
+  // Super-cells of kCoarse³ cells: the occupied cells in each.
+  static constexpr int kCoarse = 16;
+  static constexpr int kCoarseShells = 8;
+  static int floorDiv(int a) { return a >= 0 ? a / kCoarse : -((-a + kCoarse - 1) / kCoarse); }
+  std::span<const std::uint32_t> coarseAt(int x, int y, int z) const {
+    if (!mapping::VoxelBlockTable::packable(x, y, z)) return {};
+    const std::uint32_t c = coarse_table_.find(mapping::VoxelBlockTable::pack(x, y, z));
+    if (c == mapping::VoxelBlockTable::kNone) return {};
+    return std::span<const std::uint32_t>(coarse_cells_)
+        .subspan(coarse_begin_[c], coarse_begin_[c + 1] - coarse_begin_[c]);
+  }
+  std::vector<std::uint32_t> coarse_cells_;  // fine cell indices grouped by super-cell
+  std::vector<std::uint32_t> coarse_begin_;
+  mapping::VoxelBlockTable coarse_table_;
 };
 
 // Points in a CellIndex. Non-finite points and points beyond ±2^20 cells are left out.

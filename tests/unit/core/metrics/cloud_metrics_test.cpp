@@ -32,8 +32,9 @@ TEST(PointGrid, FindsNearestAndRadiusNeighboursLikeBruteForce) {
   for (Vec3f& p : points) p = Vec3f(u(rng), u(rng), u(rng));
   const PointGrid grid(points, 0.1);
   for (int q = 0; q < 300; ++q) {
-    // Some queries far outside the cloud exercise the all-cells fallback.
-    const float scale = q % 10 == 0 ? 20.0f : 1.0f;
+    // Some queries far outside the cloud exercise the super-cell search (4×) and the last
+    // resort over every cell (20×).
+    const float scale = q % 10 == 0 ? 20.0f : (q % 10 == 1 ? 4.0f : 1.0f);
     const Vec3f p(scale * u(rng), u(rng), u(rng));
     std::size_t within = 0;
     double best = 1e300;
