@@ -218,6 +218,12 @@ CloudAccuracy cloudAccuracy(const SurfaceSamples& gt, std::span<const Vec3f> rec
   return accuracy(distance, gt.points, reconstructed, radius_m);
 }
 
+CloudAccuracy cloudAccuracy(const SurfaceSamples& surface, std::span<const Vec3f> gt_points,
+                            std::span<const Vec3f> reconstructed, double radius_m) {
+  const SampledSurfaceDistance distance(surface);
+  return accuracy(distance, gt_points, reconstructed, radius_m);
+}
+
 CloudAccuracy cloudAccuracy(const SurfaceMesh& mesh, std::span<const Vec3f> gt_points,
                             std::span<const Vec3f> reconstructed, double radius_m) {
   const MeshDistance distance(mesh);

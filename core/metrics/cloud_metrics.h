@@ -87,6 +87,11 @@ double pointTriangleDistance(const Vec3& p, const Vec3& a, const Vec3& b, const 
 // (the mesh variant takes its completeness points from `gt_points`).
 CloudAccuracy cloudAccuracy(const SurfaceSamples& gt, std::span<const Vec3f> reconstructed,
                             double radius_m = 0.025);
+// As above, with completeness over `gt_points` (e.g. the background's samples) and errors
+// measured to `surface` (e.g. background and objects: a reconstructed point on an object that
+// no model claimed is not an error of the background's geometry).
+CloudAccuracy cloudAccuracy(const SurfaceSamples& surface, std::span<const Vec3f> gt_points,
+                            std::span<const Vec3f> reconstructed, double radius_m = 0.025);
 CloudAccuracy cloudAccuracy(const SurfaceMesh& mesh, std::span<const Vec3f> gt_points,
                             std::span<const Vec3f> reconstructed, double radius_m = 0.025);
 

@@ -189,3 +189,24 @@ TEST(MeshDistance, RejectsOutOfRangeVertexIndices) {
 
 }  // namespace
 }  // namespace vantage::metrics
+
+namespace vantage::metrics {
+namespace {
+
+TEST(CloudAccuracy, SeparateSurfaceForErrorsAndSamplesForCompleteness) {
+  // Background = the square at z = 0; an unclaimed object = the same square lifted by 0.5 m.
+  const SurfaceSamples bg = square(0.01);
+  SurfaceSamples all = bg;
+  for (const Vec3f& p : bg.points) all.points.push_back(p + Vec3f(0, 0, 0.5f));
+  all.normals.insert(all.normals.end(), bg.normals.begin(), bg.normals.end());
+  std::vector<Vec3f> rec = bg.points;
+  for (const Vec3f& p : bg.points) rec.push_back(p + Vec3f(0, 0, 0.5f));
+  const CloudAccuracy only_bg = cloudAccuracy(bg, rec);
+  const CloudAccuracy with_objects = cloudAccuracy(all, bg.points, rec);
+  EXPECT_DOUBLE_EQ(with_objects.completeness, 1.0);
+  EXPECT_NEAR(with_objects.mean_error_m, 0.0, 1e-6);
+  EXPECT_NEAR(only_bg.mean_error_m, 0.25, 1e-3);  // half the points 0.5 m off
+}
+
+}  // namespace
+}  // namespace vantage::metrics
