@@ -32,8 +32,9 @@ TEST(PointGrid, FindsNearestAndRadiusNeighboursLikeBruteForce) {
   for (Vec3f& p : points) p = Vec3f(u(rng), u(rng), u(rng));
   const PointGrid grid(points, 0.1);
   for (int q = 0; q < 300; ++q) {
-    // Some queries far outside the cloud exercise the all-cells fallback.
-    const float scale = q % 10 == 0 ? 20.0f : 1.0f;
+    // Some queries far outside the cloud exercise the super-cell search (4×) and the last
+    // resort over every cell (20×).
+    const float scale = q % 10 == 0 ? 20.0f : (q % 10 == 1 ? 4.0f : 1.0f);
     const Vec3f p(scale * u(rng), u(rng), u(rng));
     std::size_t within = 0;
     double best = 1e300;
@@ -184,6 +185,27 @@ TEST(MeshDistance, RejectsOutOfRangeVertexIndices) {
   mesh.vertices = {Vec3f::Zero(), Vec3f::UnitX()};
   mesh.triangles = {Eigen::Vector3i(0, 1, 2)};
   EXPECT_THROW(MeshDistance{mesh}, std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace vantage::metrics
+
+namespace vantage::metrics {
+namespace {
+
+TEST(CloudAccuracy, SeparateSurfaceForErrorsAndSamplesForCompleteness) {
+  // Background = the square at z = 0; an unclaimed object = the same square lifted by 0.5 m.
+  const SurfaceSamples bg = square(0.01);
+  SurfaceSamples all = bg;
+  for (const Vec3f& p : bg.points) all.points.push_back(p + Vec3f(0, 0, 0.5f));
+  all.normals.insert(all.normals.end(), bg.normals.begin(), bg.normals.end());
+  std::vector<Vec3f> rec = bg.points;
+  for (const Vec3f& p : bg.points) rec.push_back(p + Vec3f(0, 0, 0.5f));
+  const CloudAccuracy only_bg = cloudAccuracy(bg, rec);
+  const CloudAccuracy with_objects = cloudAccuracy(all, bg.points, rec);
+  EXPECT_DOUBLE_EQ(with_objects.completeness, 1.0);
+  EXPECT_NEAR(with_objects.mean_error_m, 0.0, 1e-6);
+  EXPECT_NEAR(only_bg.mean_error_m, 0.25, 1e-3);  // half the points 0.5 m off
 }
 
 }  // namespace
