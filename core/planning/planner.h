@@ -54,13 +54,13 @@ struct SensorModelConfig {
 };
 
 struct GeometricConfig {
-  double spacing_m = 1.5;            // controlled density of geometric viewpoints (upper PRM level)
-  double reach_m = 0.6;              // a viewpoint counts as visited this close
-  int ig_budget_per_cycle = 150;     // IG ray casts per cycle at most (nearest stale first)
-  double ig_refresh_fraction = 0.1;  // recompute IG when this share of it may have changed …
-  double ig_refresh_min_cells = 20;  // … and at least this many cells became known near it
-  int frontier_max_attempts = 2;     // visits that left a frontier bin unresolved before it is
-                                     // deemed unobservable (V_res)
+  double spacing_m = 1.5;         // controlled density of geometric viewpoints (upper PRM level)
+  double reach_m = 0.6;           // a viewpoint counts as visited this close
+  int ig_budget_per_cycle = 150;  // IG ray casts per cycle at most (nearest stale first)
+  double ig_refresh_fraction = 0.25;  // recompute IG when this share of it may have changed …
+  double ig_refresh_min_cells = 20;   // … and at least this many cells became known near it
+  int frontier_max_attempts = 2;      // visits that left a frontier bin unresolved before it is
+                                      // deemed unobservable (V_res)
 
   template <class V>
   void visit(V& v) {

@@ -306,13 +306,19 @@ double PlanningGrid::informationGain(const Vec3& W_o, const RayTable& rays, doub
   const double inv_cell_volume = 1.0 / (res_ * res_ * res_);
   const double inf = std::numeric_limits<double>::infinity();
   const std::size_t first_bin = bins ? bins->size() : 0;
+  const int dims[3] = {nx_, ny_, nz_};
+  const std::ptrdiff_t stride[3] = {1, nx_, static_cast<std::ptrdiff_t>(nx_) * ny_};
+  const int o[3] = {ox_, oy_, oz_};
+  const std::size_t start_idx = index(start[0], start[1], start[2]);
+  constexpr auto kFree = static_cast<std::uint8_t>(Occupancy::Free);
+  constexpr auto kUnknown = static_cast<std::uint8_t>(Occupancy::Unknown);
+  constexpr auto kOccupied = static_cast<std::uint8_t>(Occupancy::Occupied);
   double ig = 0.0;
   for (std::size_t r = 0; r < rays.dirs.size(); ++r) {
     const Vec3& d = rays.dirs[r];
     int c[3] = {start[0], start[1], start[2]};
     int step[3];
     double t_next[3], t_delta[3];
-    const int o[3] = {ox_, oy_, oz_};
     for (int a = 0; a < 3; ++a) {
       if (std::abs(d[a]) < 1e-12) {
         step[a] = 0;
@@ -325,30 +331,31 @@ double PlanningGrid::informationGain(const Vec3& W_o, const RayTable& rays, doub
       t_next[a] = (edge - W_o[a]) / d[a];
       t_delta[a] = res_ / std::abs(d[a]);
     }
-    const double w = rays.solid_angle[r] * inv_cell_volume;
+    // Unknown cells are counted as volume: Σ ω t² dt over the ray inside them.
+    double unknown_moment = 0.0;
     double t = 0.0;
-    std::size_t prev = index(c[0], c[1], c[2]);
-    std::uint8_t prev_cell = cells_[prev];
-    int prev_c[3] = {c[0], c[1], c[2]};
+    std::size_t idx = start_idx;
+    std::size_t prev = idx;
+    std::uint8_t prev_cell = cells_[idx];
     bool first = true;
     while (t < range_m) {
-      const std::size_t idx = first ? prev : index(c[0], c[1], c[2]);
       const std::uint8_t cell = cells_[idx];
       const std::uint8_t st = cell & kStateMask;
-      if (st == static_cast<std::uint8_t>(Occupancy::Occupied)) break;
+      if (st == kOccupied) break;
       const int axis =
           t_next[0] < t_next[1] ? (t_next[0] < t_next[2] ? 0 : 2) : (t_next[1] < t_next[2] ? 1 : 2);
       const double t_exit = std::min(t_next[axis], range_m);
-      if (st == static_cast<std::uint8_t>(Occupancy::Unknown)) {
-        const double mid = 0.5 * (t + t_exit);
-        ig += w * mid * mid * (t_exit - t);
+      if (st == kUnknown) {
+        unknown_moment += (t_exit * t_exit * t_exit - t * t * t) * (1.0 / 3.0);
       }
       if (bins && !first) {
         const std::uint8_t pst = prev_cell & kStateMask;
-        constexpr auto kFree = static_cast<std::uint8_t>(Occupancy::Free);
-        constexpr auto kUnknown = static_cast<std::uint8_t>(Occupancy::Unknown);
         if (pst == kFree && st == kUnknown && (prev_cell & kFrontierBit)) {
-          bins->push_back(binOf(prev_c[0], prev_c[1], prev_c[2]));
+          const std::size_t pz = prev / static_cast<std::size_t>(stride[2]);
+          const std::size_t rem = prev % static_cast<std::size_t>(stride[2]);
+          bins->push_back(binOf(static_cast<int>(rem % static_cast<std::size_t>(nx_)),
+                                static_cast<int>(rem / static_cast<std::size_t>(nx_)),
+                                static_cast<int>(pz)));
         } else if (pst == kUnknown && st == kFree && (cell & kFrontierBit)) {
           bins->push_back(binOf(c[0], c[1], c[2]));
         }
@@ -356,14 +363,13 @@ double PlanningGrid::informationGain(const Vec3& W_o, const RayTable& rays, doub
       first = false;
       prev = idx;
       prev_cell = cell;
-      prev_c[0] = c[0];
-      prev_c[1] = c[1];
-      prev_c[2] = c[2];
       t = t_exit;
       c[axis] += step[axis];
+      if (c[axis] < 0 || c[axis] >= dims[axis]) break;
+      idx = static_cast<std::size_t>(static_cast<std::ptrdiff_t>(idx) + step[axis] * stride[axis]);
       t_next[axis] += t_delta[axis];
-      if (!inBounds(c[0], c[1], c[2])) break;
     }
+    ig += rays.solid_angle[r] * unknown_moment * inv_cell_volume;
   }
   if (bins) {
     std::sort(bins->begin() + static_cast<std::ptrdiff_t>(first_bin), bins->end());
