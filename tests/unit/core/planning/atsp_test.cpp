@@ -5,6 +5,7 @@
 #include <time.h>
 
 #include <algorithm>
+#include <fstream>
 #include <numeric>
 #include <sstream>
 
@@ -189,6 +190,16 @@ TEST(Tsplib, ReadsAWrappedFullMatrixAndIgnoresTheDiagonalMarker) {
   EXPECT_EQ(c(2, 1), 6);
   EXPECT_EQ(c(1, 1), 0);
   EXPECT_EQ(solveClosedTour(c, AtspConfig{}).cost, 1 + 4 + 5);
+}
+
+TEST(Tsplib, SolvesTheToolsSampleFile) {
+  std::ifstream in(std::string(VANTAGE_SOURCE_DIR) + "/tools/atsp/testdata/tiny5.atsp");
+  ASSERT_TRUE(in) << "tools/atsp/testdata/tiny5.atsp is missing";
+  const TsplibParse p = parseTsplibAtsp(in);
+  ASSERT_TRUE(p.problem) << p.error;
+  const AtspResult r = solveClosedTour(p.problem->costs, AtspConfig{});
+  EXPECT_EQ(r.cost, 9.0);
+  EXPECT_EQ(r.tour, (std::vector<int>{0, 1, 2, 3, 4}));
 }
 
 TEST(Tsplib, RejectsAShortWeightSectionNamingTheLine) {
