@@ -161,9 +161,17 @@ void Planner::bookkeepVisits(const Vec2& robot, TimeNs stamp, Plan& plan) {
     for (std::size_t m = 0; m < obj.sectors.size(); ++m) {
       SectorState& s = obj.sectors[m];
       if (!s.vp) continue;
-      const bool inside = (s.vp->p - robot).norm() <= config_.semantic.reach_m ||
-                          (s.vp->p - robot).norm() <= config_.semantic.grid_m;
-      if (inside && !s.inside) ++s.attempts;
+      bool inside = (s.vp->p - robot).norm() <= config_.semantic.reach_m ||
+                    (s.vp->p - robot).norm() <= config_.semantic.grid_m;
+      if (inside && !s.inside) {
+        ++s.attempts;
+        s.inside_since = stamp;
+      }
+      // Standing there for long without the detection firing: no point in coming back.
+      if (inside && toSec(stamp - s.inside_since) > config_.semantic.dwell_s) {
+        s.attempts = std::max(s.attempts, config_.semantic.max_attempts);
+        inside = false;
+      }
       s.inside = inside;
     }
   }
@@ -328,6 +336,33 @@ std::vector<SemanticTarget> Planner::semanticTargets() const {
   }
   auto usable = [&](const Vec2& p) { return prm_.nodeValid(grid_, p); };
   return registerOnGrid(vps, config_.semantic.grid_m, usable);
+}
+
+std::int64_t Planner::keyOf(const Vec2& p) const {
+  const auto q = [](double v) { return static_cast<std::int64_t>(std::floor(v * 10.0)); };
+  return (q(p.x()) << 32) ^ (q(p.y()) & 0xffffffff);
+}
+
+void Planner::abandon(const Target& t, TimeNs stamp, Plan& plan) {
+  if (t.geo_cell >= 0) {
+    auto it = geo_.find(t.geo_cell);
+    if (it != geo_.end()) {
+      it->second.spent = true;
+      it->second.ig_at_spent = it->second.ig;
+    }
+  }
+  for (std::size_t i = 0; i < t.vp.object_ids.size(); ++i) {
+    auto it = objects_.find(t.vp.object_ids[i]);
+    if (it == objects_.end()) continue;
+    const auto m = static_cast<std::size_t>(t.vp.sectors[i]);
+    if (m < it->second.sectors.size()) {
+      it->second.sectors[m].vp.reset();
+      it->second.sectors[m].attempts = -1000000;
+    }
+  }
+  plan.events.push_back({stamp, "viewpoint_abandoned",
+                         format("viewpoint (%.1f, %.1f) unreachable for %.0f cycles", t.vp.p.x(),
+                                t.vp.p.y(), config_.global.unreachable_cycles)});
 }
 
 int Planner::linkNode(const Vec2& p, const PrmTree& tree) const {
@@ -546,15 +581,32 @@ Plan Planner::plan(const PlanInput& in) {
   }
   std::vector<Target> reachable;
   std::vector<std::vector<Vec2>> paths;
+  std::vector<const Target*> unreachable;
   for (Target& t : targets) {
     if (t.node < 0 || !tree.reachable(t.node) || !prm_.node(t.node).alive) {
       t.node = linkNode(t.vp.p, tree);
-      if (t.node < 0) continue;
     }
-    std::vector<Vec2> path = pathToTarget(t, tree);
-    if (path.size() < 2) continue;
+    std::vector<Vec2> path = t.node >= 0 ? pathToTarget(t, tree) : std::vector<Vec2>{};
+    if (path.size() < 2) {
+      unreachable.push_back(&t);
+      continue;
+    }
+    unreachable_.erase(keyOf(t.vp.p));
     reachable.push_back(t);
     paths.push_back(std::move(path));
+  }
+  // A viewpoint the roadmap never reaches while the robot itself moves freely (its component
+  // is large) lies in a pocket the robot cannot enter: after a while it is abandoned, so that
+  // exploration can end. A robot boxed in (small component) abandons nothing: that is a
+  // pseudo-collision for the SAESM to recover from.
+  int component = 0;
+  for (double d : tree.dist_m) component += d < kInf;
+  if (component >= config_.global.min_component_nodes) {
+    for (const Target* t : unreachable) {
+      if (++unreachable_[keyOf(t->vp.p)] < config_.global.unreachable_cycles) continue;
+      unreachable_.erase(keyOf(t->vp.p));
+      abandon(*t, in.stamp, plan);
+    }
   }
   if (reachable.empty()) {
     plan.status = PlanStatus::NoPath;

@@ -93,9 +93,11 @@ struct RegionConfig {
 };
 
 struct GlobalConfig {
-  double time_cost_c = 1.0;  // c in C_ij = c · ‖VP_i − VP_j‖ / v
-  double hysteresis = 0.15;  // the previous first viewpoint's C_0k is discounted by this share
-  double link_m = 1.0;       // a non-PRM viewpoint links to PRM nodes this close
+  double time_cost_c = 1.0;      // c in C_ij = c · ‖VP_i − VP_j‖ / v
+  double hysteresis = 0.15;      // the previous first viewpoint's C_0k is discounted by this share
+  double link_m = 1.0;           // a non-PRM viewpoint links to PRM nodes this close
+  int unreachable_cycles = 20;   // a viewpoint unreachable this many cycles is abandoned …
+  int min_component_nodes = 30;  // … while the robot reaches at least this many PRM nodes
   AtspConfig atsp;
 
   template <class V>
@@ -105,6 +107,11 @@ struct GlobalConfig {
     v.field("hysteresis", hysteresis, "discount on the previous first viewpoint",
             cfg::Range{0, 0.9}, "");
     v.field("link_m", link_m, "viewpoints link to PRM nodes this close", cfg::Range{0.1, 10}, "m");
+    v.field("unreachable_cycles", unreachable_cycles,
+            "cycles before an unreachable viewpoint is abandoned", cfg::Range{1, 1e6}, "");
+    v.field("min_component_nodes", min_component_nodes,
+            "PRM nodes the robot must reach for viewpoints to be abandoned", cfg::Range{1, 1e6},
+            "");
     v.section("atsp", atsp);
   }
 };
@@ -192,7 +199,8 @@ class Planner {
   struct SectorState {
     std::optional<SemanticViewpoint> vp;
     int attempts = 0;
-    bool inside = false;     // robot currently within reach (attempts count on entry)
+    bool inside = false;  // robot currently within reach (attempts count on entry)
+    TimeNs inside_since = 0;
     bool announced = false;  // removal reported
   };
   struct ObjectState {
@@ -224,6 +232,8 @@ class Planner {
   Vec2 regionHi(int r) const;
   void liveFrontier(int region, std::vector<FrontierBin>& out) const;
   int linkNode(const Vec2& p, const PrmTree& tree) const;
+  std::int64_t keyOf(const Vec2& p) const;
+  void abandon(const Target& t, TimeNs stamp, Plan& plan);
   std::vector<Vec2> pathToTarget(const Target& t, const PrmTree& tree) const;
 
   PlannerConfig config_;
@@ -248,6 +258,7 @@ class Planner {
   int rnx_ = 0, rny_ = 0;
   std::vector<Region> regions_;
   Vec2 previous_first_ = Vec2::Constant(1e300);
+  std::unordered_map<std::int64_t, int> unreachable_;  // viewpoint position → cycles unreachable
 };
 
 }  // namespace vantage::planning

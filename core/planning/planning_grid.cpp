@@ -51,9 +51,10 @@ PlanningGrid::PlanningGrid(const GridConfig& config, const GridFootprint& footpr
                            footprint_.contact_radius_m};
   for (int c = 0; c < 3; ++c) {
     infl_[c].assign(columns, 0);
-    // A column counts as within r when its centre is closer than r plus half a cell: the
-    // obstacle cell's near face may be that much closer than its centre.
-    const double reach = radii[c] + 0.5 * res_;
+    // A column counts as within r when its centre is closer than r plus a cell: the obstacle
+    // cell's near face is half a cell closer than its centre, and a segment walked through a
+    // column passes up to half a diagonal from its centre.
+    const double reach = radii[c] + res_;
     const int rc = static_cast<int>(std::ceil(reach / res_));
     for (int dy = -rc; dy <= rc; ++dy) {
       for (int dx = -rc; dx <= rc; ++dx) {

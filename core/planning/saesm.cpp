@@ -74,7 +74,7 @@ void Saesm::recordTrail(const Vec2& p) {
 }
 
 void Saesm::buildCorridor(Corridor& c, const std::vector<Vec2>& path,
-                          const mapping::OccupancyMap& map, const Vec2& robot) {
+                          const mapping::OccupancyMap& map, const Pose2& robot, bool turns) {
   const double res = map.resolution();
   band_lo_ =
       static_cast<int>(std::ceil((config_.floor_z_m + config_.obstacle_min_height_m) / res - 1e-6));
@@ -90,10 +90,12 @@ void Saesm::buildCorridor(Corridor& c, const std::vector<Vec2>& path,
   c.s.assign(path.size(), 0.0);
   for (std::size_t i = 1; i < path.size(); ++i)
     c.s[i] = c.s[i - 1] + (path[i] - path[i - 1]).norm();
-  const double half_w = 0.5 * robot_.width_m + config_.safe_distance_m + 0.5 * res;
-  const double front = front_m_ + 0.5 * res;
+  // Columns count by their centres; the planner inflates by a cell more than these, so that a
+  // path it found clear is clear here too.
+  const double half_w = 0.5 * robot_.width_m + config_.safe_distance_m;
+  const double front = front_m_;
   const double turn =
-      std::hypot(0.5 * robot_.length_m, 0.5 * robot_.width_m) + config_.safe_distance_m + 0.5 * res;
+      std::hypot(0.5 * robot_.length_m, 0.5 * robot_.width_m) + config_.safe_distance_m;
   auto add = [&](int x, int y, double s) {
     auto [it, inserted] = c.columns.try_emplace(columnKey(x, y));
     if (inserted || s < it->second.s) it->second.s = s;
@@ -112,13 +114,17 @@ void Saesm::buildCorridor(Corridor& c, const std::vector<Vec2>& path,
         const Vec2 d = q - a;
         const double along = d.dot(u);
         const double lateral = std::abs(d.x() * u.y() - d.y() * u.x());
-        if (lateral > half_w || along < -front || along > len + front) continue;
+        // Driving forward the body sweeps ahead of each vertex only; behind the start is where
+        // the robot already is, and at later vertices the turning circle below covers it.
+        if (lateral > half_w || along < 0.0 || along > len + (i + 2 == path.size() ? front : 0.0)) {
+          continue;
+        }
         add(x, y, c.s[i] + std::clamp(along, 0.0, len));
       }
     }
   }
   // Where the path turns the robot turns on the spot: its whole turning circle is needed.
-  for (std::size_t i = 1; i + 1 < path.size(); ++i) {
+  for (std::size_t i = 1; turns && i + 1 < path.size(); ++i) {
     const Vec2 v = path[i];
     const int r = static_cast<int>(std::ceil(turn / res));
     const int vx = static_cast<int>(std::floor(v.x() / res)),
@@ -139,7 +145,19 @@ void Saesm::buildCorridor(Corridor& c, const std::vector<Vec2>& path,
       col.free += st == mapping::Occupancy::Free;
     }
   }
-  // Under the robot and along where it drove the body itself proved the space free.
+  // Under the robot and along where it drove the body itself proved the space free; so is the
+  // start area the sensor cannot see (the planner assumes the same).
+  const double cy = std::cos(robot.yaw), sy = std::sin(robot.yaw);
+  for (auto& [key, col] : c.columns) {
+    const int x = static_cast<int>(static_cast<std::int32_t>(key >> 32));
+    const int y = static_cast<int>(static_cast<std::int32_t>(key & 0xffffffffu));
+    const Vec2 q((x + 0.5) * res, (y + 0.5) * res);
+    const Vec2 d = q - Vec2(robot.x, robot.y);
+    const double u = cy * d.x() + sy * d.y(), v = -sy * d.x() + cy * d.y();
+    if (std::abs(u) <= 0.5 * robot_.length_m && std::abs(v) <= 0.5 * robot_.width_m)
+      col.driven = true;
+    if (has_start_ && (q - start_).norm() <= config_.start_free_radius_m) col.driven = true;
+  }
   auto markDriven = [&](const Vec2& p) {
     const double r = 0.5 * robot_.width_m;
     const int rr = static_cast<int>(std::ceil(r / res));
@@ -153,7 +171,6 @@ void Saesm::buildCorridor(Corridor& c, const std::vector<Vec2>& path,
       }
     }
   };
-  markDriven(robot);
   for (const Vec2& t : trail_) markDriven(t);
   c.map_version = map.version();
   c.valid = path.size() >= 2;
@@ -231,14 +248,15 @@ bool Saesm::acceptPlan(const Plan& plan, const mapping::OccupancyMap& map, const
   pts.push_back(r);  // from where the robot is now, not where it was when planned
   for (std::size_t i = 1; i < plan.path.size(); ++i) pts.push_back(plan.path[i].p);
   Corridor c;
-  buildCorridor(c, pts, map, r);
+  buildCorridor(c, pts, map, robot);
   double occ = 0.0;
   if (!backwardCheck(c, 0.0, &occ, nullptr)) return false;
   corridor_ = std::move(c);
   return true;
 }
 
-void Saesm::startRecovery(const mapping::OccupancyMap& map, const Vec2& robot) {
+void Saesm::startRecovery(const mapping::OccupancyMap& map, const Pose2& pose) {
+  const Vec2 robot(pose.x, pose.y);
   // The last valid path, backwards from the robot, until it is T_back long; the part retraced
   // is taken off the trail so that a further recovery extends farther back.
   std::vector<Vec2> back = {robot};
@@ -253,7 +271,7 @@ void Saesm::startRecovery(const mapping::OccupancyMap& map, const Vec2& robot) {
   }
   // Keep the point reached as the trail's newest so that the trail stays connected.
   if (back.size() >= 2) trail_.push_back(back.back());
-  buildCorridor(corridor_, back, map, robot);
+  buildCorridor(corridor_, back, map, pose, /*turns=*/false);
   for (auto& [key, col] : corridor_.columns) col.driven = true;  // all of it was driven
   recovery_start_progress_ = 0.0;
 }
@@ -261,6 +279,10 @@ void Saesm::startRecovery(const mapping::OccupancyMap& map, const Vec2& robot) {
 SaesmOutput Saesm::update(TimeNs now, const Pose2& robot, const mapping::OccupancyMap& map) {
   SaesmOutput out;
   const Vec2 r(robot.x, robot.y);
+  if (!has_start_) {
+    has_start_ = true;
+    start_ = r;
+  }
   const bool fresh = has_plan_ && pending_.sequence != last_sequence_;
   if (fresh) last_sequence_ = pending_.sequence;
 
@@ -282,7 +304,7 @@ SaesmOutput Saesm::update(TimeNs now, const Pose2& robot, const mapping::Occupan
                    "no path to any viewpoint: pseudo-collision, retracing the last valid path",
                    out);
         recovery_started_ = now;
-        startRecovery(map, r);
+        startRecovery(map, robot);
         if (corridor_.path.size() < 2 || pathLength(corridor_.path) < 0.05) {
           transition(SaesmState::Exploring, now,
                      "recovery: nothing to retrace, no driven path left", out);

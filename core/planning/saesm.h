@@ -44,6 +44,8 @@ struct SaesmConfig {
   double floor_z_m = 0.0;
   double obstacle_min_height_m = 0.1;   // the body band starts here above the floor
   double verified_free_fraction = 0.5;  // same rule as the planner's grid
+  double start_free_radius_m = 1.2;     // around the first pose the low band the sensor cannot
+                                        // see is taken as free (as the planner does)
 
   template <class V>
   void visit(V& v) {
@@ -66,6 +68,8 @@ struct SaesmConfig {
             cfg::Range{0, 1}, "m");
     v.field("verified_free_fraction", verified_free_fraction,
             "share of a column's band that must be free to count as free", cfg::Range{0, 1}, "");
+    v.field("start_free_radius_m", start_free_radius_m, "start area taken as free",
+            cfg::Range{0, 10}, "m");
   }
 };
 
@@ -111,8 +115,10 @@ class Saesm {
   };
 
   void transition(SaesmState to, TimeNs now, std::string reason, SaesmOutput& out);
+  // `turns`: the robot turns on the spot at the path's vertices (a planned path), as opposed to
+  // a driven trail whose vertices it rounded smoothly.
   void buildCorridor(Corridor& c, const std::vector<Vec2>& path, const mapping::OccupancyMap& map,
-                     const Vec2& robot);
+                     const Pose2& robot, bool turns = true);
   void syncCorridor(Corridor& c, const mapping::OccupancyMap& map);
   double progressOn(const Corridor& c, const Vec2& p) const;
   // Backward check: walks the columns from the path's end towards the robot; returns false and
@@ -123,7 +129,7 @@ class Saesm {
   bool acceptPlan(const Plan& plan, const mapping::OccupancyMap& map, const Pose2& robot,
                   TimeNs now, SaesmOutput& out);
   void recordTrail(const Vec2& p);
-  void startRecovery(const mapping::OccupancyMap& map, const Vec2& robot);
+  void startRecovery(const mapping::OccupancyMap& map, const Pose2& robot);
   std::uint64_t columnKey(int x, int y) const {
     return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(x)) << 32) |
            static_cast<std::uint32_t>(y);
@@ -146,6 +152,8 @@ class Saesm {
   TimeNs recovery_started_ = 0;
   double recovery_start_progress_ = 0.0;
   std::deque<Vec2> trail_;
+  bool has_start_ = false;
+  Vec2 start_ = Vec2::Zero();
   std::size_t recoveries_ = 0;
   std::vector<mapping::CellChange> changes_;
 };

@@ -31,6 +31,7 @@ struct SemanticConfig {
                                          // given up (a detector may never fire from there)
   bool confirmed_only = true;            // plan for confirmed object models only
   double reach_m = 0.5;                  // the robot has visited a viewpoint this close
+  double dwell_s = 3.0;  // at a viewpoint this long without the observation: every attempt failed
 
   template <class V>
   void visit(V& v) {
@@ -54,6 +55,8 @@ struct SemanticConfig {
     v.field("confirmed_only", confirmed_only, "plan only for confirmed object models");
     v.field("reach_m", reach_m, "distance at which a viewpoint counts as visited",
             cfg::Range{0.05, 5}, "m");
+    v.field("dwell_s", dwell_s, "time at a viewpoint after which its sector is given up",
+            cfg::Range{0.1, 600}, "s");
   }
 };
 

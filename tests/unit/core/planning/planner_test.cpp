@@ -69,9 +69,9 @@ TEST(PlanningGrid, InflatesOccupiedColumnsAtTheThreeClearances) {
   g.apply(box(Vec3(0, 0, 0.1), Vec3(0.1, 0.1, 0.5), Occupancy::Occupied));  // a thin post
   EXPECT_TRUE(g.blockedAt(Vec2(0.05, 0.05), Clearance::Contact));
   EXPECT_TRUE(g.blockedAt(Vec2(0.4, 0.05), Clearance::Body));
-  EXPECT_FALSE(g.blockedAt(Vec2(0.6, 0.05), Clearance::Body));
-  EXPECT_TRUE(g.blockedAt(Vec2(0.6, 0.05), Clearance::Turn));
-  EXPECT_FALSE(g.blockedAt(Vec2(0.85, 0.05), Clearance::Turn));
+  EXPECT_FALSE(g.blockedAt(Vec2(0.62, 0.05), Clearance::Body));
+  EXPECT_TRUE(g.blockedAt(Vec2(0.62, 0.05), Clearance::Turn));
+  EXPECT_FALSE(g.blockedAt(Vec2(0.87, 0.05), Clearance::Turn));
   // Occupied only in the floor cell (below the obstacle band) blocks nothing.
   g.apply(box(Vec3(3, 3, 0.0), Vec3(3.1, 3.1, 0.1), Occupancy::Occupied));
   EXPECT_FALSE(g.blockedAt(Vec2(3.05, 3.05), Clearance::Contact));
