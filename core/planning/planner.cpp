@@ -270,9 +270,17 @@ void Planner::updateSemantic(std::span<const mapping::ObjectSummary> objects, co
       continue;
     }
     // Rule (b): a viewpoint whose cell became occupied is re-selected.
-    bool blocked = false;
-    for (const SectorState& s : st.sectors) blocked = blocked || (s.vp && !usable(s.vp->p));
-    if (blocked) jobs.push_back({d2, &o, false});
+    bool blocked = false, missing = false;
+    for (std::size_t m = 0; m < st.sectors.size(); ++m) {
+      const SectorState& s = st.sectors[m];
+      blocked = blocked || (s.vp && !usable(s.vp->p));
+      // A pending sector with no usable candidate yet (e.g. all in unknown space without AGC)
+      // is retried as the map grows.
+      missing = missing || (!s.vp && s.attempts >= 0 && sectorPending(o, static_cast<int>(m), sc));
+    }
+    if (blocked || (missing && toSec(stamp - st.sampled_at) >= sc.retry_s)) {
+      jobs.push_back({d2, &o, false});
+    }
   }
   std::sort(jobs.begin(), jobs.end(), [](const Job& a, const Job& b) {
     return a.d2 < b.d2 || (a.d2 == b.d2 && a.o->id < b.o->id);
@@ -285,7 +293,8 @@ void Planner::updateSemantic(std::span<const mapping::ObjectSummary> objects, co
     for (int m = 0; m < M; ++m) {
       SectorState& s = st.sectors[static_cast<std::size_t>(m)];
       const bool was_blocked = s.vp && !usable(s.vp->p);
-      if (!job.all && !was_blocked) continue;
+      const bool missing = !s.vp && s.attempts >= 0;
+      if (!job.all && !was_blocked && !missing) continue;
       if (!sectorPending(o, m, sc)) continue;
       s.vp = sampleSector(o, m, camera_z_, grid_, pano_, sc, usable);
       if (was_blocked) {
@@ -297,6 +306,7 @@ void Planner::updateSemantic(std::span<const mapping::ObjectSummary> objects, co
     }
     st.observations = o.observations;
     st.box = o.W_box;
+    st.sampled_at = stamp;
     ++plan.stats.semantic_objects_sampled;
   }
   // Rule (a): sectors observed above T_obs are done; sectors tried too often are given up.

@@ -206,6 +206,7 @@ class Planner {
   struct ObjectState {
     int observations = -1;
     Aabb3 box;
+    TimeNs sampled_at = 0;
     std::vector<SectorState> sectors;
   };
   struct Target {

@@ -32,6 +32,7 @@ struct SemanticConfig {
   bool confirmed_only = true;            // plan for confirmed object models only
   double reach_m = 0.5;                  // the robot has visited a viewpoint this close
   double dwell_s = 3.0;  // at a viewpoint this long without the observation: every attempt failed
+  double retry_s = 2.0;  // sectors without a usable candidate are sampled again this often
 
   template <class V>
   void visit(V& v) {
@@ -56,6 +57,8 @@ struct SemanticConfig {
     v.field("reach_m", reach_m, "distance at which a viewpoint counts as visited",
             cfg::Range{0.05, 5}, "m");
     v.field("dwell_s", dwell_s, "time at a viewpoint after which its sector is given up",
+            cfg::Range{0.1, 600}, "s");
+    v.field("retry_s", retry_s, "period of re-sampling sectors without a viewpoint",
             cfg::Range{0.1, 600}, "s");
   }
 };

@@ -110,7 +110,17 @@ mapping::ObjectSummary summaryOf(int id, const Aabb3& b) {
   return o;
 }
 
-TEST(Exploration, FinishesASmallOfficeWithEverySectorSeenAndNoCollision) {
+struct Mission {
+  bool complete = false;
+  double sim_s = 0.0;
+  double driven_m = 0.0;
+  int collisions = 0;
+  int recoveries = 0;
+  int sectors_missed = 0;
+  double coverage = 0.0;
+};
+
+Mission runMission(const std::string& planner_name, bool aggressive) {
   const World world;
   RobotProfile robot;
   robot.length_m = 0.99;
@@ -127,6 +137,8 @@ TEST(Exploration, FinishesASmallOfficeWithEverySectorSeenAndNoCollision) {
   pc.regions.lph_half_m = 8.0;
   pc.sensor.range_m = 8.0;
   pc.semantic.sectors.radius_m = 2.5;
+  pc.planner = planner_name;
+  pc.aggressive = aggressive;
   Planner planner(pc, robot);
   Saesm saesm(SaesmConfig{}, robot);
   mapping::OccupancyMap map;
@@ -206,12 +218,14 @@ TEST(Exploration, FinishesASmallOfficeWithEverySectorSeenAndNoCollision) {
     pose = Pose2{at.x(), at.y(), heading};
     if (world.collides(pose, robot.length_m, robot.width_m)) ++collisions;
   }
-  EXPECT_TRUE(complete) << "after " << toSec(t) << " s, driven " << driven << " m";
-  EXPECT_EQ(collisions, 0);
+  Mission r;
+  r.complete = complete;
+  r.sim_s = toSec(t);
+  r.driven_m = driven;
+  r.collisions = collisions;
+  r.recoveries = recoveries;
   for (const auto& obj : objects) {
-    for (std::size_t m = 0; m < obj.sectors.size(); ++m) {
-      EXPECT_TRUE(obj.sectors[m].observed) << "object " << obj.id << " sector " << m;
-    }
+    for (const auto& sec : obj.sectors) r.sectors_missed += !sec.observed;
   }
   // Map coverage in the body band: known share of the room's columns at 0.45 m.
   int known = 0, total = 0;
@@ -225,12 +239,35 @@ TEST(Exploration, FinishesASmallOfficeWithEverySectorSeenAndNoCollision) {
       known += map.stateAt(q) != mapping::Occupancy::Unknown;
     }
   }
-  EXPECT_GE(static_cast<double>(known) / total, 0.95);
-  RecordProperty("sim_seconds", std::to_string(toSec(t)));
-  RecordProperty("driven_m", std::to_string(driven));
-  RecordProperty("recoveries", std::to_string(recoveries));
-  std::printf("exploration: %.1f s simulated, %.1f m driven, %d recoveries, %.3f coverage\n",
-              toSec(t), driven, recoveries, static_cast<double>(known) / total);
+  r.coverage = static_cast<double>(known) / total;
+  std::printf("exploration (%s%s): %.1f s simulated, %.1f m driven, %d recoveries, %.3f coverage\n",
+              planner_name.c_str(), aggressive ? "" : ", no AGC", r.sim_s, r.driven_m, r.recoveries,
+              r.coverage);
+  return r;
+}
+
+void expectFinished(const Mission& m) {
+  EXPECT_TRUE(m.complete) << "after " << m.sim_s << " s, driven " << m.driven_m << " m";
+  EXPECT_EQ(m.collisions, 0);
+  EXPECT_EQ(m.sectors_missed, 0);
+  EXPECT_GE(m.coverage, 0.95);
+}
+
+// The proposed planner's mission, run once for the tests below (it is deterministic).
+const Mission& ours() {
+  static const Mission m = runMission("ours", true);
+  return m;
+}
+
+TEST(Exploration, FinishesASmallOfficeWithEverySectorSeenAndNoCollision) { expectFinished(ours()); }
+
+TEST(Exploration, TheNoAgcAblationFinishesToo) { expectFinished(runMission("ours", false)); }
+
+TEST(Exploration, DrivesLessAndFinishesSoonerThanNextBestView) {
+  const Mission nbv = runMission("nbv", true);
+  expectFinished(nbv);
+  EXPECT_LT(ours().driven_m, nbv.driven_m);
+  EXPECT_LT(ours().sim_s, nbv.sim_s);
 }
 
 }  // namespace
