@@ -58,8 +58,14 @@ Planner::Planner(const PlannerConfig& config, const RobotProfile& robot, const P
   if (camera_z_ <= config_.grid.floor_z_m) camera_z_ = sensor_z_;
 }
 
-double Planner::travelTime(const std::vector<Vec2>& path, double yaw0) const {
+double Planner::travelTime(const std::vector<Vec2>& path, double yaw0, double speed0) const {
   double t = 0.0, heading = yaw0;
+  // Heading off more than sideways from the current motion means stopping first.
+  if (path.size() >= 2 && std::abs(speed0) > 1e-3) {
+    const Vec2 d = path[1] - path[0];
+    const double turn = std::abs(wrapAngle(std::atan2(d.y(), d.x()) - yaw0));
+    if (turn > 0.5 * kPi) t += std::abs(speed0) / robot_.linear_accel_mps2;
+  }
   for (std::size_t i = 1; i < path.size(); ++i) {
     const Vec2 d = path[i] - path[i - 1];
     const double len = d.norm();
@@ -537,7 +543,7 @@ Plan Planner::plan(const PlanInput& in) {
         const auto it = ig_of_node.find(id);
         if (it != ig_of_node.end()) ig_sum += it->second;
       }
-      const double time = std::max(1e-3, travelTime(path, in.robot.yaw));
+      const double time = std::max(1e-3, travelTime(path, in.robot.yaw, in.speed_mps));
       geo_c.push_back({static_cast<int>(geo_t.size()), ig_sum / time, t.bins});
       geo_t.push_back(std::move(t));
     }
@@ -550,10 +556,10 @@ Plan Planner::plan(const PlanInput& in) {
       for (const Target& t : sem_t) {
         const double gain =
             t.vp.ig + config_.semantic_weight * static_cast<double>(t.vp.sectors.size());
-        const double score =
-            nbv && t.node >= 0
-                ? gain / std::max(1e-3, travelTime(pathToTarget(t, tree), in.robot.yaw))
-                : gain;
+        const double score = nbv && t.node >= 0
+                                 ? gain / std::max(1e-3, travelTime(pathToTarget(t, tree),
+                                                                    in.robot.yaw, in.speed_mps))
+                                 : gain;
         if (score > best) {
           best = score;
           pick = &t;
@@ -638,8 +644,8 @@ Plan Planner::plan(const PlanInput& in) {
       const Target& t = reachable[static_cast<std::size_t>(k)];
       const double gain =
           t.vp.ig + config_.semantic_weight * static_cast<double>(t.vp.sectors.size());
-      const double score =
-          gain / std::max(1e-3, travelTime(paths[static_cast<std::size_t>(k)], in.robot.yaw));
+      const double score = gain / std::max(1e-3, travelTime(paths[static_cast<std::size_t>(k)],
+                                                            in.robot.yaw, in.speed_mps));
       if (score > best) {
         best = score;
         first = k;
@@ -650,7 +656,7 @@ Plan Planner::plan(const PlanInput& in) {
     CostMatrix c(n);
     for (int k = 1; k < n; ++k) {
       const Target& t = reachable[static_cast<std::size_t>(k - 1)];
-      double c0 = travelTime(paths[static_cast<std::size_t>(k - 1)], in.robot.yaw);
+      double c0 = travelTime(paths[static_cast<std::size_t>(k - 1)], in.robot.yaw, in.speed_mps);
       if ((t.vp.p - previous_first_).norm() < 0.5) c0 *= 1.0 - config_.global.hysteresis;
       c(0, k) = c0;
       c(k, 0) = 0.0;

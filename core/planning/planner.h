@@ -165,6 +165,8 @@ struct PlanInput {
   const mapping::OccupancyMap* map = nullptr;
   std::span<const mapping::ObjectSummary> objects;
   Pose2 robot;
+  double speed_mps = 0.0;  // forward speed (odometry B_v.x): turning away from the motion first
+                           // costs the time to stop
   TimeNs stamp = 0;
 };
 
@@ -184,7 +186,7 @@ class Planner {
   double speed() const { return v_; }
   double turnRate() const { return w_; }
   // T along a path (Eq. 5): heading change / ω + distance / v, from heading yaw0.
-  double travelTime(const std::vector<Vec2>& path, double yaw0) const;
+  double travelTime(const std::vector<Vec2>& path, double yaw0, double speed0 = 0.0) const;
 
  private:
   struct GeoVp {

@@ -172,6 +172,10 @@ void Saesm::buildCorridor(Corridor& c, const std::vector<Vec2>& path,
     }
   };
   for (const Vec2& t : trail_) markDriven(t);
+  c.backward.clear();
+  for (const auto& [key, col] : c.columns) c.backward.push_back(&col);
+  std::sort(c.backward.begin(), c.backward.end(),
+            [](const Column* a, const Column* b) { return a->s > b->s; });
   c.map_version = map.version();
   c.valid = path.size() >= 2;
 }
@@ -225,12 +229,13 @@ bool Saesm::backwardCheck(const Corridor& c, double progress, double* occupied_s
   const double end = c.s.empty() ? 0.0 : c.s.back();
   double occ = std::numeric_limits<double>::infinity();
   double unverified = std::numeric_limits<double>::infinity();
-  // From the end of the path towards the robot: the columns still ahead of the body.
-  for (const auto& [key, col] : c.columns) {
-    (void)key;
-    if (col.s < progress - 1e-6 || col.s > end + 1e-6) continue;
-    if (col.occupied > 0) occ = std::min(occ, col.s);
-    if (!columnFree(col)) unverified = std::min(unverified, col.s);
+  // From the end of the path towards the robot, over the columns still ahead of the body: the
+  // last occupied or unverified column met is the one nearest the robot.
+  for (const Column* col : c.backward) {
+    if (col->s > end + 1e-6) continue;
+    if (col->s < progress - 1e-6) break;
+    if (col->occupied > 0) occ = col->s;
+    if (!columnFree(*col)) unverified = col->s;
   }
   if (occupied_s) *occupied_s = occ;
   if (first_unverified) *first_unverified = unverified;

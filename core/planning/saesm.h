@@ -110,6 +110,7 @@ class Saesm {
     std::vector<Vec2> path;
     std::vector<double> s;  // cumulative arc length at each vertex
     std::unordered_map<std::uint64_t, Column> columns;
+    std::vector<const Column*> backward;  // the columns by arc length, from the path's end
     std::uint64_t map_version = 0;
     bool valid = false;
   };

@@ -287,6 +287,15 @@ class PlannerTest : public ::testing::Test {
   Planner planner_;
 };
 
+TEST_F(PlannerTest, TravelTimeAddsHeadingChangeOverOmegaToDistanceOverV) {
+  // v = 2 m/s, ω = 1 rad/s (the profile's maxima).
+  EXPECT_NEAR(planner_.travelTime({Vec2(0, 0), Vec2(2, 0)}, 0.0), 1.0, 1e-9);
+  EXPECT_NEAR(planner_.travelTime({Vec2(0, 0), Vec2(2, 0), Vec2(2, 2)}, 0.0), 2.0 + kPi / 2, 1e-9);
+  EXPECT_NEAR(planner_.travelTime({Vec2(0, 0), Vec2(0, 2)}, 0.0), 1.0 + kPi / 2, 1e-9);
+  // Moving at 1 m/s along +x, heading back to -x first means stopping (1 m/s²: 1 s).
+  EXPECT_NEAR(planner_.travelTime({Vec2(0, 0), Vec2(-2, 0)}, 0.0, 1.0), 1.0 + kPi + 1.0, 1e-9);
+}
+
 TEST_F(PlannerTest, PlansAPathToAViewpointWhileFrontierRemains) {
   openRoom();
   Plan p;
