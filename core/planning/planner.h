@@ -158,6 +158,14 @@ struct PlannerConfig {
     v.section("regions", regions);
     v.section("global", global);
   }
+  std::string validate() const {
+    // Cells change only within sensor range of the robot; a horizon at least that large makes
+    // every region whose frontier changed one that PDLS samples again.
+    if (regions.lph_half_m < sensor.range_m)
+      return "regions.lph_half_m must be at least sensor.range_m";
+    if (semantic.sectors.count < 1) return "semantic.sectors.count must be at least 1";
+    return "";
+  }
 };
 
 struct PlanInput {

@@ -8,6 +8,7 @@
 #include "core/planning/pdls.h"
 #include "core/planning/planning_grid.h"
 #include "core/planning/prm.h"
+#include "core/planning/saesm.h"
 
 namespace vantage::planning {
 namespace {
@@ -400,6 +401,54 @@ TEST_F(PlannerTest, IsDeterministicForTheSameSeedAndInput) {
     for (std::size_t k = 0; k < a.path.size(); ++k) EXPECT_EQ(a.path[k].p, b.path[k].p);
     EXPECT_EQ(a.order, b.order);
   }
+}
+
+}  // namespace
+}  // namespace vantage::planning
+
+namespace vantage::planning {
+namespace {
+
+// Collects the dotted keys a config struct declares through visit().
+struct KeyCollector {
+  std::vector<std::string> keys;
+  std::string prefix;
+  template <class T>
+  void field(const char* key, T&, const char*, cfg::Range = {}, const char* = "") {
+    keys.push_back(prefix + key);
+  }
+  void field(const char* key, std::string&, const char*, const cfg::Choices& = {}) {
+    keys.push_back(prefix + key);
+  }
+  template <class S>
+  void section(const char* key, S& sub) {
+    const std::string saved = prefix;
+    prefix += std::string(key) + ".";
+    sub.visit(*this);
+    prefix = saved;
+  }
+};
+
+TEST(PlannerConfig, DeclaresEveryKeyWithItsSectionAndValidatesTheHorizon) {
+  PlannerConfig c;
+  KeyCollector k;
+  c.visit(k);
+  auto has = [&](const std::string& key) {
+    return std::find(k.keys.begin(), k.keys.end(), key) != k.keys.end();
+  };
+  EXPECT_TRUE(has("planner"));
+  EXPECT_TRUE(has("regions.grid_size_m"));
+  EXPECT_TRUE(has("semantic.sectors.count"));
+  EXPECT_TRUE(has("global.atsp.max_kicks"));
+  EXPECT_TRUE(has("grid.bounds.max_x_m"));
+  EXPECT_TRUE(has("safe_distance_m"));
+  EXPECT_EQ(c.validate(), "");
+  c.regions.lph_half_m = 5.0;  // smaller than the 8 m sensor range
+  EXPECT_NE(c.validate().find("lph_half_m"), std::string::npos);
+  SaesmConfig s;
+  KeyCollector ks;
+  s.visit(ks);
+  EXPECT_NE(std::find(ks.keys.begin(), ks.keys.end(), "t_back_m"), ks.keys.end());
 }
 
 }  // namespace
