@@ -39,8 +39,8 @@ namespace vantage::planning {
 struct SensorModelConfig {
   double range_m = 8.0;    // effective LiDAR range used for information gain (§V-A)
   double vfov_deg = 45.0;  // vertical field of view (OS-1-128: 45°)
-  int ig_azimuths = 72;    // coarse IG rays around
-  int ig_elevations = 8;   // … and across the vertical field of view
+  int ig_azimuths = 60;    // coarse IG rays around
+  int ig_elevations = 6;   // … and across the vertical field of view
 
   template <class V>
   void visit(V& v) {
@@ -54,9 +54,9 @@ struct SensorModelConfig {
 };
 
 struct GeometricConfig {
-  double spacing_m = 1.5;         // controlled density of geometric viewpoints (upper PRM level)
-  double reach_m = 0.6;           // a viewpoint counts as visited this close
-  int ig_budget_per_cycle = 150;  // IG ray casts per cycle at most (nearest stale first)
+  double spacing_m = 1.5;        // controlled density of geometric viewpoints (upper PRM level)
+  double reach_m = 0.6;          // a viewpoint counts as visited this close
+  int ig_budget_per_cycle = 60;  // IG ray casts per cycle at most (nearest stale first)
   double ig_refresh_fraction = 0.25;  // recompute IG when this share of it may have changed …
   double ig_refresh_min_cells = 20;   // … and at least this many cells became known near it
   int frontier_max_attempts = 2;      // visits that left a frontier bin unresolved before it is
@@ -98,7 +98,13 @@ struct GlobalConfig {
   double link_m = 1.0;           // a non-PRM viewpoint links to PRM nodes this close
   int unreachable_cycles = 20;   // a viewpoint unreachable this many cycles is abandoned …
   int min_component_nodes = 30;  // … while the robot reaches at least this many PRM nodes
-  AtspConfig atsp;
+  AtspConfig atsp = plannerAtsp();  // re-solved every cycle: a smaller kick budget suffices
+
+  static AtspConfig plannerAtsp() {
+    AtspConfig a;
+    a.max_kicks = 400;
+    return a;
+  }
 
   template <class V>
   void visit(V& v) {
