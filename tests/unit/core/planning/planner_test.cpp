@@ -311,6 +311,35 @@ TEST_F(PlannerTest, PlansAPathToAViewpointWhileFrontierRemains) {
   EXPECT_GT(p.path_length_m, 0.0);
 }
 
+TEST_F(PlannerTest, EveryMethodAndTheNoAgcAblationPlanOnTheSameComponents) {
+  for (const std::string method : {"ours", "lgs", "nbv", "frontier"}) {
+    for (const bool aggressive : {true, false}) {
+      PlannerConfig c = config();
+      c.planner = method;
+      c.aggressive = aggressive;
+      Planner p(c, husky());
+      p.applyChanges(box(Vec3(-5, -3, 0.1), Vec3(5, 3, 2.0), Occupancy::Free));
+      p.applyChanges(box(Vec3(-5, -3, 0.0), Vec3(5, 3, 0.1), Occupancy::Occupied));
+      Plan plan;
+      for (int i = 0; i < 3; ++i) {
+        PlanInput in;
+        in.robot = Pose2{-3, 0, 0};
+        in.stamp = i * 100 * kNsPerMs;
+        plan = p.plan(in);
+      }
+      ASSERT_EQ(plan.status, PlanStatus::Path) << method << (aggressive ? "" : " no-AGC");
+      EXPECT_GE(plan.path.size(), 2u);
+      if (method == "nbv") {
+        EXPECT_EQ(plan.order.size(), 1u);  // no tour: one best view
+      }
+      if (!aggressive) {
+        // Without AGC every path runs through known free space only.
+        EXPECT_EQ(plan.unknown_length_m, 0.0) << method;
+      }
+    }
+  }
+}
+
 TEST_F(PlannerTest, ExplorationIsCompleteInAClosedKnownRoom) {
   openRoom();
   closeRoom();
