@@ -482,3 +482,68 @@ TEST(PlannerConfig, DeclaresEveryKeyWithItsSectionAndValidatesTheHorizon) {
 
 }  // namespace
 }  // namespace vantage::planning
+
+namespace vantage::planning {
+namespace {
+
+mapping::ObjectSummary crate() {
+  mapping::ObjectSummary o;
+  o.id = 1;
+  o.W_box = Aabb3::fromMinMax(Vec3(1.0, -0.4, 0.0), Vec3(1.8, 0.4, 0.8));
+  for (double x = 1.05; x < 1.8; x += 0.1) {
+    for (double y = -0.35; y < 0.4; y += 0.1) {
+      for (double z = 0.05; z < 0.8; z += 0.1) o.W_voxels.emplace_back(x, y, z);
+    }
+  }
+  o.sectors.assign(8, {});
+  return o;
+}
+
+TEST(SemanticViewpoints, ScoreIsTheProjectedMaskAreaAndGrowsCloser) {
+  PlanningGrid g(smallGrid(), huskyFootprint(), kRes);
+  const PanoramaModel pano;
+  const SemanticConfig sc;
+  const auto o = crate();
+  const ObservationScore near = observationScore(o, Vec3(3.0, 0, 0.9), g, pano, sc);
+  const ObservationScore far = observationScore(o, Vec3(4.5, 0, 0.9), g, pano, sc);
+  EXPECT_GT(near.area_px, far.area_px);
+  EXPECT_GT(far.area_px, 0.0);
+  EXPECT_EQ(near.occluded_fraction, 0.0);
+  EXPECT_EQ(near.incomplete_fraction, 0.0);
+}
+
+TEST(SemanticViewpoints, DiscardsOccludedCandidatesAndKeepsTheBestOnTheCentreline) {
+  PlanningGrid g(smallGrid(), huskyFootprint(), kRes);
+  const PanoramaModel pano;
+  SemanticConfig sc;
+  const auto o = crate();
+  auto usable = [](const Vec2&) { return true; };
+  // Sector 0 points to +x; unobstructed, the nearest usable candidate sees the largest mask.
+  const auto best = sampleSector(o, 0, 0.9, g, pano, sc, usable);
+  ASSERT_TRUE(best);
+  EXPECT_GT(best->p.x(), 1.8 + sc.sectors.min_radius_m - 1e-9);
+  EXPECT_LT(best->p.x(), 1.8 + sc.sectors.min_radius_m + sc.candidate_step_m + 1e-9);
+  // A wall between the crate and the first 2 m of the centreline: those views are occluded,
+  // and the candidate kept is beyond the wall.
+  g.apply(box(Vec3(2.0, -1.5, 0.0), Vec3(2.1, 1.5, 2.0), Occupancy::Occupied));
+  const ObservationScore blocked = observationScore(o, Vec3(3.0, 0, 0.9), g, pano, sc);
+  EXPECT_GT(blocked.occluded_fraction, 0.9);
+  const auto none = sampleSector(o, 0, 0.9, g, pano, sc, usable);
+  EXPECT_FALSE(none.has_value());  // every candidate out to r is behind the wall
+}
+
+TEST(SemanticViewpoints, RegistersViewpointsOnTheGridCentres) {
+  std::vector<SemanticViewpoint> vps = {
+      {1, 0, Vec2(0.12, 0.13), 5.0}, {2, 4, Vec2(0.31, 0.41), 9.0}, {1, 2, Vec2(1.2, 0.1), 1.0}};
+  const auto targets = registerOnGrid(vps, 0.5, [](const Vec2&) { return true; });
+  ASSERT_EQ(targets.size(), 2u);
+  EXPECT_EQ(targets[0].p, Vec2(0.25, 0.25));
+  EXPECT_EQ(targets[0].members.size(), 2u);
+  EXPECT_EQ(targets[1].p, Vec2(1.25, 0.25));
+  // An unusable centre falls back to the best member's own position.
+  const auto fallback = registerOnGrid(vps, 0.5, [](const Vec2& p) { return p.x() > 1.0; });
+  EXPECT_EQ(fallback[0].p, Vec2(0.31, 0.41));
+}
+
+}  // namespace
+}  // namespace vantage::planning
