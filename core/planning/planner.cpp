@@ -167,8 +167,13 @@ void Planner::bookkeepVisits(const Vec2& robot, TimeNs stamp, Plan& plan) {
     for (std::size_t m = 0; m < obj.sectors.size(); ++m) {
       SectorState& s = obj.sectors[m];
       if (!s.vp) continue;
+      // The planner routes to the centre of the viewpoint's registration cell (§IV-C1), and
+      // the follower stops within its goal tolerance of it: near either counts as there.
+      const double g = config_.semantic.grid_m;
+      const Vec2 centre((std::floor(s.vp->p.x() / g) + 0.5) * g,
+                        (std::floor(s.vp->p.y() / g) + 0.5) * g);
       bool inside = (s.vp->p - robot).norm() <= config_.semantic.reach_m ||
-                    (s.vp->p - robot).norm() <= config_.semantic.grid_m;
+                    (centre - robot).norm() <= config_.semantic.reach_m;
       if (inside && !s.inside) {
         ++s.attempts;
         s.inside_since = stamp;
