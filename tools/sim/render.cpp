@@ -159,20 +159,20 @@ cv::Mat renderTopdown(const World& world, const TopdownOptions& opt) {
     return cv::Point(static_cast<int>((x - b.min.x()) * s), static_cast<int>((b.max.y() - y) * s));
   };
   if (opt.reachable && !opt.reachable->empty()) {
-    cv::Mat overlay = img.clone();
-    for (int r = 0; r < opt.reachable->rows; ++r) {
-      for (int cc = 0; cc < opt.reachable->cols; ++cc) {
-        if (!opt.reachable->at<uchar>(r, cc)) continue;
-        const double x = opt.reachable_origin_x + (cc + 0.5) * opt.reachable_res_m;
-        const double y = opt.reachable_origin_y + (r + 0.5) * opt.reachable_res_m;
-        const cv::Point p = toPx(x, y);
-        if (p.x >= 0 && p.y >= 0 && p.x < W && p.y < H) {
-          cv::Vec3b& px = overlay.at<cv::Vec3b>(p.y, p.x);
-          px = cv::Vec3b(px[0] / 2 + 20, static_cast<uchar>(px[1] / 2 + 100), px[2] / 2 + 20);
-        }
+    for (int v = 0; v < H; ++v) {
+      for (int u = 0; u < W; ++u) {
+        const double x = b.min.x() + (u + 0.5) / s, y = b.max.y() - (v + 0.5) / s;
+        const int c =
+            static_cast<int>(std::floor((x - opt.reachable_origin_x) / opt.reachable_res_m));
+        const int r =
+            static_cast<int>(std::floor((y - opt.reachable_origin_y) / opt.reachable_res_m));
+        if (r < 0 || c < 0 || r >= opt.reachable->rows || c >= opt.reachable->cols) continue;
+        if (!opt.reachable->at<uchar>(r, c)) continue;
+        cv::Vec3b& px = img.at<cv::Vec3b>(v, u);
+        px = cv::Vec3b(static_cast<uchar>(px[0] * 0.6 + 10), static_cast<uchar>(px[1] * 0.6 + 70),
+                       static_cast<uchar>(px[2] * 0.6 + 10));
       }
     }
-    img = overlay;
   }
   if (opt.path.size() > 1) {
     for (std::size_t i = 1; i < opt.path.size(); ++i) {

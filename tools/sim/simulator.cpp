@@ -41,11 +41,48 @@ void Simulator::init(std::uint64_t seed) {
                                       hashKeys(seed, 0x11D));
 }
 
-void Simulator::step(TimeNs t, const VelocityCommand& cmd) { robot_->step(t, cmd); }
+void Simulator::step(TimeNs t, const VelocityCommand& cmd) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  robot_->step(t, cmd);
+}
 
-Odometry Simulator::odometry() const { return robot_->odometry(); }
+TimeNs Simulator::time() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return robot_->time();
+}
+
+Odometry Simulator::odometry() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return robot_->odometry();
+}
+
+Pose3 Simulator::groundTruthPose() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return robot_->T_W_B();
+}
+
+Pose3 Simulator::groundTruthPoseAt(TimeNs t) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return robot_->T_W_B_at(t);
+}
+
+std::vector<CollisionEvent> Simulator::takeCollisions() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return robot_->takeCollisions();
+}
+
+std::size_t Simulator::collisionCount() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return robot_->collisionCount();
+}
+
+double Simulator::distanceTravelled() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return robot_->distanceTravelled();
+}
 
 void Simulator::lidarPackets(TimeNs t0, TimeNs t1, std::vector<std::vector<std::uint8_t>>& out) {
+  std::lock_guard<std::mutex> lock(mutex_);
   lidar_->packets(
       t0, t1, [this](TimeNs t) { return robot_->T_W_B_at(t); }, out);
 }
@@ -53,7 +90,7 @@ void Simulator::lidarPackets(TimeNs t0, TimeNs t1, std::vector<std::vector<std::
 Simulator::CameraOutput Simulator::camera(TimeNs t) {
   CameraOutput out;
   const Pose3 T_B_C = config_.robot.camera.pose();
-  const Pose3 T_W_C = robot_->T_W_B_at(t) * T_B_C;
+  const Pose3 T_W_C = groundTruthPoseAt(t) * T_B_C;
   Panorama pano = renderPanorama(*world_, config_.camera.model, T_W_C, config_.camera.max_range_m);
   out.frame.stamp = t;
   out.frame.bgr = std::move(pano.bgr);
@@ -84,6 +121,7 @@ GroundTruthSettings Simulator::groundTruthSettings() const {
 }
 
 const GroundTruth& Simulator::groundTruth() {
+  std::lock_guard<std::mutex> lock(gt_mutex_);
   if (!ground_truth_) {
     ground_truth_ =
         loadOrComputeGroundTruth(*world_, groundTruthSettings(), scene_name_, config_.cache_dir);

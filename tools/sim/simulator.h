@@ -1,10 +1,13 @@
 // The simulator facade the firmware drives in lockstep (platform: sim) and vantage-sim drives in
 // real time (hil): a world, the robot base, the OS-1-128 and the Spot CAM, and ground truth.
 // Same config + seed ⇒ identical outputs: every random draw is keyed by (seed, what, when).
+// Thread-safe: the firmware's tasks may call it from their threads; the base state is guarded
+// by one mutex (held briefly by camera(), which renders outside it), ground truth by another.
 #pragma once
 
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -65,17 +68,17 @@ class Simulator {
 
   const World& world() const { return *world_; }
   const SimConfig& config() const { return config_; }
-  TimeNs time() const { return robot_->time(); }
+  TimeNs time() const;
 
   // Advances the base to time t with the command held (unicycle, accel limits, collision check
   // every physics step).
   void step(TimeNs t, const VelocityCommand& cmd);
   Odometry odometry() const;  // ground truth (+ optional drift)
-  Pose3 groundTruthPose() const { return robot_->T_W_B(); }
-  Pose3 groundTruthPoseAt(TimeNs t) const { return robot_->T_W_B_at(t); }
-  std::vector<CollisionEvent> takeCollisions() { return robot_->takeCollisions(); }
-  std::size_t collisionCount() const { return robot_->collisionCount(); }
-  const RobotSim& robot() const { return *robot_; }
+  Pose3 groundTruthPose() const;
+  Pose3 groundTruthPoseAt(TimeNs t) const;
+  std::vector<CollisionEvent> takeCollisions();
+  std::size_t collisionCount() const;
+  double distanceTravelled() const;
 
   const std::string& lidarMetadataJson() const { return lidar_->metadataJson(); }
   const LidarSim& lidar() const { return *lidar_; }
@@ -104,6 +107,8 @@ class Simulator {
   std::unique_ptr<RobotSim> robot_;
   std::unique_ptr<LidarSim> lidar_;
   std::uint64_t seed_ = 0;
+  mutable std::mutex mutex_;  // robot_ (its state and trajectory)
+  std::mutex gt_mutex_;
   std::optional<GroundTruth> ground_truth_;
 };
 
