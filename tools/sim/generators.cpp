@@ -151,7 +151,28 @@ void generateOffice(const SceneConfig& c, World& w) {
   addShelf(w, Pose2{21.6, 27.0, 0}, 1.8, 0.4, 2.0, 4, rng);
   addDesk(w, Pose2{35.5, 30.9, -kPi / 2}, 1.6, 0.8);
   addShelf(w, Pose2{39.4, 26.0, kPi}, 2.0, 0.4, 2.0, 4, rng);
-  addSofa(w, Pose2{34.0, 22.0, kPi / 2}, 1.8);
+  addSofa(w, Pose2{37.5, 22.0, kPi / 2}, 1.8);
+  // More of what offices hold: whiteboards, bins, a lounge corner, printers, credenzas.
+  addWhiteboard(w, Pose2{17.9, 9.0, kPi}, 1.6);
+  addWhiteboard(w, Pose2{0.5, 26.0, 0}, 1.8);
+  addWhiteboard(w, Pose2{39.3, 28.0, kPi}, 1.4);
+  for (const Vec2& p : {Vec2(6.5, 3.3), Vec2(12.0, 10.6), Vec2(16.8, 14.8), Vec2(27.0, 11.5),
+                        Vec2(37.6, 11.2), Vec2(17.5, 25.5), Vec2(24.0, 29.8), Vec2(12.0, 37.5)}) {
+    addBin(w, p);
+  }
+  addSofa(w, Pose2{14.5, 1.0, kPi / 2}, 2.2);  // SW lounge corner
+  addTable(w, Pose2{14.5, 2.3, 0}, 1.1, 0.6, false);
+  addCabinet(w, Pose2{18.3, 5.0, kPi}, 1.2, 0.6, 1.2);  // printer
+  addCabinet(w, Pose2{26.0, 0.4, kPi / 2}, 2.4, 0.45, 1.0);
+  addCabinet(w, Pose2{30.0, 0.4, kPi / 2}, 2.4, 0.45, 1.0);
+  addCabinet(w, Pose2{30.6, 39.4, -kPi / 2}, 2.4, 0.5, 0.8);  // conference credenza
+  addTable(w, Pose2{36.5, 36.0, 0}, 1.0, 1.0, true);
+  addPlant(w, Pose2{39.2, 32.8, 0}, 1.4);
+  addCabinet(w, Pose2{21.7, 23.0, 0}, 1.0, 0.5, 1.2);
+  addCabinet(w, Pose2{39.4, 23.0, kPi}, 1.0, 0.5, 1.2);
+  addPlant(w, Pose2{31.2, 22.0, 0}, 1.2);
+  addCabinet(w, Pose2{10.0, 39.4, -kPi / 2}, 1.6, 0.6, 0.9);  // kitchen counter extension
+  addPlant(w, Pose2{9.9, 39.2, 0}, 1.0);
   // Corridor: a few plants at the ends.
   addPlant(w, Pose2{0.6, 20.0, 0}, 1.2);
   addPlant(w, Pose2{39.4, 20.0, 0}, 1.2);

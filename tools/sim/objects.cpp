@@ -350,6 +350,28 @@ int addPillar(World& w, const Vec2& c, double size, double height, bool round) {
   return id;
 }
 
+int addWhiteboard(World& w, const Pose2& pose, double width) {
+  const int id = w.addInstance("whiteboard", "whiteboard");
+  Parts p(w, id, pose);
+  const double hw = width / 2;
+  p.box(Vec3(-0.02, -hw, 0.9), Vec3(0.02, hw, 2.0));  // board
+  p.box(Vec3(-0.03, -hw - 0.03, 0.87), Vec3(0.03, hw + 0.03, 0.9));
+  p.box(Vec3(0.02, -hw * 0.8, 0.92), Vec3(0.1, hw * 0.8, 0.95));  // marker tray
+  for (double y : {-hw - 0.03, hw}) {
+    p.box(Vec3(-0.02, y, 0.08), Vec3(0.02, y + 0.03, 2.0));  // posts
+    p.box(Vec3(-0.3, y, 0.05), Vec3(0.3, y + 0.03, 0.08));   // feet
+    for (double x : {-0.28, 0.28}) p.sphere(Vec3(x, y + 0.015, 0.025), 0.025, 4, 6);
+  }
+  return id;
+}
+
+int addBin(World& w, const Vec2& c) {
+  const int id = w.addInstance("bin", "bin");
+  Parts p(w, id, Pose2{c.x(), c.y(), 0});
+  p.cone(Vec3(0, 0, 0), Vec3(0, 0, 0.45), 0.15, 0.17, 14);
+  return id;
+}
+
 // ---------------------------------------------------------------- industrial
 
 int addForklift(World& w, const std::string& name, const Pose2& pose, Rng& rng, bool target) {

@@ -67,6 +67,8 @@ int addSofa(World& w, const Pose2& pose, double length);
 int addPlant(World& w, const Pose2& pose, double height);
 int addCounter(World& w, const Pose2& pose, double length, double depth, double height);
 int addPillar(World& w, const Vec2& c, double size, double height, bool round);
+int addWhiteboard(World& w, const Pose2& pose, double width);  // on a mobile stand
+int addBin(World& w, const Vec2& c);                           // waste bin
 
 // ---- industrial ----
 int addForklift(World& w, const std::string& name, const Pose2& pose, Rng& rng, bool target = true);

@@ -66,6 +66,37 @@ INSTANTIATE_TEST_SUITE_P(
                       Expect{"lobby", {{"chair", 11}}}),
     [](const ::testing::TestParamInfo<Expect>& i) { return std::string(i.param.scene); });
 
+// Every room of the office can be entered by the Husky (doors ≥ 1.4 m, furniture clear of them).
+TEST(SimScene, EveryOfficeRoomIsReachableByTheHusky) {
+  const World w = buildWorld(loadScene("office"));
+  const RobotProfile robot = huskyProfile();
+  GroundTruthSettings s;
+  s.body_length_m = robot.length_m;
+  s.body_width_m = robot.width_m;
+  s.body_height_m = robot.height_m;
+  s.ground_clearance_m = robot.ground_clearance_m;
+  const ReachableFloor f = computeReachableFloor(w, s);
+  auto near = [&](double x, double y) {  // any reachable cell within 1 m
+    for (int r = 0; r < f.rows; ++r) {
+      for (int c = 0; c < f.cols; ++c) {
+        const double cx = f.origin_x + (c + 0.5) * f.resolution_m;
+        const double cy = f.origin_y + (r + 0.5) * f.resolution_m;
+        if (std::hypot(cx - x, cy - y) < 1.0 &&
+            f.reachable[static_cast<std::size_t>(r) * f.cols + c]) {
+          return true;
+        }
+      }
+    }
+    return false;
+  };
+  const std::vector<std::pair<const char*, Vec2>> rooms = {
+      {"open plan SW", {9, 16}}, {"open plan SE", {30, 16}},   {"print room", {36.5, 3}},
+      {"meeting", {4.7, 28.5}},  {"private office", {14, 29}}, {"storage", {4.7, 35}},
+      {"kitchen", {14, 33}},     {"conference", {30, 34}},     {"office A", {26, 26.5}},
+      {"office B", {35, 26.5}},  {"corridor N", {20, 38}},     {"corridor W", {2, 20}}};
+  for (const auto& [name, p] : rooms) EXPECT_TRUE(near(p.x(), p.y())) << name;
+}
+
 TEST(SimScene, UnknownSceneNameIsAnErrorListingWhereItLooked) {
   try {
     loadScene("no_such_scene");
