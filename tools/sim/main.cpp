@@ -80,7 +80,7 @@ int main(int argc, char** argv) {
   auto* render = app.add_subcommand("render", "render the panorama (RGB + instance image)");
   addCommon(render, common);
   render->add_option("--pose", pose_text, "x,y,yaw (m, m, deg); default: the scene's start");
-  render->add_option("--out", out, "output PNG (the instance image goes to <out>_instances.png)")
+  render->add_option("--out", out, "output PNG (also <out>_instances.png and <out>_detections.png)")
       ->required();
   render->add_option("--width", width, "panorama width, px");
   render->add_option("--height", height, "panorama height, px");
@@ -120,12 +120,31 @@ int main(int argc, char** argv) {
       const DetectionFrame det =
           detectInstances(world, pano.instances, cfg.camera.detector, 1, 0, 0);
       for (const Detection& d : det.detections) {
-        std::printf("  detection %-18s %-13s box %4d,%4d %4dx%-4d %6d px\n",
-                    world.instance(d.track_id).name.c_str(), d.label.c_str(), d.box.x, d.box.y,
-                    d.box.width, d.box.height, d.area());
+        const std::string who =
+            d.track_id > 0 ? world.instance(d.track_id).name : "(false positive)";
+        std::printf("  detection %-18s %-13s box %4d,%4d %4dx%-4d %6d px\n", who.c_str(),
+                    d.label.c_str(), d.box.x, d.box.y, d.box.width, d.box.height, d.area());
       }
       if (!cv::imwrite(out, pano.bgr)) throw std::runtime_error("cannot write " + out);
       cv::imwrite(stem(out) + "_instances.png", colorizeInstances(pano.instances));
+      // The detector's view: masks tinted, boxes (split at the seam when they wrap) and labels.
+      cv::Mat overlay = pano.bgr.clone();
+      for (const Detection& d : det.detections) {
+        for (int y = 0; y < d.box.height; ++y) {
+          for (int x = 0; x < d.box.width; ++x) {
+            if (!d.mask.at<std::uint8_t>(y, x)) continue;
+            cv::Vec3b& px = overlay.at<cv::Vec3b>(d.box.y + y, (d.box.x + x) % overlay.cols);
+            px = cv::Vec3b(px[0] / 2, static_cast<uchar>(px[1] / 2 + 127), px[2] / 2);
+          }
+        }
+        for (int shift : {0, -overlay.cols}) {
+          const cv::Rect r(d.box.x + shift, d.box.y, d.box.width, d.box.height);
+          cv::rectangle(overlay, r, cv::Scalar(0, 255, 0), 2);
+          cv::putText(overlay, d.label, cv::Point(r.x, std::max(12, r.y - 4)),
+                      cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 255, 0), 1, cv::LINE_AA);
+        }
+      }
+      cv::imwrite(stem(out) + "_detections.png", overlay);
     } else if (topdown->parsed()) {
       TopdownOptions opt;
       opt.px_per_m = px_per_m;

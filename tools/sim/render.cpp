@@ -27,8 +27,8 @@ cv::Vec3b shade(const cv::Vec3f& base, const Vec3f& W_n, const Vec3f& W_d, float
   static const Vec3f sun = Vec3f(0.35f, 0.45f, 0.82f).normalized();
   const float head = std::abs(n.dot(W_d));
   const float lambert = 0.28f + 0.47f * head + 0.25f * std::max(0.0f, n.dot(sun)) +
-                        0.15f * std::max(0.0f, -n.z());  // bounce light on ceilings
-  const float falloff = 0.55f + 0.45f * std::exp(-t / 18.0f);
+                        0.15f * std::max(0.0f, -n.z());               // bounce light on ceilings
+  const float falloff = 0.55f + 0.45f / (1.0f + t * (1.0f / 18.0f));  // no exp: per pixel
   const float k = lambert * falloff;
   return cv::Vec3b(cv::saturate_cast<uchar>(base[0] * k), cv::saturate_cast<uchar>(base[1] * k),
                    cv::saturate_cast<uchar>(base[2] * k));
