@@ -201,6 +201,25 @@ TEST(SimSdf, UnresolvableModelUriNamesTheModelPath) {
   }
 }
 
+TEST(SimSdf, ObjMeshWithScaleAndAFileUriRelativeToTheWorld) {
+  Fixture f;
+  const fs::path d(f.dir);
+  // A unit tetrahedron-ish wedge, scaled by (2, 3, 0.5) in the SDF.
+  write(d / "meshes/wedge.obj",
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n");
+  write(d / "world.sdf", R"(<?xml version="1.0"?>
+<sdf version="1.7"><world name="w"><model name="wedge"><static>1</static>
+  <pose degrees="true">1 2 0 0 0 90</pose>
+  <link name="l"><visual name="v"><geometry><mesh><uri>file://meshes/wedge.obj</uri>
+    <scale>2 3 0.5</scale></mesh></geometry></visual></link></model></world></sdf>)");
+  const World w = buildWorld(loadScene(f.dir + "/scene.yaml"));
+  const Instance* wedge = byName(w, "wedge");
+  ASSERT_NE(wedge, nullptr);
+  EXPECT_EQ(wedge->triangle_count, 4u);
+  // Scaled to 2 × 3 × 0.5, then turned 90° (x → y, y → −x) and moved to (1, 2).
+  expectBox(wedge->W_box, Vec3(1 - 3, 2, 0), Vec3(1, 2 + 2, 0.5));
+}
+
 TEST(SimSdf, GlobMatchIsCaseInsensitiveWithStarAndQuestionMark) {
   EXPECT_TRUE(globMatch("chair*", "Chair_12"));
   EXPECT_TRUE(globMatch("*fork?ift*", "big_forklift_2"));
