@@ -13,6 +13,7 @@
 #include <stdexcept>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "core/common/config_fields.h"
@@ -86,23 +87,21 @@ class Reader {
       : src_(src), path_(std::move(path)), node_(std::move(node)) {}
 
   template <class T>
-  void field(const char* key, T& value, const char* help, Range range = {},
-             const char* unit = "") {
+  void field(const char* key, T& value, const char* help, Range range = {}, const char* unit = "") {
     (void)help;
     seen_.insert(key);
     if (!node_ || !node_.IsMap()) return;
-    const YAML::Node n = node_[key];
+    const YAML::Node n = std::as_const(node_)[key];
     if (!n) return;
     const std::string p = detail::join(path_, key);
     readValue(p, n, value, range, unit);
   }
 
-  void field(const char* key, std::string& value, const char* help,
-             const Choices& choices = {}) {
+  void field(const char* key, std::string& value, const char* help, const Choices& choices = {}) {
     (void)help;
     seen_.insert(key);
     if (!node_ || !node_.IsMap()) return;
-    const YAML::Node n = node_[key];
+    const YAML::Node n = std::as_const(node_)[key];
     if (!n) return;
     const std::string p = detail::join(path_, key);
     if (!n.IsScalar()) fail(p, n, std::string(key) + ": expected a string");
@@ -113,7 +112,8 @@ class Reader {
       if (!ok) {
         std::string list;
         for (const auto& c : choices) list += (list.empty() ? "" : ", ") + c;
-        std::string msg = std::string(key) + " = '" + value + "' is not allowed: use one of " + list;
+        std::string msg =
+            std::string(key) + " = '" + value + "' is not allowed: use one of " + list;
         const std::string near = closestMatch(value, choices);
         if (!near.empty()) msg += " (did you mean '" + near + "'?)";
         fail(p, n, msg);
@@ -125,7 +125,7 @@ class Reader {
   void section(const char* key, S& sub) {
     seen_.insert(key);
     const std::string p = detail::join(path_, key);
-    YAML::Node n = (node_ && node_.IsMap()) ? node_[key] : YAML::Node();
+    YAML::Node n = (node_ && node_.IsMap()) ? std::as_const(node_)[key] : YAML::Node();
     if (n && !n.IsMap() && !n.IsNull()) fail(p, n, std::string(key) + ": expected a mapping");
     read(src_, p, n, sub);
   }
@@ -135,7 +135,7 @@ class Reader {
   void list(const char* key, std::vector<S>& items) {
     seen_.insert(key);
     if (!node_ || !node_.IsMap()) return;
-    const YAML::Node n = node_[key];
+    const YAML::Node n = std::as_const(node_)[key];
     if (!n) return;
     const std::string p = detail::join(path_, key);
     if (!n.IsSequence()) fail(p, n, std::string(key) + ": expected a list");
@@ -191,7 +191,8 @@ class Reader {
                  ", got '" + detail::scalarText(n) + "'");
       }
       if constexpr (std::is_integral_v<T>) {
-        if (d != std::floor(d)) fail(p, n, key + ": expected a whole number, got '" + n.Scalar() + "'");
+        if (d != std::floor(d))
+          fail(p, n, key + ": expected a whole number, got '" + n.Scalar() + "'");
       }
       if (d < range.min || d > range.max) {
         fail(p, n,
@@ -307,6 +308,8 @@ T loadFile(const std::string& file, const std::vector<std::string>& overrides = 
 template <class T>
 std::string dump(T& cfg) {
   YAML::Emitter e;
+  e.SetDoublePrecision(15);
+  e.SetFloatPrecision(7);
   e << YAML::BeginMap;
   Writer w(e);
   cfg.visit(w);

@@ -222,6 +222,56 @@ TEST(OusterScan, StampsWithTheLeastDelayedReceiveTime) {
   EXPECT_NEAR(s->column_time_ns[0], 6'000'500'000, 2);
 }
 
+TEST(OusterScan, ResetForgetsFrameHistoryAndCounters) {
+  const Metadata m = small();
+  ScanAssembler a(m);
+  const auto f = framePackets(m, 100, rangeOf);
+  for (const auto& p : f) a.addPacket(p);
+  a.reset();
+  EXPECT_FALSE(a.hasScan());
+  EXPECT_EQ(a.counters().frames, 0u);
+  // Frame 100 again after a reset is a new stream, not a late duplicate.
+  for (const auto& p : f) a.addPacket(p);
+  EXPECT_TRUE(a.hasScan());
+  EXPECT_EQ(a.counters().out_of_order, 0u);
+}
+
+TEST(OusterScan, GarbageTimestampsGiveGarbageTimesNotUndefinedBehaviour) {
+  // Found by the fuzzer: a column timestamp above 2^63 ns once overflowed the offset arithmetic.
+  const Metadata m = small();
+  ScanAssemblerConfig cfg;
+  cfg.stamp_with_receive_time = true;
+  ScanAssembler a(m, cfg);
+  auto f = framePackets(m, 1, rangeOf, 0xFFFFFFFFFFFF0000ull);
+  for (const auto& p : f) a.addPacket(p, -9'000'000'000'000'000'000);
+  const auto s = a.popScan();
+  ASSERT_TRUE(s);
+  EXPECT_TRUE(s->complete);
+}
+
+TEST(OusterScan, RecycledBuffersCarryNothingOver) {
+  const Metadata m = small();
+  ScanAssembler a(m);
+  for (const auto& p : framePackets(m, 1, rangeOf)) a.addPacket(p);
+  auto first = a.popScan();
+  ASSERT_TRUE(first && first->complete);
+  a.recycle(std::move(*first));
+  // Next frame: packet 0 lost, and pixel (0, 20) without a return.
+  auto f2 = framePackets(m, 2, [](int r, int c) { return r == 0 && c == 20 ? 0u : 3000u; });
+  f2.erase(f2.begin());
+  for (const auto& p : f2) a.addPacket(p);
+  a.flush();
+  const auto s = a.popScan();
+  ASSERT_TRUE(s);
+  EXPECT_FALSE(s->complete);
+  EXPECT_EQ(s->range_m[s->index(3, 5)], 0.0f);  // lost column: not frame 1's value
+  EXPECT_EQ(s->S_points[s->index(3, 5)], Vec3f::Zero());
+  EXPECT_EQ(s->signal[s->index(3, 5)], 0);
+  EXPECT_EQ(s->range_m[s->index(0, 20)], 0.0f);
+  EXPECT_EQ(s->S_points[s->index(0, 20)], Vec3f::Zero());
+  EXPECT_FLOAT_EQ(s->range_m[s->index(1, 20)], 3.0f);
+}
+
 TEST(OusterDestagger, ShiftsRowsByPixelShiftAndInverts) {
   const int rows = 2, cols = 8;
   std::vector<int> in(rows * cols);
