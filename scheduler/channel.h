@@ -1,16 +1,19 @@
 // Typed channels between tasks: Latest<T> (a latest-value mailbox with a version number) and
 // BoundedQueue<T> (drop-oldest, counts drops). Writers never wait for readers.
 //
-// In realtime mode a write is visible at once. In lockstep mode a write made during a tick is
-// staged and becomes visible when the scheduler commits the tick; staged writes commit in task
-// table order (then in write order within a task), so what every task sees is independent of
-// how the OS scheduled the threads.
+// In realtime mode a write is visible at once. In lockstep mode a write made by a task run is
+// staged with the time it becomes visible (the end of its tick, or later for a task with a
+// declared latency) and the scheduler commits it then; staged writes commit in time, then
+// task-table, then write order. A task run sees only what was committed before its tick began,
+// even if it keeps running while later ticks commit (a task with a latency), so what every
+// task sees is independent of how the OS scheduled the threads.
 #pragma once
 
 #include <algorithm>
 #include <cstdint>
 #include <deque>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -20,18 +23,20 @@
 
 namespace vantage::sched {
 
-class ChannelBase;
+constexpr std::int64_t kForever = std::numeric_limits<std::int64_t>::max();
 
-// Set by the scheduler around each task run; channels use it to stage lockstep writes.
+// Set by the scheduler around each task run.
 struct WriterContext {
-  int task_index = -1;         // index of the running task in the table; -1 = outside a task
-  bool lockstep = false;       // stage writes until commit
-  std::uint64_t sequence = 0;  // writes made so far in this run (orders writes within a task)
+  int task_index = -1;                // index of the running task in the table; -1 = none
+  bool lockstep = false;              // stage writes until commit
+  std::uint64_t sequence = 0;         // writes made so far in this run (orders them)
+  std::int64_t commit_at = 0;         // lockstep: when this run's writes become visible
+  std::int64_t view_time = kForever;  // reads see only values committed before this time
 };
 WriterContext& currentWriter();
 
-// Registry of channels; the scheduler commits them all at the end of a lockstep tick, and
-// wakes realtime threads waiting on data.
+// Registry of channels; the scheduler commits them at the end of lockstep ticks, and wakes
+// realtime threads waiting on data.
 class ChannelBase {
  public:
   explicit ChannelBase(std::string name) : name_(std::move(name)) {}
@@ -42,8 +47,10 @@ class ChannelBase {
   const std::string& name() const { return name_; }
   // Number of committed writes so far; on-data triggers compare it with what they last saw.
   virtual std::uint64_t version() const = 0;
-  // Makes staged (lockstep) writes visible; returns true if anything was committed.
-  virtual bool commit() = 0;
+  // Makes the staged writes due at or before `now` visible, stamped `now`; returns true if
+  // anything was committed.
+  virtual bool commit(std::int64_t now) = 0;
+  bool commit() { return commit(kForever - 1); }
 
   // Called after every visible write (realtime) so waiting threads can wake up.
   void setNotifier(std::function<void()> fn) {
@@ -60,6 +67,13 @@ class ChannelBase {
     }
     if (fn) fn();
   }
+  template <class S>
+  static void sortStaged(std::vector<S>& staged) {
+    std::stable_sort(staged.begin(), staged.end(), [](const S& a, const S& b) {
+      if (a.commit_at != b.commit_at) return a.commit_at < b.commit_at;
+      return a.task != b.task ? a.task < b.task : a.seq < b.seq;
+    });
+  }
 
  private:
   std::string name_;
@@ -70,7 +84,10 @@ class ChannelBase {
 template <class T>
 class Latest final : public ChannelBase {
  public:
-  explicit Latest(std::string name) : ChannelBase(std::move(name)) {}
+  // history_ns: how far back readers with an older view (tasks still running from an earlier
+  // tick) can look; longer than the longest task latency.
+  explicit Latest(std::string name, std::int64_t history_ns = 2'000'000'000)
+      : ChannelBase(std::move(name)), history_ns_(history_ns) {}
 
   void write(T value) {
     auto p = std::make_shared<const T>(std::move(value));
@@ -78,50 +95,69 @@ class Latest final : public ChannelBase {
     {
       std::lock_guard<std::mutex> lk(mutex_);
       if (w.lockstep) {
-        staged_.push_back({w.task_index, w.sequence++, std::move(p)});
+        staged_.push_back({w.commit_at, w.task_index, w.sequence++, std::move(p)});
         return;
       }
-      value_ = std::move(p);
-      ++version_;
+      append(std::numeric_limits<std::int64_t>::min(), std::move(p));
     }
     notify();
   }
 
-  // The newest committed value (shared, immutable), or null before the first write.
-  std::shared_ptr<const T> read() const {
-    std::lock_guard<std::mutex> lk(mutex_);
-    return value_;
-  }
-  // The newest value with its version, for readers that track what they have seen.
+  // The newest value the caller may see (shared, immutable), or null before the first write.
+  std::shared_ptr<const T> read() const { return readVersioned().first; }
+  // That value with its version (the number of commits up to it).
   std::pair<std::shared_ptr<const T>, std::uint64_t> readVersioned() const {
+    const std::int64_t view = currentWriter().view_time;
     std::lock_guard<std::mutex> lk(mutex_);
-    return {value_, version_};
+    for (auto it = history_.rbegin(); it != history_.rend(); ++it) {
+      if (it->committed < view) return {it->value, it->version};
+    }
+    return {nullptr, 0};
   }
   std::uint64_t version() const override {
     std::lock_guard<std::mutex> lk(mutex_);
     return version_;
   }
 
-  bool commit() override {
+  using ChannelBase::commit;
+  bool commit(std::int64_t now) override {
     std::lock_guard<std::mutex> lk(mutex_);
     if (staged_.empty()) return false;
-    std::stable_sort(staged_.begin(), staged_.end(), [](const Staged& a, const Staged& b) {
-      return a.task != b.task ? a.task < b.task : a.seq < b.seq;
-    });
-    value_ = std::move(staged_.back().value);
-    version_ += staged_.size();
-    staged_.clear();
-    return true;
+    sortStaged(staged_);
+    std::size_t n = 0;
+    for (; n < staged_.size() && staged_[n].commit_at <= now; ++n) {
+      append(now, std::move(staged_[n].value));
+    }
+    staged_.erase(staged_.begin(), staged_.begin() + static_cast<std::ptrdiff_t>(n));
+    return n > 0;
   }
 
  private:
   struct Staged {
+    std::int64_t commit_at;
     int task;
     std::uint64_t seq;
     std::shared_ptr<const T> value;
   };
+  struct Entry {
+    std::int64_t committed;
+    std::uint64_t version;
+    std::shared_ptr<const T> value;
+  };
+  void append(std::int64_t committed, std::shared_ptr<const T> v) {
+    ++version_;
+    history_.push_back({committed, version_, std::move(v)});
+    while (history_.size() > 1 && history_.front().committed < committed - history_ns_ &&
+           history_[1].committed < committed - history_ns_) {
+      history_.pop_front();
+    }
+    if (committed == std::numeric_limits<std::int64_t>::min()) {
+      while (history_.size() > 1) history_.pop_front();  // realtime: only the newest matters
+    }
+  }
   mutable std::mutex mutex_;
-  std::shared_ptr<const T> value_;
+  std::int64_t history_ns_;
+  std::deque<Entry> history_;
   std::uint64_t version_ = 0;
   std::vector<Staged> staged_;
 };
@@ -138,29 +174,35 @@ class BoundedQueue final : public ChannelBase {
     {
       std::lock_guard<std::mutex> lk(mutex_);
       if (w.lockstep) {
-        staged_.push_back({w.task_index, w.sequence++, std::move(value)});
+        staged_.push_back({w.commit_at, w.task_index, w.sequence++, std::move(value)});
         return;
       }
-      append(std::move(value));
+      append(std::numeric_limits<std::int64_t>::min(), std::move(value));
       ++version_;
     }
     notify();
   }
 
+  // The oldest element the caller may see.
   std::optional<T> pop() {
+    const std::int64_t view = currentWriter().view_time;
     std::lock_guard<std::mutex> lk(mutex_);
-    if (items_.empty()) return std::nullopt;
-    T v = std::move(items_.front());
+    if (items_.empty() || items_.front().committed >= view) return std::nullopt;
+    T v = std::move(items_.front().value);
     items_.pop_front();
     return v;
   }
 
-  // Moves every queued element into `out` (appending); returns how many.
+  // Moves every element the caller may see into `out` (appending); returns how many.
   std::size_t drain(std::vector<T>& out) {
+    const std::int64_t view = currentWriter().view_time;
     std::lock_guard<std::mutex> lk(mutex_);
-    const std::size_t n = items_.size();
-    for (auto& v : items_) out.push_back(std::move(v));
-    items_.clear();
+    std::size_t n = 0;
+    while (!items_.empty() && items_.front().committed < view) {
+      out.push_back(std::move(items_.front().value));
+      items_.pop_front();
+      ++n;
+    }
     return n;
   }
 
@@ -178,34 +220,41 @@ class BoundedQueue final : public ChannelBase {
     return version_;
   }
 
-  bool commit() override {
+  using ChannelBase::commit;
+  bool commit(std::int64_t now) override {
     std::lock_guard<std::mutex> lk(mutex_);
     if (staged_.empty()) return false;
-    std::stable_sort(staged_.begin(), staged_.end(), [](const Staged& a, const Staged& b) {
-      return a.task != b.task ? a.task < b.task : a.seq < b.seq;
-    });
-    for (auto& s : staged_) append(std::move(s.value));
-    version_ += staged_.size();
-    staged_.clear();
-    return true;
+    sortStaged(staged_);
+    std::size_t n = 0;
+    for (; n < staged_.size() && staged_[n].commit_at <= now; ++n) {
+      append(now, std::move(staged_[n].value));
+    }
+    staged_.erase(staged_.begin(), staged_.begin() + static_cast<std::ptrdiff_t>(n));
+    version_ += n;
+    return n > 0;
   }
 
  private:
-  void append(T value) {
+  struct Item {
+    std::int64_t committed;
+    T value;
+  };
+  void append(std::int64_t committed, T value) {
     if (items_.size() >= capacity_) {
       items_.pop_front();
       ++drops_;
     }
-    items_.push_back(std::move(value));
+    items_.push_back({committed, std::move(value)});
   }
   struct Staged {
+    std::int64_t commit_at;
     int task;
     std::uint64_t seq;
     T value;
   };
   mutable std::mutex mutex_;
   std::size_t capacity_;
-  std::deque<T> items_;
+  std::deque<Item> items_;
   std::vector<Staged> staged_;
   std::uint64_t version_ = 0;
   std::uint64_t drops_ = 0;

@@ -25,7 +25,8 @@ struct Task {
   std::uint64_t k = 0;             // index of the next due time
   std::uint64_t seen_version = 0;  // on-data: channel version already handled
   std::uint64_t pending_version = 0;
-  std::uint64_t runs = 0;
+  std::uint64_t runs = 0;        // runs completed (the running one excluded)
+  std::uint64_t dispatched = 0;  // runs started (lockstep book-keeping, deterministic)
   bool ran_this_tick = false;
   // Counters, read concurrently by perf() and alive().
   mutable std::mutex perf_mutex;
@@ -44,10 +45,14 @@ struct Thread {
   std::mutex m;
   std::condition_variable cv;
   std::vector<std::pair<int, TimeNs>> work;  // (task, due)
-  bool has_work = false;
+  bool has_work = false;                     // a batch is posted and not yet taken
+  bool busy = false;                         // the thread is inside a batch
   bool quit = false;
   DurationNs charged = 0;
   TimeNs free_at = 0;
+  std::size_t sync_count = 0;   // the batch's first sync_count entries are ordinary tasks
+  TimeNs async_commit_at = -1;  // >= 0 while the batch's latency tasks are in flight
+  bool async_done = false;
   // Realtime wake-ups from channels.
   std::mutex wm;
   std::condition_variable wcv;
@@ -113,7 +118,7 @@ struct Scheduler::State {
     }
   }
 
-  void runTask(Task& task, TimeNs now, TimeNs due, Scheduler* owner) {
+  void runTask(Task& task, TimeNs now, TimeNs due, Scheduler* owner, TimeNs commit_at = 0) {
     TickContext ctx;
     ctx.now = now;
     ctx.due = due;
@@ -124,6 +129,8 @@ struct Scheduler::State {
     w.task_index = task.index;
     w.lockstep = lockstep();
     w.sequence = 0;
+    w.commit_at = commit_at;
+    w.view_time = lockstep() ? now : kForever;
     task.last_start.store(now);
     task.running_since.store(now);
     const TimeNs t0 = lockstep() ? threadCpuNs() : monotonicNs();
@@ -138,6 +145,7 @@ struct Scheduler::State {
     task.running_since.store(-1);
     w.task_index = -1;
     w.lockstep = false;
+    w.view_time = kForever;
     ++task.runs;
     {
       std::lock_guard<std::mutex> lk(task.perf_mutex);
@@ -148,7 +156,9 @@ struct Scheduler::State {
       if (task.spec.budget_ns > 0 && used > task.spec.budget_ns) ++p.overruns;
       if (task.spec.trigger == Trigger::Periodic && now - due >= ctx.period) ++p.slips;
     }
-    if (lockstep()) threads[task.thread]->charged += ctx.charged();
+    // A run with a latency keeps its thread busy for that latency; charges count for the
+    // ordinary runs of a tick only (the scheduler resets them between ticks).
+    if (lockstep() && commit_at == now) threads[task.thread]->charged += ctx.charged();
   }
 };
 
@@ -190,7 +200,7 @@ Scheduler::~Scheduler() {
     bool busy = false;
     {
       std::lock_guard<std::mutex> lk(t->m);
-      busy = t->has_work;
+      busy = t->busy || t->has_work;
     }
     if (busy) {
       t->th.detach();
@@ -251,6 +261,7 @@ void Scheduler::addTask(TaskSpec spec) {
     throw std::invalid_argument(who + ": an on-data task needs a channel");
   }
   if (spec.budget_ns < 0) throw std::invalid_argument(who + ": budget must be >= 0");
+  if (spec.latency_ns < 0) throw std::invalid_argument(who + ": latency must be >= 0");
   auto t = std::make_unique<Task>();
   t->index = static_cast<int>(s.tasks.size());
   t->thread = thread;
@@ -294,23 +305,41 @@ std::string Scheduler::runLockstep(TimeNs until) {
           th->cv.wait(lk, [th] { return th->has_work || th->quit; });
           if (!th->has_work) return;
           work = th->work;
+          th->has_work = false;  // taken: the scheduler may post the next batch any time now
+          th->busy = true;
         }
         const TimeNs now = st->lockstep_clock->now();
-        for (const auto& [ti, due] : work) {
-          if (th->charged > 0) break;  // the thread is busy: the rest start late
-          Task& task = *st->tasks[ti];
-          task.ran_this_tick = true;
-          st->runTask(task, now, due, self);
-        }
+        std::size_t sync_count = 0;
+        TimeNs commit_at = now;
         {
           std::lock_guard<std::mutex> lk(th->m);
-          th->has_work = false;
+          sync_count = th->sync_count;
+          commit_at = th->async_commit_at;
+        }
+        // Ordinary tasks first; the tick waits for them only.
+        for (std::size_t i = 0; i < sync_count; ++i) {
+          if (th->charged > 0) break;  // the thread is busy: the rest start late
+          Task& task = *st->tasks[work[i].first];
+          task.ran_this_tick = true;
+          st->runTask(task, now, work[i].second, self, now);
         }
         {
           std::lock_guard<std::mutex> lk(st->done_m);
           --st->remaining;
         }
         st->done_cv.notify_one();
+        // Then the tasks with a latency, while the following ticks go on.
+        for (std::size_t i = sync_count; i < work.size(); ++i) {
+          Task& task = *st->tasks[work[i].first];
+          st->runTask(task, now, work[i].second, self, commit_at);
+        }
+        {
+          std::lock_guard<std::mutex> lk(th->m);
+          th->busy = false;
+          th->async_done = true;
+        }
+        { std::lock_guard<std::mutex> lk(st->done_m); }
+        st->done_cv.notify_all();
       }
     });
   }
@@ -329,7 +358,7 @@ std::string Scheduler::runLockstep(TimeNs until) {
       Task& task = *tp;
       task.ran_this_tick = false;
       Thread& th = *s.threads[task.thread];
-      if (th.free_at > t) continue;
+      if (th.free_at > t || th.async_commit_at >= 0) continue;
       if (task.spec.trigger == Trigger::Periodic) {
         const TimeNs due = s.dueTime(task, task.k);
         if (due <= t) th.work.emplace_back(task.index, due);
@@ -341,8 +370,27 @@ std::string Scheduler::runLockstep(TimeNs until) {
         }
       }
     }
+    // Within a thread's batch: ordinary tasks first, then those with a latency (both in
+    // table order); the latency ones commit together at the largest of their latencies.
     int batches = 0;
-    for (auto& th : s.threads) batches += th->work.empty() ? 0 : 1;
+    for (auto& th : s.threads) {
+      if (th->work.empty()) continue;
+      ++batches;
+      std::stable_partition(th->work.begin(), th->work.end(),
+                            [&](const auto& w) { return s.tasks[w.first]->spec.latency_ns == 0; });
+      std::size_t sync_count = 0;
+      DurationNs latency = 0;
+      for (const auto& w : th->work) {
+        const DurationNs l = s.tasks[w.first]->spec.latency_ns;
+        if (l == 0) ++sync_count;
+        latency = std::max(latency, l);
+      }
+      const bool async = sync_count < th->work.size();
+      std::lock_guard<std::mutex> lk(th->m);
+      th->sync_count = sync_count;
+      th->async_commit_at = async ? t + (latency + tick - 1) / tick * tick : -1;
+      th->async_done = false;
+    }
     {
       std::lock_guard<std::mutex> lk(s.done_m);
       s.remaining = batches;
@@ -373,11 +421,18 @@ std::string Scheduler::runLockstep(TimeNs until) {
         return result;
       }
     }
+    // Tasks with a latency were dispatched (they run on): book-keep them with the others.
+    for (auto& th : s.threads) {
+      for (std::size_t i = th->sync_count; i < th->work.size(); ++i) {
+        s.tasks[th->work[i].first]->ran_this_tick = true;
+      }
+    }
     // Book-keeping of what ran; trace in table order.
     for (auto& tp : s.tasks) {
       Task& task = *tp;
       if (!task.ran_this_tick) continue;
-      if (s.config.trace) s.trace.push_back({t, task.index, task.runs - 1});
+      if (s.config.trace) s.trace.push_back({t, task.index, task.dispatched});
+      ++task.dispatched;
       if (task.spec.trigger == Trigger::Periodic) {
         s.advancePeriodic(task, t);
       } else {
@@ -387,8 +442,29 @@ std::string Scheduler::runLockstep(TimeNs until) {
     for (auto& th : s.threads) {
       if (th->work.empty()) continue;  // an idle thread keeps its busy period
       th->free_at = th->charged > 0 ? t + (th->charged + tick - 1) / tick * tick : t;
+      if (th->async_commit_at >= 0) th->free_at = std::max(th->free_at, th->async_commit_at);
+      th->work.resize(th->sync_count);  // the latency part is now the thread's own business
     }
-    for (auto* c : s.channels) c->commit();
+    // End of tick: runs with a latency due now must have finished; then everything due
+    // becomes visible, stamped with this tick.
+    for (auto& th : s.threads) {
+      if (th->async_commit_at < 0 || th->async_commit_at > t) continue;
+      std::unique_lock<std::mutex> lk(s.done_m);
+      const bool ok = s.done_cv.wait_for(lk, stall, [&] {
+        std::lock_guard<std::mutex> tl(th->m);
+        return th->async_done;
+      });
+      if (!ok) {
+        const std::string result = "lockstep stall: a task on thread '" + th->spec.name +
+                                   "' did not finish within its latency plus the stall timeout";
+        spdlog::error("scheduler: {}", result);
+        lk.unlock();
+        s.requestStop(result);
+        return result;
+      }
+      th->async_commit_at = -1;
+    }
+    for (auto* c : s.channels) c->commit(t);
 
     // The next tick: the earliest due time, data or end of a busy period.
     TimeNs next = std::numeric_limits<TimeNs>::max();
@@ -403,10 +479,23 @@ std::string Scheduler::runLockstep(TimeNs until) {
       }
       next = std::min(next, cand);
     }
+    for (auto& th : s.threads) {
+      if (th->async_commit_at >= 0) next = std::min(next, th->async_commit_at);
+    }
     if (next == std::numeric_limits<TimeNs>::max()) break;  // nothing will ever be due
     t = std::max(next, t + tick);
   }
   if (!s.stop.load()) s.lockstep_clock->advanceTo(std::min(t, until));
+  // Runs still in flight finish; their outputs are committed for whoever reads after the run.
+  for (auto& th : s.threads) {
+    if (th->async_commit_at < 0) continue;
+    std::unique_lock<std::mutex> lk(s.done_m);
+    s.done_cv.wait_for(lk, stall, [&] {
+      std::lock_guard<std::mutex> tl(th->m);
+      return th->async_done;
+    });
+  }
+  for (auto* c : s.channels) c->commit(kForever - 1);
   for (auto& th : s.threads) {
     {
       std::lock_guard<std::mutex> lk(th->m);

@@ -9,6 +9,9 @@
 // task of a tick sees the channel values committed before the tick; what it writes is staged
 // and committed after all of the tick's tasks finished, in task-table order. Hence the same
 // table and inputs give the same event sequence however the OS schedules the threads.
+// A task may declare a latency: its outputs then become visible that much later and the task
+// keeps running while the ticks in between proceed (seeing, like every run, only what was
+// committed before its own tick) — deterministic, and it lets long tasks overlap the others.
 // Simulated execution time is zero unless a task charges some (TickContext::charge): a charged
 // run keeps its thread busy, so later tasks on that thread start late (slips) exactly as they
 // would on a real core.
@@ -70,6 +73,10 @@ struct TaskSpec {
   double rate_hz = 0;         // periodic tasks
   ChannelBase* on = nullptr;  // on-data tasks: new writes to this channel trigger a run
   DurationNs budget_ns = 0;   // 0 = no budget
+  // Lockstep: the run's outputs become visible this long after it starts (its processing
+  // latency, e.g. a mapping pipeline), and it runs concurrently with the ticks in between;
+  // its thread is busy meanwhile. 0 = outputs visible from the next tick.
+  DurationNs latency_ns = 0;
   std::function<void(TickContext&)> fn;
 };
 

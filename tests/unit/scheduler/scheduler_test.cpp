@@ -105,10 +105,22 @@ std::string runDeterminismTable(unsigned burner_seed) {
     for (auto i : items) line += std::to_string(i) + " ";
     log_d.push_back(line);
   }));
+  // A task with a latency, on its own thread, whose wall-clock duration varies from run to run.
+  s.addThread({"slowpoke"});
+  std::vector<std::string> log_e;
+  std::mt19937 jitter(burner_seed);
+  TaskSpec e = periodic("e_latency", "slowpoke", 5, 0, [&](TickContext& c) {
+    std::this_thread::sleep_for(std::chrono::microseconds(jitter() % 3000));
+    auto a = counter.read();
+    queue.push(a ? -*a : 0);
+    log_e.push_back(std::to_string(c.now) + ":" + std::to_string(a ? *a : -1));
+  });
+  e.latency_ns = 30 * kMillisecond;
+  s.addTask(e);
   EXPECT_EQ(s.run(10 * kSecond), "");
   std::ostringstream out;
   for (const auto& e : s.trace()) out << e.t << ' ' << e.task << ' ' << e.run << '\n';
-  for (auto* log : {&log_a, &log_b, &log_c, &log_d}) {
+  for (auto* log : {&log_a, &log_b, &log_c, &log_d, &log_e}) {
     for (const auto& l : *log) out << l << '\n';
     out << "--\n";
   }
@@ -121,6 +133,61 @@ TEST(LockstepScheduler, SameTableGivesIdenticalEventLogsUnderCpuLoad) {
   for (unsigned i = 2; i <= 20; ++i) {
     EXPECT_EQ(runDeterminismTable(i), first) << "run " << i << " differs";
   }
+}
+
+TEST(LockstepScheduler, OutputsOfATaskWithLatencyAppearThatMuchLater) {
+  Scheduler s({ClockKind::Lockstep, 1000, 60, false});
+  s.addThread({"slow"});
+  s.addThread({"r"});
+  Latest<TimeNs> out("out");
+  s.addChannel(out);
+  TaskSpec w = periodic("writer", "slow", 10, 0, [&](TickContext& c) { out.write(c.now); });
+  w.latency_ns = 50 * kMillisecond;
+  s.addTask(w);
+  std::vector<std::pair<TimeNs, TimeNs>> seen;
+  s.addTask(periodic("reader", "r", 100, 0, [&](TickContext& c) {
+    auto v = out.read();
+    seen.emplace_back(c.now, v ? *v : -1);
+  }));
+  s.run(200 * kMillisecond);
+  // Written at 0 ms, committed at the end of the 50 ms tick: first seen at 60 ms.
+  ASSERT_EQ(seen.size(), 20u);
+  for (const auto& [t, v] : seen) {
+    const TimeNs want =
+        t <= 50 * kMillisecond ? -1 : (t <= 150 * kMillisecond ? 0 : 100 * kMillisecond);
+    EXPECT_EQ(v, want) << t;
+  }
+}
+
+TEST(LockstepScheduler, ATaskWithLatencySeesOnlyWhatWasCommittedBeforeItsTick) {
+  Scheduler s({ClockKind::Lockstep, 1000, 60, false});
+  s.addThread({"fast"});
+  s.addThread({"slow"});
+  Latest<TimeNs> ticks("ticks");
+  BoundedQueue<TimeNs> q("q", 5000);
+  s.addChannel(ticks);
+  s.addChannel(q);
+  s.addTask(periodic("writer", "fast", 1000, 0, [&](TickContext& c) {
+    ticks.write(c.now);
+    q.push(c.now);
+  }));
+  TimeNs read_value = -1, read_now = -1;
+  std::size_t drained = 0;
+  TaskSpec slow = periodic("slow", "slow", 1, 0, [&](TickContext& c) {
+    if (c.now == 0) return;
+    // The writer's ticks go on meanwhile (this task has a latency): reads must not see them.
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    read_now = c.now;
+    read_value = *ticks.read();
+    std::vector<TimeNs> items;
+    drained = q.drain(items);
+  });
+  slow.latency_ns = 500 * kMillisecond;
+  s.addTask(slow);
+  s.run(1200 * kMillisecond);
+  EXPECT_EQ(read_now, kSecond);
+  EXPECT_EQ(read_value, kSecond - kMillisecond);  // committed at the end of the 999 ms tick
+  EXPECT_EQ(drained, 1000u);                      // pushed at 0 … 999 ms
 }
 
 TEST(LockstepScheduler, RunsPeriodicTasksAtTheirRates) {
