@@ -58,8 +58,14 @@ Planner::Planner(const PlannerConfig& config, const RobotProfile& robot, const P
   if (camera_z_ <= config_.grid.floor_z_m) camera_z_ = sensor_z_;
 }
 
-double Planner::travelTime(const std::vector<Vec2>& path, double yaw0) const {
+double Planner::travelTime(const std::vector<Vec2>& path, double yaw0, double speed0) const {
   double t = 0.0, heading = yaw0;
+  // Heading off more than sideways from the current motion means stopping first.
+  if (path.size() >= 2 && std::abs(speed0) > 1e-3) {
+    const Vec2 d = path[1] - path[0];
+    const double turn = std::abs(wrapAngle(std::atan2(d.y(), d.x()) - yaw0));
+    if (turn > 0.5 * kPi) t += std::abs(speed0) / robot_.linear_accel_mps2;
+  }
   for (std::size_t i = 1; i < path.size(); ++i) {
     const Vec2 d = path[i] - path[i - 1];
     const double len = d.norm();
@@ -161,9 +167,22 @@ void Planner::bookkeepVisits(const Vec2& robot, TimeNs stamp, Plan& plan) {
     for (std::size_t m = 0; m < obj.sectors.size(); ++m) {
       SectorState& s = obj.sectors[m];
       if (!s.vp) continue;
-      const bool inside = (s.vp->p - robot).norm() <= config_.semantic.reach_m ||
-                          (s.vp->p - robot).norm() <= config_.semantic.grid_m;
-      if (inside && !s.inside) ++s.attempts;
+      // The planner routes to the centre of the viewpoint's registration cell (§IV-C1), and
+      // the follower stops within its goal tolerance of it: near either counts as there.
+      const double g = config_.semantic.grid_m;
+      const Vec2 centre((std::floor(s.vp->p.x() / g) + 0.5) * g,
+                        (std::floor(s.vp->p.y() / g) + 0.5) * g);
+      bool inside = (s.vp->p - robot).norm() <= config_.semantic.reach_m ||
+                    (centre - robot).norm() <= config_.semantic.reach_m;
+      if (inside && !s.inside) {
+        ++s.attempts;
+        s.inside_since = stamp;
+      }
+      // Standing there for long without the detection firing: no point in coming back.
+      if (inside && toSec(stamp - s.inside_since) > config_.semantic.dwell_s) {
+        s.attempts = std::max(s.attempts, config_.semantic.max_attempts);
+        inside = false;
+      }
       s.inside = inside;
     }
   }
@@ -262,9 +281,17 @@ void Planner::updateSemantic(std::span<const mapping::ObjectSummary> objects, co
       continue;
     }
     // Rule (b): a viewpoint whose cell became occupied is re-selected.
-    bool blocked = false;
-    for (const SectorState& s : st.sectors) blocked = blocked || (s.vp && !usable(s.vp->p));
-    if (blocked) jobs.push_back({d2, &o, false});
+    bool blocked = false, missing = false;
+    for (std::size_t m = 0; m < st.sectors.size(); ++m) {
+      const SectorState& s = st.sectors[m];
+      blocked = blocked || (s.vp && !usable(s.vp->p));
+      // A pending sector with no usable candidate yet (e.g. all in unknown space without AGC)
+      // is retried as the map grows.
+      missing = missing || (!s.vp && s.attempts >= 0 && sectorPending(o, static_cast<int>(m), sc));
+    }
+    if (blocked || (missing && toSec(stamp - st.sampled_at) >= sc.retry_s)) {
+      jobs.push_back({d2, &o, false});
+    }
   }
   std::sort(jobs.begin(), jobs.end(), [](const Job& a, const Job& b) {
     return a.d2 < b.d2 || (a.d2 == b.d2 && a.o->id < b.o->id);
@@ -277,7 +304,8 @@ void Planner::updateSemantic(std::span<const mapping::ObjectSummary> objects, co
     for (int m = 0; m < M; ++m) {
       SectorState& s = st.sectors[static_cast<std::size_t>(m)];
       const bool was_blocked = s.vp && !usable(s.vp->p);
-      if (!job.all && !was_blocked) continue;
+      const bool missing = !s.vp && s.attempts >= 0;
+      if (!job.all && !was_blocked && !missing) continue;
       if (!sectorPending(o, m, sc)) continue;
       s.vp = sampleSector(o, m, camera_z_, grid_, pano_, sc, usable);
       if (was_blocked) {
@@ -289,6 +317,7 @@ void Planner::updateSemantic(std::span<const mapping::ObjectSummary> objects, co
     }
     st.observations = o.observations;
     st.box = o.W_box;
+    st.sampled_at = stamp;
     ++plan.stats.semantic_objects_sampled;
   }
   // Rule (a): sectors observed above T_obs are done; sectors tried too often are given up.
@@ -328,6 +357,33 @@ std::vector<SemanticTarget> Planner::semanticTargets() const {
   }
   auto usable = [&](const Vec2& p) { return prm_.nodeValid(grid_, p); };
   return registerOnGrid(vps, config_.semantic.grid_m, usable);
+}
+
+std::int64_t Planner::keyOf(const Vec2& p) const {
+  const auto q = [](double v) { return static_cast<std::int64_t>(std::floor(v * 10.0)); };
+  return (q(p.x()) << 32) ^ (q(p.y()) & 0xffffffff);
+}
+
+void Planner::abandon(const Target& t, TimeNs stamp, Plan& plan) {
+  if (t.geo_cell >= 0) {
+    auto it = geo_.find(t.geo_cell);
+    if (it != geo_.end()) {
+      it->second.spent = true;
+      it->second.ig_at_spent = it->second.ig;
+    }
+  }
+  for (std::size_t i = 0; i < t.vp.object_ids.size(); ++i) {
+    auto it = objects_.find(t.vp.object_ids[i]);
+    if (it == objects_.end()) continue;
+    const auto m = static_cast<std::size_t>(t.vp.sectors[i]);
+    if (m < it->second.sectors.size()) {
+      it->second.sectors[m].vp.reset();
+      it->second.sectors[m].attempts = -1000000;
+    }
+  }
+  plan.events.push_back({stamp, "viewpoint_abandoned",
+                         format("viewpoint (%.1f, %.1f) unreachable for %.0f cycles", t.vp.p.x(),
+                                t.vp.p.y(), config_.global.unreachable_cycles)});
 }
 
 int Planner::linkNode(const Vec2& p, const PrmTree& tree) const {
@@ -492,7 +548,7 @@ Plan Planner::plan(const PlanInput& in) {
         const auto it = ig_of_node.find(id);
         if (it != ig_of_node.end()) ig_sum += it->second;
       }
-      const double time = std::max(1e-3, travelTime(path, in.robot.yaw));
+      const double time = std::max(1e-3, travelTime(path, in.robot.yaw, in.speed_mps));
       geo_c.push_back({static_cast<int>(geo_t.size()), ig_sum / time, t.bins});
       geo_t.push_back(std::move(t));
     }
@@ -505,10 +561,10 @@ Plan Planner::plan(const PlanInput& in) {
       for (const Target& t : sem_t) {
         const double gain =
             t.vp.ig + config_.semantic_weight * static_cast<double>(t.vp.sectors.size());
-        const double score =
-            nbv && t.node >= 0
-                ? gain / std::max(1e-3, travelTime(pathToTarget(t, tree), in.robot.yaw))
-                : gain;
+        const double score = nbv && t.node >= 0
+                                 ? gain / std::max(1e-3, travelTime(pathToTarget(t, tree),
+                                                                    in.robot.yaw, in.speed_mps))
+                                 : gain;
         if (score > best) {
           best = score;
           pick = &t;
@@ -546,15 +602,32 @@ Plan Planner::plan(const PlanInput& in) {
   }
   std::vector<Target> reachable;
   std::vector<std::vector<Vec2>> paths;
+  std::vector<const Target*> unreachable;
   for (Target& t : targets) {
     if (t.node < 0 || !tree.reachable(t.node) || !prm_.node(t.node).alive) {
       t.node = linkNode(t.vp.p, tree);
-      if (t.node < 0) continue;
     }
-    std::vector<Vec2> path = pathToTarget(t, tree);
-    if (path.size() < 2) continue;
+    std::vector<Vec2> path = t.node >= 0 ? pathToTarget(t, tree) : std::vector<Vec2>{};
+    if (path.size() < 2) {
+      unreachable.push_back(&t);
+      continue;
+    }
+    unreachable_.erase(keyOf(t.vp.p));
     reachable.push_back(t);
     paths.push_back(std::move(path));
+  }
+  // A viewpoint the roadmap never reaches while the robot itself moves freely (its component
+  // is large) lies in a pocket the robot cannot enter: after a while it is abandoned, so that
+  // exploration can end. A robot boxed in (small component) abandons nothing: that is a
+  // pseudo-collision for the SAESM to recover from.
+  int component = 0;
+  for (double d : tree.dist_m) component += d < kInf;
+  if (component >= config_.global.min_component_nodes) {
+    for (const Target* t : unreachable) {
+      if (++unreachable_[keyOf(t->vp.p)] < config_.global.unreachable_cycles) continue;
+      unreachable_.erase(keyOf(t->vp.p));
+      abandon(*t, in.stamp, plan);
+    }
   }
   if (reachable.empty()) {
     plan.status = PlanStatus::NoPath;
@@ -576,8 +649,8 @@ Plan Planner::plan(const PlanInput& in) {
       const Target& t = reachable[static_cast<std::size_t>(k)];
       const double gain =
           t.vp.ig + config_.semantic_weight * static_cast<double>(t.vp.sectors.size());
-      const double score =
-          gain / std::max(1e-3, travelTime(paths[static_cast<std::size_t>(k)], in.robot.yaw));
+      const double score = gain / std::max(1e-3, travelTime(paths[static_cast<std::size_t>(k)],
+                                                            in.robot.yaw, in.speed_mps));
       if (score > best) {
         best = score;
         first = k;
@@ -588,7 +661,7 @@ Plan Planner::plan(const PlanInput& in) {
     CostMatrix c(n);
     for (int k = 1; k < n; ++k) {
       const Target& t = reachable[static_cast<std::size_t>(k - 1)];
-      double c0 = travelTime(paths[static_cast<std::size_t>(k - 1)], in.robot.yaw);
+      double c0 = travelTime(paths[static_cast<std::size_t>(k - 1)], in.robot.yaw, in.speed_mps);
       if ((t.vp.p - previous_first_).norm() < 0.5) c0 *= 1.0 - config_.global.hysteresis;
       c(0, k) = c0;
       c(k, 0) = 0.0;

@@ -39,8 +39,8 @@ namespace vantage::planning {
 struct SensorModelConfig {
   double range_m = 8.0;    // effective LiDAR range used for information gain (§V-A)
   double vfov_deg = 45.0;  // vertical field of view (OS-1-128: 45°)
-  int ig_azimuths = 72;    // coarse IG rays around
-  int ig_elevations = 8;   // … and across the vertical field of view
+  int ig_azimuths = 60;    // coarse IG rays around
+  int ig_elevations = 6;   // … and across the vertical field of view
 
   template <class V>
   void visit(V& v) {
@@ -54,13 +54,13 @@ struct SensorModelConfig {
 };
 
 struct GeometricConfig {
-  double spacing_m = 1.5;            // controlled density of geometric viewpoints (upper PRM level)
-  double reach_m = 0.6;              // a viewpoint counts as visited this close
-  int ig_budget_per_cycle = 150;     // IG ray casts per cycle at most (nearest stale first)
-  double ig_refresh_fraction = 0.1;  // recompute IG when this share of it may have changed …
-  double ig_refresh_min_cells = 20;  // … and at least this many cells became known near it
-  int frontier_max_attempts = 2;     // visits that left a frontier bin unresolved before it is
-                                     // deemed unobservable (V_res)
+  double spacing_m = 1.5;        // controlled density of geometric viewpoints (upper PRM level)
+  double reach_m = 0.6;          // a viewpoint counts as visited this close
+  int ig_budget_per_cycle = 60;  // IG ray casts per cycle at most (nearest stale first)
+  double ig_refresh_fraction = 0.25;  // recompute IG when this share of it may have changed …
+  double ig_refresh_min_cells = 20;   // … and at least this many cells became known near it
+  int frontier_max_attempts = 2;      // visits that left a frontier bin unresolved before it is
+                                      // deemed unobservable (V_res)
 
   template <class V>
   void visit(V& v) {
@@ -93,10 +93,18 @@ struct RegionConfig {
 };
 
 struct GlobalConfig {
-  double time_cost_c = 1.0;  // c in C_ij = c · ‖VP_i − VP_j‖ / v
-  double hysteresis = 0.15;  // the previous first viewpoint's C_0k is discounted by this share
-  double link_m = 1.0;       // a non-PRM viewpoint links to PRM nodes this close
-  AtspConfig atsp;
+  double time_cost_c = 1.0;      // c in C_ij = c · ‖VP_i − VP_j‖ / v
+  double hysteresis = 0.15;      // the previous first viewpoint's C_0k is discounted by this share
+  double link_m = 1.0;           // a non-PRM viewpoint links to PRM nodes this close
+  int unreachable_cycles = 20;   // a viewpoint unreachable this many cycles is abandoned …
+  int min_component_nodes = 30;  // … while the robot reaches at least this many PRM nodes
+  AtspConfig atsp = plannerAtsp();  // re-solved every cycle: a smaller kick budget suffices
+
+  static AtspConfig plannerAtsp() {
+    AtspConfig a;
+    a.max_kicks = 400;
+    return a;
+  }
 
   template <class V>
   void visit(V& v) {
@@ -105,6 +113,11 @@ struct GlobalConfig {
     v.field("hysteresis", hysteresis, "discount on the previous first viewpoint",
             cfg::Range{0, 0.9}, "");
     v.field("link_m", link_m, "viewpoints link to PRM nodes this close", cfg::Range{0.1, 10}, "m");
+    v.field("unreachable_cycles", unreachable_cycles,
+            "cycles before an unreachable viewpoint is abandoned", cfg::Range{1, 1e6}, "");
+    v.field("min_component_nodes", min_component_nodes,
+            "PRM nodes the robot must reach for viewpoints to be abandoned", cfg::Range{1, 1e6},
+            "");
     v.section("atsp", atsp);
   }
 };
@@ -151,6 +164,14 @@ struct PlannerConfig {
     v.section("regions", regions);
     v.section("global", global);
   }
+  std::string validate() const {
+    // Cells change only within sensor range of the robot; a horizon at least that large makes
+    // every region whose frontier changed one that PDLS samples again.
+    if (regions.lph_half_m < sensor.range_m)
+      return "regions.lph_half_m must be at least sensor.range_m";
+    if (semantic.sectors.count < 1) return "semantic.sectors.count must be at least 1";
+    return "";
+  }
 };
 
 struct PlanInput {
@@ -158,6 +179,8 @@ struct PlanInput {
   const mapping::OccupancyMap* map = nullptr;
   std::span<const mapping::ObjectSummary> objects;
   Pose2 robot;
+  double speed_mps = 0.0;  // forward speed (odometry B_v.x): turning away from the motion first
+                           // costs the time to stop
   TimeNs stamp = 0;
 };
 
@@ -177,7 +200,7 @@ class Planner {
   double speed() const { return v_; }
   double turnRate() const { return w_; }
   // T along a path (Eq. 5): heading change / ω + distance / v, from heading yaw0.
-  double travelTime(const std::vector<Vec2>& path, double yaw0) const;
+  double travelTime(const std::vector<Vec2>& path, double yaw0, double speed0 = 0.0) const;
 
  private:
   struct GeoVp {
@@ -192,12 +215,14 @@ class Planner {
   struct SectorState {
     std::optional<SemanticViewpoint> vp;
     int attempts = 0;
-    bool inside = false;     // robot currently within reach (attempts count on entry)
+    bool inside = false;  // robot currently within reach (attempts count on entry)
+    TimeNs inside_since = 0;
     bool announced = false;  // removal reported
   };
   struct ObjectState {
     int observations = -1;
     Aabb3 box;
+    TimeNs sampled_at = 0;
     std::vector<SectorState> sectors;
   };
   struct Target {
@@ -224,6 +249,8 @@ class Planner {
   Vec2 regionHi(int r) const;
   void liveFrontier(int region, std::vector<FrontierBin>& out) const;
   int linkNode(const Vec2& p, const PrmTree& tree) const;
+  std::int64_t keyOf(const Vec2& p) const;
+  void abandon(const Target& t, TimeNs stamp, Plan& plan);
   std::vector<Vec2> pathToTarget(const Target& t, const PrmTree& tree) const;
 
   PlannerConfig config_;
@@ -248,6 +275,7 @@ class Planner {
   int rnx_ = 0, rny_ = 0;
   std::vector<Region> regions_;
   Vec2 previous_first_ = Vec2::Constant(1e300);
+  std::unordered_map<std::int64_t, int> unreachable_;  // viewpoint position → cycles unreachable
 };
 
 }  // namespace vantage::planning

@@ -27,8 +27,8 @@ cv::Vec3b shade(const cv::Vec3f& base, const Vec3f& W_n, const Vec3f& W_d, float
   static const Vec3f sun = Vec3f(0.35f, 0.45f, 0.82f).normalized();
   const float head = std::abs(n.dot(W_d));
   const float lambert = 0.28f + 0.47f * head + 0.25f * std::max(0.0f, n.dot(sun)) +
-                        0.15f * std::max(0.0f, -n.z());  // bounce light on ceilings
-  const float falloff = 0.55f + 0.45f * std::exp(-t / 18.0f);
+                        0.15f * std::max(0.0f, -n.z());               // bounce light on ceilings
+  const float falloff = 0.55f + 0.45f / (1.0f + t * (1.0f / 18.0f));  // no exp: per pixel
   const float k = lambert * falloff;
   return cv::Vec3b(cv::saturate_cast<uchar>(base[0] * k), cv::saturate_cast<uchar>(base[1] * k),
                    cv::saturate_cast<uchar>(base[2] * k));
@@ -159,20 +159,20 @@ cv::Mat renderTopdown(const World& world, const TopdownOptions& opt) {
     return cv::Point(static_cast<int>((x - b.min.x()) * s), static_cast<int>((b.max.y() - y) * s));
   };
   if (opt.reachable && !opt.reachable->empty()) {
-    cv::Mat overlay = img.clone();
-    for (int r = 0; r < opt.reachable->rows; ++r) {
-      for (int cc = 0; cc < opt.reachable->cols; ++cc) {
-        if (!opt.reachable->at<uchar>(r, cc)) continue;
-        const double x = opt.reachable_origin_x + (cc + 0.5) * opt.reachable_res_m;
-        const double y = opt.reachable_origin_y + (r + 0.5) * opt.reachable_res_m;
-        const cv::Point p = toPx(x, y);
-        if (p.x >= 0 && p.y >= 0 && p.x < W && p.y < H) {
-          cv::Vec3b& px = overlay.at<cv::Vec3b>(p.y, p.x);
-          px = cv::Vec3b(px[0] / 2 + 20, static_cast<uchar>(px[1] / 2 + 100), px[2] / 2 + 20);
-        }
+    for (int v = 0; v < H; ++v) {
+      for (int u = 0; u < W; ++u) {
+        const double x = b.min.x() + (u + 0.5) / s, y = b.max.y() - (v + 0.5) / s;
+        const int c =
+            static_cast<int>(std::floor((x - opt.reachable_origin_x) / opt.reachable_res_m));
+        const int r =
+            static_cast<int>(std::floor((y - opt.reachable_origin_y) / opt.reachable_res_m));
+        if (r < 0 || c < 0 || r >= opt.reachable->rows || c >= opt.reachable->cols) continue;
+        if (!opt.reachable->at<uchar>(r, c)) continue;
+        cv::Vec3b& px = img.at<cv::Vec3b>(v, u);
+        px = cv::Vec3b(static_cast<uchar>(px[0] * 0.6 + 10), static_cast<uchar>(px[1] * 0.6 + 70),
+                       static_cast<uchar>(px[2] * 0.6 + 10));
       }
     }
-    img = overlay;
   }
   if (opt.path.size() > 1) {
     for (std::size_t i = 1; i < opt.path.size(); ++i) {

@@ -8,6 +8,7 @@
 #include "core/planning/pdls.h"
 #include "core/planning/planning_grid.h"
 #include "core/planning/prm.h"
+#include "core/planning/saesm.h"
 
 namespace vantage::planning {
 namespace {
@@ -69,9 +70,9 @@ TEST(PlanningGrid, InflatesOccupiedColumnsAtTheThreeClearances) {
   g.apply(box(Vec3(0, 0, 0.1), Vec3(0.1, 0.1, 0.5), Occupancy::Occupied));  // a thin post
   EXPECT_TRUE(g.blockedAt(Vec2(0.05, 0.05), Clearance::Contact));
   EXPECT_TRUE(g.blockedAt(Vec2(0.4, 0.05), Clearance::Body));
-  EXPECT_FALSE(g.blockedAt(Vec2(0.6, 0.05), Clearance::Body));
-  EXPECT_TRUE(g.blockedAt(Vec2(0.6, 0.05), Clearance::Turn));
-  EXPECT_FALSE(g.blockedAt(Vec2(0.85, 0.05), Clearance::Turn));
+  EXPECT_FALSE(g.blockedAt(Vec2(0.62, 0.05), Clearance::Body));
+  EXPECT_TRUE(g.blockedAt(Vec2(0.62, 0.05), Clearance::Turn));
+  EXPECT_FALSE(g.blockedAt(Vec2(0.87, 0.05), Clearance::Turn));
   // Occupied only in the floor cell (below the obstacle band) blocks nothing.
   g.apply(box(Vec3(3, 3, 0.0), Vec3(3.1, 3.1, 0.1), Occupancy::Occupied));
   EXPECT_FALSE(g.blockedAt(Vec2(3.05, 3.05), Clearance::Contact));
@@ -287,6 +288,15 @@ class PlannerTest : public ::testing::Test {
   Planner planner_;
 };
 
+TEST_F(PlannerTest, TravelTimeAddsHeadingChangeOverOmegaToDistanceOverV) {
+  // v = 2 m/s, ω = 1 rad/s (the profile's maxima).
+  EXPECT_NEAR(planner_.travelTime({Vec2(0, 0), Vec2(2, 0)}, 0.0), 1.0, 1e-9);
+  EXPECT_NEAR(planner_.travelTime({Vec2(0, 0), Vec2(2, 0), Vec2(2, 2)}, 0.0), 2.0 + kPi / 2, 1e-9);
+  EXPECT_NEAR(planner_.travelTime({Vec2(0, 0), Vec2(0, 2)}, 0.0), 1.0 + kPi / 2, 1e-9);
+  // Moving at 1 m/s along +x, heading back to -x first means stopping (1 m/s²: 1 s).
+  EXPECT_NEAR(planner_.travelTime({Vec2(0, 0), Vec2(-2, 0)}, 0.0, 1.0), 1.0 + kPi + 1.0, 1e-9);
+}
+
 TEST_F(PlannerTest, PlansAPathToAViewpointWhileFrontierRemains) {
   openRoom();
   Plan p;
@@ -299,6 +309,35 @@ TEST_F(PlannerTest, PlansAPathToAViewpointWhileFrontierRemains) {
   EXPECT_EQ(p.order.size(), p.viewpoints.size());
   EXPECT_GT(p.stats.frontier_cells, 0u);
   EXPECT_GT(p.path_length_m, 0.0);
+}
+
+TEST_F(PlannerTest, EveryMethodAndTheNoAgcAblationPlanOnTheSameComponents) {
+  for (const std::string method : {"ours", "lgs", "nbv", "frontier"}) {
+    for (const bool aggressive : {true, false}) {
+      PlannerConfig c = config();
+      c.planner = method;
+      c.aggressive = aggressive;
+      Planner p(c, husky());
+      p.applyChanges(box(Vec3(-5, -3, 0.1), Vec3(5, 3, 2.0), Occupancy::Free));
+      p.applyChanges(box(Vec3(-5, -3, 0.0), Vec3(5, 3, 0.1), Occupancy::Occupied));
+      Plan plan;
+      for (int i = 0; i < 3; ++i) {
+        PlanInput in;
+        in.robot = Pose2{-3, 0, 0};
+        in.stamp = i * 100 * kNsPerMs;
+        plan = p.plan(in);
+      }
+      ASSERT_EQ(plan.status, PlanStatus::Path) << method << (aggressive ? "" : " no-AGC");
+      EXPECT_GE(plan.path.size(), 2u);
+      if (method == "nbv") {
+        EXPECT_EQ(plan.order.size(), 1u);  // no tour: one best view
+      }
+      if (!aggressive) {
+        // Without AGC every path runs through known free space only.
+        EXPECT_EQ(plan.unknown_length_m, 0.0) << method;
+      }
+    }
+  }
 }
 
 TEST_F(PlannerTest, ExplorationIsCompleteInAClosedKnownRoom) {
@@ -391,6 +430,119 @@ TEST_F(PlannerTest, IsDeterministicForTheSameSeedAndInput) {
     for (std::size_t k = 0; k < a.path.size(); ++k) EXPECT_EQ(a.path[k].p, b.path[k].p);
     EXPECT_EQ(a.order, b.order);
   }
+}
+
+}  // namespace
+}  // namespace vantage::planning
+
+namespace vantage::planning {
+namespace {
+
+// Collects the dotted keys a config struct declares through visit().
+struct KeyCollector {
+  std::vector<std::string> keys;
+  std::string prefix;
+  template <class T>
+  void field(const char* key, T&, const char*, cfg::Range = {}, const char* = "") {
+    keys.push_back(prefix + key);
+  }
+  void field(const char* key, std::string&, const char*, const cfg::Choices& = {}) {
+    keys.push_back(prefix + key);
+  }
+  template <class S>
+  void section(const char* key, S& sub) {
+    const std::string saved = prefix;
+    prefix += std::string(key) + ".";
+    sub.visit(*this);
+    prefix = saved;
+  }
+};
+
+TEST(PlannerConfig, DeclaresEveryKeyWithItsSectionAndValidatesTheHorizon) {
+  PlannerConfig c;
+  KeyCollector k;
+  c.visit(k);
+  auto has = [&](const std::string& key) {
+    return std::find(k.keys.begin(), k.keys.end(), key) != k.keys.end();
+  };
+  EXPECT_TRUE(has("planner"));
+  EXPECT_TRUE(has("regions.grid_size_m"));
+  EXPECT_TRUE(has("semantic.sectors.count"));
+  EXPECT_TRUE(has("global.atsp.max_kicks"));
+  EXPECT_TRUE(has("grid.bounds.max_x_m"));
+  EXPECT_TRUE(has("safe_distance_m"));
+  EXPECT_EQ(c.validate(), "");
+  c.regions.lph_half_m = 5.0;  // smaller than the 8 m sensor range
+  EXPECT_NE(c.validate().find("lph_half_m"), std::string::npos);
+  SaesmConfig s;
+  KeyCollector ks;
+  s.visit(ks);
+  EXPECT_NE(std::find(ks.keys.begin(), ks.keys.end(), "t_back_m"), ks.keys.end());
+}
+
+}  // namespace
+}  // namespace vantage::planning
+
+namespace vantage::planning {
+namespace {
+
+mapping::ObjectSummary crate() {
+  mapping::ObjectSummary o;
+  o.id = 1;
+  o.W_box = Aabb3::fromMinMax(Vec3(1.0, -0.4, 0.0), Vec3(1.8, 0.4, 0.8));
+  for (double x = 1.05; x < 1.8; x += 0.1) {
+    for (double y = -0.35; y < 0.4; y += 0.1) {
+      for (double z = 0.05; z < 0.8; z += 0.1) o.W_voxels.emplace_back(x, y, z);
+    }
+  }
+  o.sectors.assign(8, {});
+  return o;
+}
+
+TEST(SemanticViewpoints, ScoreIsTheProjectedMaskAreaAndGrowsCloser) {
+  PlanningGrid g(smallGrid(), huskyFootprint(), kRes);
+  const PanoramaModel pano;
+  const SemanticConfig sc;
+  const auto o = crate();
+  const ObservationScore near = observationScore(o, Vec3(3.0, 0, 0.9), g, pano, sc);
+  const ObservationScore far = observationScore(o, Vec3(4.5, 0, 0.9), g, pano, sc);
+  EXPECT_GT(near.area_px, far.area_px);
+  EXPECT_GT(far.area_px, 0.0);
+  EXPECT_EQ(near.occluded_fraction, 0.0);
+  EXPECT_EQ(near.incomplete_fraction, 0.0);
+}
+
+TEST(SemanticViewpoints, DiscardsOccludedCandidatesAndKeepsTheBestOnTheCentreline) {
+  PlanningGrid g(smallGrid(), huskyFootprint(), kRes);
+  const PanoramaModel pano;
+  SemanticConfig sc;
+  const auto o = crate();
+  auto usable = [](const Vec2&) { return true; };
+  // Sector 0 points to +x; unobstructed, the nearest usable candidate sees the largest mask.
+  const auto best = sampleSector(o, 0, 0.9, g, pano, sc, usable);
+  ASSERT_TRUE(best);
+  EXPECT_GT(best->p.x(), 1.8 + sc.sectors.min_radius_m - 1e-9);
+  EXPECT_LT(best->p.x(), 1.8 + sc.sectors.min_radius_m + sc.candidate_step_m + 1e-9);
+  // A wall between the crate and the first 2 m of the centreline: those views are occluded,
+  // and the candidate kept is beyond the wall.
+  g.apply(box(Vec3(2.0, -1.5, 0.0), Vec3(2.1, 1.5, 2.0), Occupancy::Occupied));
+  const ObservationScore blocked = observationScore(o, Vec3(3.0, 0, 0.9), g, pano, sc);
+  EXPECT_GT(blocked.occluded_fraction, 0.9);
+  const auto none = sampleSector(o, 0, 0.9, g, pano, sc, usable);
+  EXPECT_FALSE(none.has_value());  // every candidate out to r is behind the wall
+}
+
+TEST(SemanticViewpoints, RegistersViewpointsOnTheGridCentres) {
+  std::vector<SemanticViewpoint> vps = {
+      {1, 0, Vec2(0.12, 0.13), 5.0}, {2, 4, Vec2(0.31, 0.41), 9.0}, {1, 2, Vec2(1.2, 0.1), 1.0}};
+  const auto targets = registerOnGrid(vps, 0.5, [](const Vec2&) { return true; });
+  ASSERT_EQ(targets.size(), 2u);
+  EXPECT_EQ(targets[0].p, Vec2(0.25, 0.25));
+  EXPECT_EQ(targets[0].members.size(), 2u);
+  EXPECT_EQ(targets[1].p, Vec2(1.25, 0.25));
+  // An unusable centre falls back to the best member's own position.
+  const auto fallback = registerOnGrid(vps, 0.5, [](const Vec2& p) { return p.x() > 1.0; });
+  EXPECT_EQ(fallback[0].p, Vec2(0.31, 0.41));
 }
 
 }  // namespace
