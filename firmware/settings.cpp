@@ -34,73 +34,74 @@ void resolveReference(cfg::Source& src, const std::string& key, const fs::path& 
   src.attach(key, file.string());
 }
 
-// A component's copy of a mission setting: left unset it takes the mission's value; set to
+// A component's copy of a mission setting: left unset it takes the mission's value (put into
+// the tree before loading, so every component validates with the real value); set to
 // something else it is a mistake the user must hear about.
-template <class T>
-void derive(const cfg::Source& src, const std::string& path, T& field, const T& value,
-            const char* top_key) {
+void derive(cfg::Source& src, const std::string& path, const std::string& top_key) {
+  const YAML::Node top = src.at(top_key);
+  if (!top.IsDefined() || !top.IsScalar()) return;  // the default stands; load checks the type
   const YAML::Node n = src.at(path);
   if (n.IsDefined()) {
-    bool same = false;
-    if constexpr (std::is_floating_point_v<T>) {
-      double d = 0;
-      same = YAML::convert<double>::decode(n, d) && std::abs(d - value) < 1e-12;
-    } else {
-      T d{};
-      same = YAML::convert<T>::decode(n, d) && d == value;
-    }
+    double a = 0, b = 0;
+    const bool same = n.IsScalar() && YAML::convert<double>::decode(n, a) &&
+                      YAML::convert<double>::decode(top, b) && std::abs(a - b) < 1e-12;
     if (!same) {
-      std::ostringstream msg;
-      msg << src.where(path, n) << ": " << path << " is derived from " << top_key << " ("
-          << value << "); set " << top_key << " instead";
-      throw cfg::Error(msg.str());
+      throw cfg::Error(src.where(path, n) + ": " + path + " is derived from " + top_key + " (" +
+                       top.Scalar() + "); set " + top_key + " instead");
     }
+    return;
   }
-  field = value;
-}
-
-void deriveSectors(const cfg::Source& src, const std::string& path, SectorConfig& s,
-                   const SectorConfig& top) {
-  derive(src, path + ".count", s.count, top.count, "sectors.count");
-  derive(src, path + ".radius_m", s.radius_m, top.radius_m, "sectors.radius_m");
-  derive(src, path + ".min_radius_m", s.min_radius_m, top.min_radius_m, "sectors.min_radius_m");
+  src.put(path, YAML::Node(top.Scalar()));
 }
 
 }  // namespace
 
-void deriveMissionSettings(const cfg::Source& src, VantageConfig& c) {
-  const double res = c.resolution_m, range = c.effective_range_m, safe = c.safe_distance_m;
-  derive(src, "mapping.occupancy.resolution_m", c.mapping.occupancy.resolution_m, res,
-         "resolution_m");
-  derive(src, "mapping.dense.resolution_m", c.mapping.dense.resolution_m, res, "resolution_m");
-  derive(src, "mapping.objects.resolution_m", c.mapping.objects.resolution_m, res,
-         "resolution_m");
-  derive(src, "sim.ground_truth.resolution_m", c.sim.ground_truth.resolution_m, res,
-         "resolution_m");
-  derive(src, "mapping.occupancy.max_range_m", c.mapping.occupancy.max_range_m, range,
-         "effective_range_m");
-  derive(src, "mapping.dense.max_range_m", c.mapping.dense.max_range_m, range,
-         "effective_range_m");
-  derive(src, "mapping.fusion.max_range_m", c.mapping.fusion.max_range_m, range,
-         "effective_range_m");
-  derive(src, "planning.sensor.range_m", c.planning.sensor.range_m, range, "effective_range_m");
-  derive(src, "sim.ground_truth.effective_range_m", c.sim.ground_truth.effective_range_m, range,
-         "effective_range_m");
-  derive(src, "planning.safe_distance_m", c.planning.safe_distance_m, safe, "safe_distance_m");
-  derive(src, "safety.saesm.safe_distance_m", c.safety.saesm.safe_distance_m, safe,
-         "safe_distance_m");
-  derive(src, "sim.ground_truth.safe_distance_m", c.sim.ground_truth.safe_distance_m, safe,
-         "safe_distance_m");
-  deriveSectors(src, "planning.semantic.sectors", c.planning.semantic.sectors, c.sectors);
-  deriveSectors(src, "sim.ground_truth.sectors", c.sim.ground_truth.sectors, c.sectors);
-  derive(src, "planning.seed", c.planning.seed, c.seed, "seed");
-  derive(src, "planning.global.atsp.seed", c.planning.global.atsp.seed, c.seed, "seed");
-  derive(src, "mapping.dense.seed", c.mapping.dense.seed, c.seed, "seed");
+void deriveMissionSettings(cfg::Source& src) {
+  // Unset top-level settings take the defaults of VantageConfig; write them in so that the
+  // components get them too.
+  const VantageConfig d;
+  auto ensure = [&](const char* key, const std::string& value) {
+    if (!src.has(key)) src.put(key, YAML::Node(value));
+  };
+  auto num = [](double v) {
+    std::ostringstream o;
+    o.precision(17);
+    o << v;
+    return o.str();
+  };
+  ensure("resolution_m", num(d.resolution_m));
+  ensure("effective_range_m", num(d.effective_range_m));
+  ensure("safe_distance_m", num(d.safe_distance_m));
+  ensure("seed", std::to_string(d.seed));
+  ensure("sectors.count", std::to_string(d.sectors.count));
+  ensure("sectors.radius_m", num(d.sectors.radius_m));
+  ensure("sectors.min_radius_m", num(d.sectors.min_radius_m));
+  for (const char* p : {"mapping.occupancy.resolution_m", "mapping.dense.resolution_m",
+                        "mapping.objects.resolution_m", "sim.ground_truth.resolution_m"}) {
+    derive(src, p, "resolution_m");
+  }
+  for (const char* p : {"mapping.occupancy.max_range_m", "mapping.dense.max_range_m",
+                        "mapping.fusion.max_range_m", "planning.sensor.range_m",
+                        "sim.ground_truth.effective_range_m"}) {
+    derive(src, p, "effective_range_m");
+  }
+  for (const char* p : {"planning.safe_distance_m", "safety.saesm.safe_distance_m",
+                        "sim.ground_truth.safe_distance_m"}) {
+    derive(src, p, "safe_distance_m");
+  }
+  for (const char* base : {"planning.semantic.sectors", "sim.ground_truth.sectors"}) {
+    for (const char* k : {"count", "radius_m", "min_radius_m"}) {
+      derive(src, std::string(base) + "." + k, std::string("sectors.") + k);
+    }
+  }
+  for (const char* p : {"planning.seed", "planning.global.atsp.seed", "mapping.dense.seed"}) {
+    derive(src, p, "seed");
+  }
   if (src.has("sim.robot")) {
     throw cfg::Error(src.where("sim.robot", src.at("sim.robot")) +
                      ": sim.robot is the mission's robot profile; set robot instead");
   }
-  c.sim.robot = c.robot;
+  if (src.has("robot")) src.put("sim.robot", src.at("robot"));
 }
 
 VantageConfig loadVantageConfig(const std::string& file, const std::vector<std::string>& overrides,
@@ -118,9 +119,10 @@ VantageConfig loadVantageConfig(const std::string& file, const std::vector<std::
   }
   resolveReference(src, "robot", root / "robots");
   for (const auto& o : later) src.set(o);
+  deriveMissionSettings(src);
   VantageConfig cfg;
   cfg::load(src, cfg);
-  deriveMissionSettings(src, cfg);
+  cfg.planning_bounds_set = src.has("planning.grid.bounds");
   if (effective_yaml) *effective_yaml = cfg::dump(cfg);
   return cfg;
 }

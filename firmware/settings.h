@@ -49,14 +49,17 @@ struct ThreadSettings {
 
 // Rate and budget of one task of the table (firmware/task_table.cpp has the defaults).
 struct TaskSettings {
-  double rate_hz = 0;    // periodic tasks; 0 = keep the table's value
-  double budget_ms = 0;  // 0 = keep the table's value
+  double rate_hz = 0;     // periodic tasks; 0 = keep the table's value
+  double budget_ms = 0;   // 0 = keep the table's value
+  double latency_ms = -1;  // < 0 = keep the table's value
 
   template <class V>
   void visit(V& v) {
     v.field("rate_hz", rate_hz, "task rate (0 = table default)", cfg::Range{0, 10000}, "Hz");
     v.field("budget_ms", budget_ms, "execution budget (0 = table default)", cfg::Range{0, 10000},
             "ms");
+    v.field("latency_ms", latency_ms, "lockstep output latency (-1 = table default)",
+            cfg::Range{-1, 10000}, "ms");
   }
 };
 
@@ -64,7 +67,7 @@ struct SchedulerSettings {
   std::string clock = "";  // "" = lockstep for platform sim, realtime otherwise
   double tick_hz = 1000;
   double stall_timeout_s = 120;
-  ThreadSettings lidar, camera, io, mapping, planning, safety, sim, main;
+  ThreadSettings lidar, camera, io, mapping, planning, safety, sim, simcam, main;
   TaskSettings ouster_rx, cam_rx, odom_rx, mapping_task, planning_task, safety_task, status,
       watchdog;
 
@@ -82,6 +85,7 @@ struct SchedulerSettings {
     v.section("thread_planning", planning);
     v.section("thread_safety", safety);
     v.section("thread_sim", sim);
+    v.section("thread_simcam", simcam);
     v.section("thread_main", main);
     v.section("ouster_rx", ouster_rx);
     v.section("cam_rx", cam_rx);
@@ -98,7 +102,9 @@ struct SchedulerSettings {
 struct SafetySettings {
   double lidar_timeout_ms = 400;   // stop when the newest scan is older than this
   double odom_timeout_ms = 200;    // stop when the newest odometry is older than this
-  double stop_margin_m = 0.1;      // obstacle stop: body + this along the motion (safe distance)
+  double stop_margin_m = 0.05;     // obstacle stop: body + this along the motion (the planner
+                                   // keeps the full safe distance; this is the last resort)
+  double blocked_replan_s = 1.0;   // blocked this long: drop the path, SAESM explores again
   double stop_lookahead_s = 0.6;   // how far ahead along the motion the body is checked
   double unknown_speed_mps = 0.0;  // speed cap where the path is unverified (0 = slow profile)
   control::FollowerConfig follower;
@@ -112,6 +118,9 @@ struct SafetySettings {
             cfg::Range{10, 10000}, "ms");
     v.field("stop_margin_m", stop_margin_m, "obstacle stop margin around the body",
             cfg::Range{0, 1}, "m");
+    v.field("blocked_replan_s", blocked_replan_s,
+            "time blocked by the obstacle stop before the path is dropped", cfg::Range{0.05, 60},
+            "s");
     v.field("stop_lookahead_s", stop_lookahead_s, "time ahead the body is checked along the motion",
             cfg::Range{0, 5}, "s");
     v.field("unknown_speed_mps", unknown_speed_mps,
@@ -176,6 +185,7 @@ struct VantageConfig {
   dds::DdsConfig dds;
   OutputSettings output;
   HardwareSettings hardware;
+  bool planning_bounds_set = false;  // planning.grid.bounds given in the file (else: the world's)
 
   template <class V>
   void visit(V& v) {
@@ -204,8 +214,9 @@ namespace cfg {
 class Source;
 }
 // Hands the mission-wide settings (resolution, effective range, safe distance, sectors, seed,
-// robot) to every component; throws cfg::Error when a component's copy was set differently.
-void deriveMissionSettings(const cfg::Source& src, VantageConfig& cfg);
+// robot) to every component, in the YAML tree before it is loaded; throws cfg::Error when a
+// component's copy was set differently.
+void deriveMissionSettings(cfg::Source& src);
 
 // Loads a mission file: a `robot: <name>` reference is replaced by config/robots/<name>.yaml
 // (searched next to the mission's config/ folder), then overrides ("a.b=v") apply. Overrides

@@ -20,3 +20,5 @@ planning:
     lph_half_m: 6
 sim:
   scene: construction
+  camera:
+    model: {width_px: 960, height_px: 440}

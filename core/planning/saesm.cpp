@@ -281,6 +281,16 @@ void Saesm::startRecovery(const mapping::OccupancyMap& map, const Pose2& pose) {
   recovery_start_progress_ = 0.0;
 }
 
+std::optional<SaesmEvent> Saesm::pathBlocked(TimeNs now, const std::string& reason) {
+  if (state_ == SaesmState::Exploring) return std::nullopt;
+  SaesmOutput out;
+  transition(SaesmState::Exploring, now, "path blocked: " + reason, out);
+  corridor_.valid = false;
+  stalled_since_ = -1;
+  if (out.events.empty()) return std::nullopt;
+  return out.events.front();
+}
+
 SaesmOutput Saesm::update(TimeNs now, const Pose2& robot, const mapping::OccupancyMap& map) {
   SaesmOutput out;
   const Vec2 r(robot.x, robot.y);

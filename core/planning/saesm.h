@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <deque>
+#include <optional>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -92,6 +93,10 @@ class Saesm {
   void onPlan(const Plan& plan);
   // One tick of Algorithm 1 against the newest map.
   SaesmOutput update(TimeNs now, const Pose2& robot, const mapping::OccupancyMap& map);
+  // The safety task's last-resort check found the body blocked along the path (a pseudo-
+  // collision the corridor check did not see, e.g. the follower cutting a corner): the path is
+  // dropped and the state machine explores again. Returns the transition event, if any.
+  std::optional<SaesmEvent> pathBlocked(TimeNs now, const std::string& reason);
 
   SaesmState state() const { return state_; }
   std::size_t recoveries() const { return recoveries_; }

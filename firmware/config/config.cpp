@@ -131,6 +131,17 @@ void Source::set(const std::string& assignment) {
   overrides_[path] = assignment;
 }
 
+void Source::put(const std::string& path, const YAML::Node& value) {
+  const auto parts = splitPath(path);
+  if (parts.empty()) throw Error("put: empty path");
+  YAML::Node cur = root_;
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    if (!cur[parts[i]] || !cur[parts[i]].IsMap()) cur[parts[i]] = YAML::Node(YAML::NodeType::Map);
+    cur.reset(cur[parts[i]]);
+  }
+  cur[parts.back()] = YAML::Clone(value);
+}
+
 YAML::Node Source::at(const std::string& path) const {
   if (path.empty()) return root_;
   // Const access throughout: yaml-cpp's non-const operator[] would insert the keys it looks up.

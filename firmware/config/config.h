@@ -41,6 +41,8 @@ class Source {
   void attach(const std::string& path, const std::string& file);
   // Applies an override "path.to.key=value" (value parsed as a YAML scalar or flow node).
   void set(const std::string& assignment);
+  // Places a value at a dotted path (creating sections), e.g. a setting derived from another.
+  void put(const std::string& path, const YAML::Node& value);
 
   const YAML::Node& root() const { return root_; }
   // The node at a dotted path, or an undefined node.

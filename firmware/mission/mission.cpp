@@ -85,6 +85,28 @@ struct Mission::Impl {
   std::uint64_t last_plan_seq = 0;
   VelocityCommand last_cmd;
   std::string last_stop;
+  TimeNs blocked_since = -1;
+
+  // The body (plus the stop margin) swept along a command over the stop lookahead: the first
+  // occupied cell it meets in the newest map.
+  std::optional<mapping::CellKey> sweepHits(const mapping::OccupancyMap& map, const Pose2& pose,
+                                            const VelocityCommand& u) const {
+    if (std::abs(u.v_mps) < 1e-3 && std::abs(u.w_radps) < 1e-3) return std::nullopt;
+    const double horizon = cfg.safety.stop_lookahead_s;
+    const int steps = 6;
+    for (int k = 1; k <= steps; ++k) {
+      const double t = horizon * k / steps;
+      Pose2 q = pose;
+      const double yaw = pose.yaw + u.w_radps * t;
+      q.x += u.v_mps * t * std::cos(0.5 * (pose.yaw + yaw));
+      q.y += u.v_mps * t * std::sin(0.5 * (pose.yaw + yaw));
+      q.yaw = yaw;
+      auto hit = planning::bodyHitsOccupied(map, q, body, cfg.safety.stop_margin_m,
+                                            cfg.safety.saesm.floor_z_m);
+      if (hit) return hit;
+    }
+    return std::nullopt;
+  }
   TimeNs last_odom_stamp = -1;
   std::uint64_t odom_rejected = 0;
   std::vector<TrajectoryRow> trajectory;  // status task
@@ -141,7 +163,7 @@ void Mission::Impl::setupSim() {
 
 MissionResult Mission::run() {
   Impl& m = *impl_;
-  const VantageConfig& cfg = m.cfg;
+  VantageConfig& cfg = m.cfg;
   if (cfg.mission.platform != "sim") {
     throw std::runtime_error("platform '" + cfg.mission.platform +
                              "' needs the realtime drivers: run with platform: sim here, or see "
@@ -149,6 +171,17 @@ MissionResult Mission::run() {
   }
   fs::create_directories(m.out_dir);
   m.setupSim();
+  // The exploration volume V (§III-B) is the simulated building's, unless the mission says.
+  if (!m.cfg.planning_bounds_set) {
+    const Aabb3& b = m.sim->world().bounds();
+    auto& pb = m.cfg.planning.grid.bounds;
+    pb.min_x_m = b.min.x() - 0.5;
+    pb.min_y_m = b.min.y() - 0.5;
+    pb.max_x_m = b.max.x() + 0.5;
+    pb.max_y_m = b.max.y() + 0.5;
+    pb.min_z_m = std::min(-0.2, b.min.z());
+    pb.max_z_m = b.max.z() + 0.2;
+  }
   m.assembler = std::make_unique<ouster::ScanAssembler>(m.meta);
   m.pipeline = std::make_unique<MappingPipeline>(cfg.mapping, cfg.robot, cfg.sectors);
   m.planner = std::make_unique<planning::Planner>(cfg.planning, cfg.robot, cfg.sim.camera.model,
@@ -247,7 +280,7 @@ void Mission::Impl::buildTable(sched::Scheduler& s) {
   const std::map<std::string, const ThreadSettings*> thread_cfg = {
       {"lidar", &ss.lidar},       {"camera", &ss.camera}, {"io", &ss.io},
       {"mapping", &ss.mapping},   {"planning", &ss.planning}, {"safety", &ss.safety},
-      {"main", &ss.main},         {"sim", &ss.sim}};
+      {"main", &ss.main},         {"sim", &ss.sim},           {"simcam", &ss.simcam}};
   for (const ThreadRow& t : threadTable()) {
     const ThreadSettings* ts = thread_cfg.at(t.name);
     s.addThread({t.name, ts->priority > 0 ? ts->priority : t.priority, ts->cpu});
@@ -269,6 +302,8 @@ void Mission::Impl::buildTable(sched::Scheduler& s) {
     t.rate_hz = rateOf(row, ts);
     t.on = on;
     t.budget_ns = budgetOf(row, ts);
+    const double latency_ms = ts.latency_ms >= 0 ? ts.latency_ms : row.latency_ms;
+    t.latency_ns = static_cast<sched::TimeNs>(latency_ms * 1e6);
     t.fn = std::move(fn);
     s.addTask(std::move(t));
   };
@@ -281,10 +316,7 @@ void Mission::Impl::buildTable(sched::Scheduler& s) {
   // Simulator first: its outputs of a tick are the sensors' inputs of the next.
   for (const TaskRow& row : simTaskTable()) {
     TaskRow r = row;
-    if (std::string(row.name) == "sim_camera") {
-      r.rate_hz = cfg.sim.camera.rate_hz;
-      r.thread = "sim";  // shares the simulator with sim_world: same thread, fixed order
-    }
+    if (std::string(row.name) == "sim_camera") r.rate_hz = cfg.sim.camera.rate_hz;
     if (std::string(row.name) == "sim_world") add(r, nullptr, [this](auto& c) { taskSimWorld(c); });
     if (std::string(row.name) == "sim_camera") add(r, nullptr, [this](auto& c) { taskSimCamera(c); });
   }
@@ -326,7 +358,11 @@ void Mission::Impl::taskSimWorld(sched::TickContext& c) {
 }
 
 void Mission::Impl::taskSimCamera(sched::TickContext& c) {
-  auto out = sim->camera(c.now);
+  // Runs beside sim_world (another thread): render at the previous physics step, whose pose is
+  // certainly in the robot's history, so the frame is the same however the threads interleave.
+  const TimeNs physics_dt = static_cast<TimeNs>(1e9 / findTask("sim_world")->rate_hz);
+  if (c.now < physics_dt) return;
+  auto out = sim->camera(c.now - physics_dt);
   auto f = std::make_shared<FrameIn>();
   f->frame = std::move(out.frame);
   f->detections = std::move(out.detections);
@@ -490,28 +526,31 @@ void Mission::Impl::taskSafety(sched::TickContext& c) {
       st.hold = false;
       // Last resort: the body, a safe distance larger, along the commanded motion must not meet
       // an occupied cell of the newest map. Turning in place is still allowed if it is clear.
-      const double horizon = cfg.safety.stop_lookahead_s;
-      const int steps = 6;
-      bool blocked = false;
-      std::optional<mapping::CellKey> hit;
-      for (int k = 1; k <= steps && !blocked; ++k) {
-        const double t = horizon * k / steps;
-        Pose2 q = pose;
-        const double yaw = pose.yaw + st.cmd.w_radps * t;
-        q.x += st.cmd.v_mps * t * std::cos(0.5 * (pose.yaw + yaw));
-        q.y += st.cmd.v_mps * t * std::sin(0.5 * (pose.yaw + yaw));
-        q.yaw = yaw;
-        hit = planning::bodyHitsOccupied(*snap->occupancy, q, body, cfg.safety.stop_margin_m,
-                                         cfg.safety.saesm.floor_z_m);
-        blocked = hit.has_value() && std::abs(st.cmd.v_mps) > 1e-3;
-      }
-      if (blocked) {
-        const Vec3 w = snap->occupancy->centerOf(*hit);
-        char b[128];
-        std::snprintf(b, sizeof b, "obstacle at (%.2f, %.2f, %.2f) within the safe distance",
-                      w.x(), w.y(), w.z());
-        hold(b);
+      std::optional<mapping::CellKey> hit = sweepHits(*snap->occupancy, pose, st.cmd);
+      if (hit) {
+        // Turning on the spot towards the path may still be clear: the follower realigns.
+        VelocityCommand turn{c.now, 0.0, st.cmd.w_radps};
+        if (std::abs(turn.w_radps) > 1e-3 && !sweepHits(*snap->occupancy, pose, turn)) {
+          st.cmd = control::limitCommand(turn, last_cmd, cfg.robot, dt);
+        } else {
+          const Vec3 w = snap->occupancy->centerOf(*hit);
+          char b[128];
+          std::snprintf(b, sizeof b, "obstacle at (%.2f, %.2f, %.2f) within the safe distance",
+                        w.x(), w.y(), w.z());
+          hold(b);
+          if (blocked_since < 0) blocked_since = c.now;
+          if (c.now - blocked_since > static_cast<TimeNs>(cfg.safety.blocked_replan_s * 1e9)) {
+            if (auto e = saesm->pathBlocked(c.now, b)) {
+              log(c.now, "safety",
+                  std::string(planning::toString(e->from)) + " -> " +
+                      planning::toString(e->to) + ": " + e->reason);
+            }
+            follower->clear();
+            blocked_since = -1;
+          }
+        }
       } else {
+        blocked_since = -1;
         last_stop.clear();
       }
     }

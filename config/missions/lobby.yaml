@@ -1,0 +1,24 @@
+# Workspace lobby (§V-C): 12 × 23 m with 11 chairs of several designs. Spot at 0.9 m/s and
+# 0.6 rad/s, 10 m exploration grid, 5.0 m effective range, 0.1 m resolution, M = 8 sectors,
+# 0.1 m safe distance (§V-A).
+seed: 1
+resolution_m: 0.1
+effective_range_m: 5.0
+safe_distance_m: 0.1
+sectors:
+  count: 8
+  radius_m: 2.0
+  min_radius_m: 0.4
+mission:
+  name: lobby
+  platform: sim
+  max_mission_time_s: 900
+robot: spot
+planning:
+  regions:
+    grid_size_m: 10
+    lph_half_m: 6
+sim:
+  scene: lobby
+  camera:
+    model: {width_px: 960, height_px: 440}

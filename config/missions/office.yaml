@@ -1,0 +1,23 @@
+# Office benchmark scene (§V-B): Husky UGV at 0.5-2.2 m/s, 15 m exploration grid, 8 m effective
+# LiDAR range, 0.1 m resolution, M = 8 sectors, 0.1 m safe distance (§V-A).
+seed: 1
+resolution_m: 0.1
+effective_range_m: 8.0
+safe_distance_m: 0.1
+sectors:
+  count: 8
+  radius_m: 2.5
+  min_radius_m: 0.5
+mission:
+  name: office
+  platform: sim
+  max_mission_time_s: 1500
+robot: husky
+planning:
+  regions:
+    grid_size_m: 15
+    lph_half_m: 10
+sim:
+  scene: office
+  camera:
+    model: {width_px: 960, height_px: 440}
