@@ -21,10 +21,22 @@ fs::path configRootOf(const fs::path& mission_file) {
   return fs::absolute(mission_file).parent_path();
 }
 
+// `robot: spot` names config/robots/spot.yaml; `robot: {profile: spot, linear_speed_max_mps:
+// 0.7}` names it and overrides some of its keys (the paper runs Spot at different speeds).
 void resolveReference(cfg::Source& src, const std::string& key, const fs::path& folder) {
   const YAML::Node ref = src.at(key);
-  if (!ref.IsDefined() || !ref.IsScalar()) return;
-  const std::string name = ref.Scalar();
+  if (!ref.IsDefined()) return;
+  YAML::Node overlay;
+  std::string name;
+  if (ref.IsMap() && ref["profile"] && ref["profile"].IsScalar()) {
+    name = ref["profile"].Scalar();
+    overlay = YAML::Clone(ref);
+    overlay.remove("profile");
+  } else if (ref.IsScalar()) {
+    name = ref.Scalar();
+  } else {
+    return;  // an inline profile
+  }
   fs::path file = name;
   if (file.extension() != ".yaml") file = folder / (name + ".yaml");
   if (!fs::exists(file)) {
@@ -32,6 +44,9 @@ void resolveReference(cfg::Source& src, const std::string& key, const fs::path& 
                      file.string() + ")");
   }
   src.attach(key, file.string());
+  if (overlay.IsDefined() && overlay.IsMap()) {
+    for (const auto& kv : overlay) src.put(key + "." + kv.first.Scalar(), kv.second);
+  }
 }
 
 // A component's copy of a mission setting: left unset it takes the mission's value (put into

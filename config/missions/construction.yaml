@@ -13,7 +13,10 @@ mission:
   name: construction
   platform: sim
   max_mission_time_s: 600
-robot: spot
+robot:
+  profile: spot
+  linear_speed_max_mps: 0.7     # §V-C: 0.7 m/s and 0.4 rad/s on the construction site
+  angular_speed_max_radps: 0.4
 planning:
   regions:
     grid_size_m: 5

@@ -13,7 +13,10 @@ mission:
   name: lobby
   platform: sim
   max_mission_time_s: 900
-robot: spot
+robot:
+  profile: spot
+  linear_speed_max_mps: 0.9     # §V-C: 0.9 m/s and 0.6 rad/s in the lobby
+  angular_speed_max_radps: 0.6
 planning:
   regions:
     grid_size_m: 10
