@@ -49,8 +49,8 @@ struct ThreadSettings {
 
 // Rate and budget of one task of the table (firmware/task_table.cpp has the defaults).
 struct TaskSettings {
-  double rate_hz = 0;     // periodic tasks; 0 = keep the table's value
-  double budget_ms = 0;   // 0 = keep the table's value
+  double rate_hz = 0;      // periodic tasks; 0 = keep the table's value
+  double budget_ms = 0;    // 0 = keep the table's value
   double latency_ms = -1;  // < 0 = keep the table's value
 
   template <class V>
@@ -105,6 +105,7 @@ struct SafetySettings {
   double stop_margin_m = 0.05;     // obstacle stop: body + this along the motion (the planner
                                    // keeps the full safe distance; this is the last resort)
   double blocked_replan_s = 1.0;   // blocked this long: drop the path, SAESM explores again
+  double slow_margin_m = 0.5;      // occupied cells this close to the body: the slow speed
   double stop_lookahead_s = 0.6;   // how far ahead along the motion the body is checked
   double unknown_speed_mps = 0.0;  // speed cap where the path is unverified (0 = slow profile)
   control::FollowerConfig follower;
@@ -118,6 +119,9 @@ struct SafetySettings {
             cfg::Range{10, 10000}, "ms");
     v.field("stop_margin_m", stop_margin_m, "obstacle stop margin around the body",
             cfg::Range{0, 1}, "m");
+    v.field("slow_margin_m", slow_margin_m,
+            "obstacles this close to the body limit the speed to linear_speed_min_mps",
+            cfg::Range{0, 5}, "m");
     v.field("blocked_replan_s", blocked_replan_s,
             "time blocked by the obstacle stop before the path is dropped", cfg::Range{0.05, 60},
             "s");
@@ -142,8 +146,7 @@ struct OutputSettings {
     v.field("checkpoint_period_s", checkpoint_period_s, "checkpoint period (0 = only at the end)",
             cfg::Range{0, 3600}, "s");
     v.field("report", report, "write report.html");
-    v.field("topdown_px_per_m", topdown_px_per_m, "top-down map scale", cfg::Range{1, 200},
-            "px/m");
+    v.field("topdown_px_per_m", topdown_px_per_m, "top-down map scale", cfg::Range{1, 200}, "px/m");
     v.field("trajectory_rate_hz", trajectory_rate_hz, "trajectory.csv rate", cfg::Range{0.1, 100},
             "Hz");
   }
@@ -194,8 +197,8 @@ struct VantageConfig {
             cfg::Range{0.02, 1}, "m");
     v.field("effective_range_m", effective_range_m, "effective LiDAR mapping range",
             cfg::Range{0.5, 200}, "m");
-    v.field("safe_distance_m", safe_distance_m, "safe distance around the body",
-            cfg::Range{0, 2}, "m");
+    v.field("safe_distance_m", safe_distance_m, "safe distance around the body", cfg::Range{0, 2},
+            "m");
     v.section("sectors", sectors);
     v.section("mission", mission);
     v.section("robot", robot);

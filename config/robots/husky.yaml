@@ -11,6 +11,7 @@ linear_speed_max_mps: 2.2
 angular_speed_min_radps: 0.5
 angular_speed_max_radps: 1.2
 linear_accel_mps2: 1.0
+linear_decel_mps2: 2.5      # braking (emergency stops)
 angular_accel_radps2: 2.0
 can_turn_in_place: true
 lidar:

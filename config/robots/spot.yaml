@@ -11,6 +11,7 @@ linear_speed_max_mps: 0.9
 angular_speed_min_radps: 0.4
 angular_speed_max_radps: 0.6
 linear_accel_mps2: 1.0
+linear_decel_mps2: 2.5      # braking (emergency stops)
 angular_accel_radps2: 1.5
 can_turn_in_place: true
 lidar:                     # Ouster sensor frame on the body (Ouster's +x forward here)

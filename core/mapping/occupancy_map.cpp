@@ -17,8 +17,10 @@
 #include <cassert>
 #include <cmath>
 #include <cstring>
+#include <iostream>
 #include <limits>
 #include <ostream>
+#include <sstream>
 #include <stdexcept>
 #include <utility>
 
@@ -880,6 +882,13 @@ void OccupancyMap::states(std::span<const CellKey> keys, std::span<Occupancy> ou
 }
 
 void OccupancyMap::writeBinaryOctomap(std::ostream& out) const {
+  // OctoMap reports progress on std::cout (" done."); a library must not write to stdout.
+  std::ostringstream chatter;
+  std::streambuf* const cout_buf = std::cout.rdbuf(chatter.rdbuf());
+  struct Restore {
+    std::streambuf* buf;
+    ~Restore() { std::cout.rdbuf(buf); }
+  } restore{cout_buf};
   const Impl& m = *impl_;
   octomap::OcTree tree(m.res);
   tree.setProbHit(m.config.prob_hit);

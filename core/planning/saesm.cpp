@@ -281,14 +281,29 @@ void Saesm::startRecovery(const mapping::OccupancyMap& map, const Pose2& pose) {
   recovery_start_progress_ = 0.0;
 }
 
-std::optional<SaesmEvent> Saesm::pathBlocked(TimeNs now, const std::string& reason) {
-  if (state_ == SaesmState::Exploring) return std::nullopt;
+std::vector<SaesmEvent> Saesm::pathBlocked(TimeNs now, const std::string& reason,
+                                           const mapping::OccupancyMap& map, const Pose2& robot) {
   SaesmOutput out;
-  transition(SaesmState::Exploring, now, "path blocked: " + reason, out);
-  corridor_.valid = false;
+  if (state_ == SaesmState::Recovering) {
+    // Blocked while backing away too: give up this retreat and plan afresh.
+    transition(SaesmState::Exploring, now, "recovery blocked: " + reason, out);
+    corridor_.valid = false;
+  } else {
+    // A pseudo-collision: back off along the last valid path (T_back) while a new plan is
+    // sought, as when no path exists.
+    transition(SaesmState::Recovering, now,
+               "path blocked (" + reason + "): pseudo-collision, retracing the last valid path",
+               out);
+    recovery_started_ = now;
+    startRecovery(map, robot);
+    if (corridor_.path.size() < 2 || pathLength(corridor_.path) < 0.05) {
+      transition(SaesmState::Exploring, now, "recovery: nothing to retrace, no driven path left",
+                 out);
+      corridor_.valid = false;
+    }
+  }
   stalled_since_ = -1;
-  if (out.events.empty()) return std::nullopt;
-  return out.events.front();
+  return out.events;
 }
 
 SaesmOutput Saesm::update(TimeNs now, const Pose2& robot, const mapping::OccupancyMap& map) {

@@ -94,9 +94,11 @@ class Saesm {
   // One tick of Algorithm 1 against the newest map.
   SaesmOutput update(TimeNs now, const Pose2& robot, const mapping::OccupancyMap& map);
   // The safety task's last-resort check found the body blocked along the path (a pseudo-
-  // collision the corridor check did not see, e.g. the follower cutting a corner): the path is
-  // dropped and the state machine explores again. Returns the transition event, if any.
-  std::optional<SaesmEvent> pathBlocked(TimeNs now, const std::string& reason);
+  // collision the corridor check did not see, e.g. the follower cutting a corner): the robot
+  // retraces its last valid path (recovering) while a new plan is sought; blocked while
+  // recovering, it explores again. Returns the transitions.
+  std::vector<SaesmEvent> pathBlocked(TimeNs now, const std::string& reason,
+                                      const mapping::OccupancyMap& map, const Pose2& robot);
 
   SaesmState state() const { return state_; }
   std::size_t recoveries() const { return recoveries_; }

@@ -43,6 +43,7 @@ struct RobotProfile {
   double angular_speed_min_radps = 0.4;
   double angular_speed_max_radps = 0.6;
   double linear_accel_mps2 = 1.0;
+  double linear_decel_mps2 = 2.5;  // braking (emergency stops); at least linear_accel_mps2
   double angular_accel_radps2 = 2.0;
   bool can_turn_in_place = true;
   Mount lidar;
@@ -66,6 +67,8 @@ struct RobotProfile {
             cfg::Range{0.05, 5}, "rad/s");
     v.field("linear_accel_mps2", linear_accel_mps2, "linear acceleration limit",
             cfg::Range{0.05, 10}, "m/s^2");
+    v.field("linear_decel_mps2", linear_decel_mps2, "braking deceleration (emergency stops)",
+            cfg::Range{0.05, 20}, "m/s^2");
     v.field("angular_accel_radps2", angular_accel_radps2, "angular acceleration limit",
             cfg::Range{0.05, 20}, "rad/s^2");
     v.field("can_turn_in_place", can_turn_in_place, "whether the base can turn on the spot");
@@ -79,6 +82,8 @@ struct RobotProfile {
     if (angular_speed_min_radps > angular_speed_max_radps)
       return "angular_speed_min_radps must not exceed angular_speed_max_radps";
     if (ground_clearance_m >= height_m) return "ground_clearance_m must be below height_m";
+    if (linear_decel_mps2 < linear_accel_mps2)
+      return "linear_decel_mps2 must be at least linear_accel_mps2";
     if (lidar.z_m <= 0) return "lidar.z_m must be above the floor";
     return "";
   }

@@ -14,10 +14,13 @@
 #include "core/planning/footprint.h"
 #include "drivers/ouster/metadata.h"
 #include "drivers/ouster/scan_assembler.h"
+#include "firmware/config/config.h"
 #include "firmware/mission/events.h"
 #include "firmware/mission/mission_state.h"
 #include "firmware/mission/outputs.h"
 #include "firmware/mission/pipeline.h"
+#include "firmware/mission/platform_io.h"
+#include "firmware/mission/safety_task.h"
 #include "firmware/task_table.h"
 #include "firmware/watchdog.h"
 #include "scheduler/scheduler.h"
@@ -45,18 +48,17 @@ struct Mission::Impl {
   EventLog events;
   Watchdog watchdog;
 
-  // Platform: the simulator (sim) — hil/robot sources live in firmware/mission/realtime.*.
+  // Platform: the in-process simulator (sim, lockstep), or real sockets and DDS (hil, robot).
   std::unique_ptr<sim::Simulator> sim;
+  std::unique_ptr<PlatformIo> io;
   const sim::GroundTruth* gt = nullptr;
 
   // Components, each owned by one task.
   ouster::Metadata meta;
-  std::unique_ptr<ouster::ScanAssembler> assembler;        // ouster_rx
-  std::unique_ptr<MappingPipeline> pipeline;               // mapping
-  std::unique_ptr<planning::Planner> planner;              // planning
-  std::unique_ptr<planning::Saesm> saesm;                  // safety
-  std::unique_ptr<control::PathFollower> follower;         // safety
-  planning::BodyBox body;
+  std::unique_ptr<ouster::ScanAssembler> assembler;  // ouster_rx
+  std::unique_ptr<MappingPipeline> pipeline;         // mapping
+  std::unique_ptr<planning::Planner> planner;        // planning
+  std::unique_ptr<SafetyController> safety_ctl;      // safety
 
   // Channels.
   sched::BoundedQueue<Packet> packets{"packets", 16384};
@@ -82,31 +84,7 @@ struct Mission::Impl {
   std::uint64_t map_version_seen = 0;
   std::size_t known_observable_count = 0;
   VpStatus vp_state;
-  std::uint64_t last_plan_seq = 0;
-  VelocityCommand last_cmd;
-  std::string last_stop;
-  TimeNs blocked_since = -1;
 
-  // The body (plus the stop margin) swept along a command over the stop lookahead: the first
-  // occupied cell it meets in the newest map.
-  std::optional<mapping::CellKey> sweepHits(const mapping::OccupancyMap& map, const Pose2& pose,
-                                            const VelocityCommand& u) const {
-    if (std::abs(u.v_mps) < 1e-3 && std::abs(u.w_radps) < 1e-3) return std::nullopt;
-    const double horizon = cfg.safety.stop_lookahead_s;
-    const int steps = 6;
-    for (int k = 1; k <= steps; ++k) {
-      const double t = horizon * k / steps;
-      Pose2 q = pose;
-      const double yaw = pose.yaw + u.w_radps * t;
-      q.x += u.v_mps * t * std::cos(0.5 * (pose.yaw + yaw));
-      q.y += u.v_mps * t * std::sin(0.5 * (pose.yaw + yaw));
-      q.yaw = yaw;
-      auto hit = planning::bodyHitsOccupied(map, q, body, cfg.safety.stop_margin_m,
-                                            cfg.safety.saesm.floor_z_m);
-      if (hit) return hit;
-    }
-    return std::nullopt;
-  }
   TimeNs last_odom_stamp = -1;
   std::uint64_t odom_rejected = 0;
   std::vector<TrajectoryRow> trajectory;  // status task
@@ -152,11 +130,11 @@ void Mission::Impl::setupSim() {
   sim = std::make_unique<sim::Simulator>(cfg.sim, cfg.seed);
   const auto t0 = std::chrono::steady_clock::now();
   gt = &sim->groundTruth();
-  const double gt_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  spdlog::info("ground truth: {} observable voxels, {} objects, {} expected sectors ({} in {:.1f} s)",
-               gt->observable.size(), gt->objects.size(), gt->expectedSectors(),
-               gt->from_cache ? "cache" : "computed", gt_s);
+  const double gt_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  spdlog::info(
+      "ground truth: {} observable voxels, {} objects, {} expected sectors ({} in {:.1f} s)",
+      gt->observable.size(), gt->objects.size(), gt->expectedSectors(),
+      gt->from_cache ? "cache" : "computed", gt_s);
   meta = ouster::parseMetadata(sim->lidarMetadataJson());
   vp_state.expected = gt->expectedSectors();
 }
@@ -164,15 +142,22 @@ void Mission::Impl::setupSim() {
 MissionResult Mission::run() {
   Impl& m = *impl_;
   VantageConfig& cfg = m.cfg;
-  if (cfg.mission.platform != "sim") {
-    throw std::runtime_error("platform '" + cfg.mission.platform +
-                             "' needs the realtime drivers: run with platform: sim here, or see "
-                             "README 'Running on a robot'");
-  }
+  const bool simulated = cfg.mission.platform == "sim";
   fs::create_directories(m.out_dir);
-  m.setupSim();
+  if (simulated) {
+    m.setupSim();
+  } else {
+    if (!m.cfg.planning_bounds_set) {
+      throw cfg::Error("platform " + cfg.mission.platform +
+                       ": set planning.grid.bounds (the exploration volume V of §III-B) in the "
+                       "mission file");
+    }
+    m.io = makeRealtimeIo(cfg, m.events);
+    m.meta = ouster::parseMetadata(m.io->lidarMetadataJson());
+    spdlog::info("platform {}: {}", cfg.mission.platform, m.io->describe());
+  }
   // The exploration volume V (§III-B) is the simulated building's, unless the mission says.
-  if (!m.cfg.planning_bounds_set) {
+  if (simulated && !m.cfg.planning_bounds_set) {
     const Aabb3& b = m.sim->world().bounds();
     auto& pb = m.cfg.planning.grid.bounds;
     pb.min_x_m = b.min.x() - 0.5;
@@ -186,11 +171,10 @@ MissionResult Mission::run() {
   m.pipeline = std::make_unique<MappingPipeline>(cfg.mapping, cfg.robot, cfg.sectors);
   m.planner = std::make_unique<planning::Planner>(cfg.planning, cfg.robot, cfg.sim.camera.model,
                                                   cfg.resolution_m);
-  m.saesm = std::make_unique<planning::Saesm>(cfg.safety.saesm, cfg.robot);
-  m.follower = std::make_unique<control::PathFollower>(cfg.safety.follower, cfg.robot);
-  m.body = planning::BodyBox::of(cfg.robot, cfg.safety.saesm.obstacle_min_height_m);
+  m.safety_ctl = std::make_unique<SafetyController>(m.cfg, m.events);
 
-  const std::string clock = cfg.scheduler.clock.empty() ? "lockstep" : cfg.scheduler.clock;
+  const std::string clock =
+      cfg.scheduler.clock.empty() ? (simulated ? "lockstep" : "realtime") : cfg.scheduler.clock;
   sched::SchedulerConfig sc;
   sc.clock = clock == "realtime" ? sched::ClockKind::Realtime : sched::ClockKind::Lockstep;
   sc.tick_hz = cfg.scheduler.tick_hz;
@@ -218,8 +202,8 @@ MissionResult Mission::run() {
                       "t %7.1f s  %-9s %-10s map %5.1f %%  VP %3d/%-3d  path %6.1f m  rec %zu  "
                       "obj %zu  %.1fx",
                       toSec(p->t), p->mission_state.c_str(), p->saesm_state.c_str(),
-                      100.0 * p->map_completeness, p->vp_observed, p->vp_expected,
-                      p->path_length_m, p->recoveries, p->objects, rtf);
+                      100.0 * p->map_completeness, p->vp_observed, p->vp_expected, p->path_length_m,
+                      p->recoveries, p->objects, rtf);
         if (tty) {
           std::printf("\r%s\033[K", line);
           std::fflush(stdout);
@@ -234,18 +218,22 @@ MissionResult Mission::run() {
     });
   }
 
+  if (m.io) {
+    const auto* rt = dynamic_cast<const sched::RealtimeClock*>(&s.clock());
+    m.io->start({&m.packets, &m.frames_raw, &m.odom_raw}, rt ? rt->epochMonotonicNs() : 0);
+  }
   m.watchdog.ready("mission " + cfg.mission.name + " running");
   m.log(0, "mission", "idle -> exploring: mission " + cfg.mission.name + " on " + cfg.robot.name);
   m.mission_state = "exploring";
-  const TimeNs until =
-      m.opt.duration_s > 0 ? fromSec(m.opt.duration_s)
-                           : fromSec(cfg.mission.max_mission_time_s) + kNsPerSec;
+  const TimeNs until = m.opt.duration_s > 0 ? fromSec(m.opt.duration_s)
+                                            : fromSec(cfg.mission.max_mission_time_s) + kNsPerSec;
   const std::string reason = s.run(until);
   const TimeNs end = s.now();
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   m.finished.store(true);
   if (printer.joinable()) printer.join();
+  if (m.io) m.io->stop();
 
   if (m.mission_state == "exploring") {
     // The run ended without the status task deciding: a fault, a stall or the time limit.
@@ -260,8 +248,8 @@ MissionResult Mission::run() {
       m.failure = "--duration-s " + std::to_string(m.opt.duration_s) + " reached";
     } else {
       m.mission_state = "failed";
-      m.failure = "max_mission_time_s (" + std::to_string(cfg.mission.max_mission_time_s) +
-                  " s) passed";
+      m.failure =
+          "max_mission_time_s (" + std::to_string(cfg.mission.max_mission_time_s) + " s) passed";
     }
     m.log(end, "mission", "exploring -> " + m.mission_state + ": " + m.failure);
   }
@@ -278,17 +266,17 @@ MissionResult Mission::run() {
 void Mission::Impl::buildTable(sched::Scheduler& s) {
   const SchedulerSettings& ss = cfg.scheduler;
   const std::map<std::string, const ThreadSettings*> thread_cfg = {
-      {"lidar", &ss.lidar},       {"camera", &ss.camera}, {"io", &ss.io},
-      {"mapping", &ss.mapping},   {"planning", &ss.planning}, {"safety", &ss.safety},
-      {"main", &ss.main},         {"sim", &ss.sim},           {"simcam", &ss.simcam}};
+      {"lidar", &ss.lidar},     {"camera", &ss.camera},     {"io", &ss.io},
+      {"mapping", &ss.mapping}, {"planning", &ss.planning}, {"safety", &ss.safety},
+      {"main", &ss.main},       {"sim", &ss.sim},           {"simcam", &ss.simcam}};
   for (const ThreadRow& t : threadTable()) {
     const ThreadSettings* ts = thread_cfg.at(t.name);
     s.addThread({t.name, ts->priority > 0 ? ts->priority : t.priority, ts->cpu});
   }
   const std::map<std::string, const TaskSettings*> task_cfg = {
-      {"ouster_rx", &ss.ouster_rx}, {"cam_rx", &ss.cam_rx},   {"odom_rx", &ss.odom_rx},
+      {"ouster_rx", &ss.ouster_rx},  {"cam_rx", &ss.cam_rx},          {"odom_rx", &ss.odom_rx},
       {"mapping", &ss.mapping_task}, {"planning", &ss.planning_task}, {"safety", &ss.safety_task},
-      {"status", &ss.status},       {"watchdog", &ss.watchdog}};
+      {"status", &ss.status},        {"watchdog", &ss.watchdog}};
   static const TaskSettings kNone;
   auto add = [&](const TaskRow& row, sched::ChannelBase* on,
                  std::function<void(sched::TickContext&)> fn) {
@@ -297,8 +285,8 @@ void Mission::Impl::buildTable(sched::Scheduler& s) {
     sched::TaskSpec t;
     t.name = row.name;
     t.thread = row.thread;
-    t.trigger = row.trigger == TaskTrigger::OnData ? sched::Trigger::OnData
-                                                   : sched::Trigger::Periodic;
+    t.trigger =
+        row.trigger == TaskTrigger::OnData ? sched::Trigger::OnData : sched::Trigger::Periodic;
     t.rate_hz = rateOf(row, ts);
     t.on = on;
     t.budget_ns = budgetOf(row, ts);
@@ -314,11 +302,12 @@ void Mission::Impl::buildTable(sched::Scheduler& s) {
     s.addChannel(*c);
   }
   // Simulator first: its outputs of a tick are the sensors' inputs of the next.
-  for (const TaskRow& row : simTaskTable()) {
+  for (const TaskRow& row : sim ? simTaskTable() : std::vector<TaskRow>{}) {
     TaskRow r = row;
     if (std::string(row.name) == "sim_camera") r.rate_hz = cfg.sim.camera.rate_hz;
     if (std::string(row.name) == "sim_world") add(r, nullptr, [this](auto& c) { taskSimWorld(c); });
-    if (std::string(row.name) == "sim_camera") add(r, nullptr, [this](auto& c) { taskSimCamera(c); });
+    if (std::string(row.name) == "sim_camera")
+      add(r, nullptr, [this](auto& c) { taskSimCamera(c); });
   }
   for (const TaskRow& row : taskTable()) {
     const std::string n = row.name;
@@ -394,8 +383,8 @@ void Mission::Impl::taskOdomRx(sched::TickContext& c) {
     const bool finite = o.T_W_B.matrix().allFinite() && o.B_v.allFinite() && o.B_w.allFinite();
     if (!finite || o.stamp <= last_odom_stamp) {
       if (odom_rejected++ < 5) {
-        log(c.now, "driver", finite ? "odometry rejected: time went backwards"
-                                    : "odometry rejected: NaN/Inf pose");
+        log(c.now, "driver",
+            finite ? "odometry rejected: time went backwards" : "odometry rejected: NaN/Inf pose");
       }
       continue;
     }
@@ -467,95 +456,12 @@ void Mission::Impl::taskPlanning(sched::TickContext& c) {
 }
 
 void Mission::Impl::taskSafety(sched::TickContext& c) {
-  const double dt = 1.0 / rateOf(*findTask("safety"), cfg.scheduler.safety_task);
-  SafetyStatus st;
-  st.stamp = c.now;
   auto o = odom.read();
   auto snap = map.read();
+  auto p = plan.read();
   auto scan_t = last_scan.read();
-  auto hold = [&](const std::string& why) {
-    st.hold = true;
-    st.stop = why;
-    st.cmd = control::limitCommand({c.now, 0, 0}, last_cmd, cfg.robot, dt);
-    if (why != last_stop && !why.empty()) log(c.now, "safety", "stop: " + why);
-    last_stop = why;
-  };
-  if (!o || !snap || !snap->occupancy) {
-    hold("waiting for odometry and a map");
-  } else if (c.now - o->stamp > static_cast<TimeNs>(cfg.safety.odom_timeout_ms * 1e6)) {
-    hold("odometry is " + std::to_string((c.now - o->stamp) / kNsPerMs) + " ms old");
-  } else if (!scan_t || c.now - *scan_t > static_cast<TimeNs>(cfg.safety.lidar_timeout_ms * 1e6)) {
-    hold(scan_t ? "LiDAR is " + std::to_string((c.now - *scan_t) / kNsPerMs) + " ms old"
-                : "no LiDAR scan yet");
-  } else {
-    auto p = plan.read();
-    if (p && p->sequence != last_plan_seq) {
-      saesm->onPlan(*p);
-      last_plan_seq = p->sequence;
-    }
-    const Pose2 pose = toPose2(o->T_W_B);
-    planning::SaesmOutput out = saesm->update(c.now, pose, *snap->occupancy);
-    for (const auto& e : out.events) {
-      log(c.now, "safety",
-          std::string(planning::toString(e.from)) + " -> " + planning::toString(e.to) + ": " +
-              e.reason);
-    }
-    st.state = out.state;
-    st.recoveries = saesm->recoveries();
-    st.exploration_complete = out.exploration_complete;
-    st.path = out.path;
-    st.reverse = out.reverse;
-    if (out.path != follower->path() || out.reverse != follower->reverse()) {
-      if (out.path.empty()) {
-        follower->clear();
-      } else {
-        follower->setPath(out.path, out.reverse);
-      }
-    }
-    if (out.hold || out.path.empty()) {
-      hold("");
-    } else {
-      // Never faster than what stops the robot within the verified-free distance ahead.
-      const double a = cfg.robot.linear_accel_mps2;
-      const double ahead = std::max(0.0, out.free_distance_m - out.progress_m);
-      double limit = std::sqrt(2.0 * a * std::max(0.0, ahead - 0.05));
-      limit = std::max(limit, cfg.safety.unknown_speed_mps > 0 ? cfg.safety.unknown_speed_mps
-                                                               : 0.3 * cfg.robot.linear_speed_min_mps);
-      const control::FollowResult fr = follower->step(pose, last_cmd, dt, limit);
-      st.cmd = fr.cmd;
-      st.hold = false;
-      // Last resort: the body, a safe distance larger, along the commanded motion must not meet
-      // an occupied cell of the newest map. Turning in place is still allowed if it is clear.
-      std::optional<mapping::CellKey> hit = sweepHits(*snap->occupancy, pose, st.cmd);
-      if (hit) {
-        // Turning on the spot towards the path may still be clear: the follower realigns.
-        VelocityCommand turn{c.now, 0.0, st.cmd.w_radps};
-        if (std::abs(turn.w_radps) > 1e-3 && !sweepHits(*snap->occupancy, pose, turn)) {
-          st.cmd = control::limitCommand(turn, last_cmd, cfg.robot, dt);
-        } else {
-          const Vec3 w = snap->occupancy->centerOf(*hit);
-          char b[128];
-          std::snprintf(b, sizeof b, "obstacle at (%.2f, %.2f, %.2f) within the safe distance",
-                        w.x(), w.y(), w.z());
-          hold(b);
-          if (blocked_since < 0) blocked_since = c.now;
-          if (c.now - blocked_since > static_cast<TimeNs>(cfg.safety.blocked_replan_s * 1e9)) {
-            if (auto e = saesm->pathBlocked(c.now, b)) {
-              log(c.now, "safety",
-                  std::string(planning::toString(e->from)) + " -> " +
-                      planning::toString(e->to) + ": " + e->reason);
-            }
-            follower->clear();
-            blocked_since = -1;
-          }
-        }
-      } else {
-        blocked_since = -1;
-        last_stop.clear();
-      }
-    }
-  }
-  last_cmd = st.cmd;
+  SafetyStatus st = safety_ctl->step(c.now, o.get(), snap.get(), p.get(), scan_t.get());
+  if (io) io->sendCommand(st.cmd);
   cmd.write(st.cmd);
   safety.write(std::move(st));
 }
@@ -601,8 +507,26 @@ void Mission::Impl::taskStatus(sched::TickContext& c, sched::Scheduler& s) {
     pr.map_completeness = obs > 0 && known ? double(*known) / double(obs) : 0.0;
   }
   progress.write(pr);
+  std::vector<std::string> commands;
+  if (io) {
+    io->publish(pr, st.get());
+    commands = io->takeCommands();
+  }
 
   if (mission_state != "exploring") return;
+  for (const auto& command : commands) {
+    if (command == "abort") {
+      mission_state = "aborted";
+      failure = "aborted by the operator (rt/vantage/command)";
+    } else {
+      log(c.now, "mission", "command '" + command + "' ignored: only 'abort' is supported");
+    }
+  }
+  if (mission_state != "exploring") {
+    log(c.now, "mission", "exploring -> aborted: " + failure);
+    c.requestStop(mission_state);
+    return;
+  }
   if (simst && simst->collisions > 0) {
     mission_state = "failed";
     failure = "collision: " + simst->last_collision;
@@ -611,13 +535,13 @@ void Mission::Impl::taskStatus(sched::TickContext& c, sched::Scheduler& s) {
     complete_time = c.now;
   } else if (c.now > fromSec(cfg.mission.max_mission_time_s)) {
     mission_state = "failed";
-    failure = "max_mission_time_s (" + std::to_string(cfg.mission.max_mission_time_s) +
-              " s) passed";
+    failure =
+        "max_mission_time_s (" + std::to_string(cfg.mission.max_mission_time_s) + " s) passed";
   }
   if (mission_state != "exploring") {
     log(c.now, "mission",
-        "exploring -> " + mission_state + (failure.empty() ? ": no active region remains"
-                                                            : ": " + failure));
+        "exploring -> " + mission_state +
+            (failure.empty() ? ": no active region remains" : ": " + failure));
     c.requestStop(mission_state);
   }
   (void)s;

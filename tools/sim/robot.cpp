@@ -38,7 +38,12 @@ void RobotSim::step(TimeNs t, const VelocityCommand& cmd) {
   const double w_cmd = std::clamp(cmd.w_radps, -w_max, w_max);
   while (t_ + dt_ns_ <= t) {
     // Acceleration-limited velocities, then one unicycle step (midpoint heading).
-    const double dv = profile_.linear_accel_mps2 * dt, dw = profile_.angular_accel_radps2 * dt;
+    // Slowing down may use the (stronger) braking deceleration.
+    const bool braking = std::abs(v_cmd) < std::abs(v_) && v_cmd * v_ >= 0.0;
+    const double dv = (braking ? std::max(profile_.linear_accel_mps2, profile_.linear_decel_mps2)
+                               : profile_.linear_accel_mps2) *
+                      dt;
+    const double dw = profile_.angular_accel_radps2 * dt;
     v_ += std::clamp(v_cmd - v_, -dv, dv);
     w_ += std::clamp(w_cmd - w_, -dw, dw);
     Pose2 next = pose_;

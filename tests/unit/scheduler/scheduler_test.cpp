@@ -361,6 +361,8 @@ TEST(Scheduler, AliveUntilAPeriodicTaskStopsRunning) {
 }
 
 TEST(RealtimeScheduler, RunsPeriodicAndOnDataTasksOnTheMonotonicClock) {
+  // run(until) is in clock time, whose epoch is the scheduler's construction: take t0 first.
+  const TimeNs t0 = monotonicNs();
   Scheduler s({ClockKind::Realtime, 1000, 60, false});
   s.addThread({"a"});
   s.addThread({"b", 10, -1});  // SCHED_FIFO may not be permitted: falls back with a warning
@@ -374,10 +376,10 @@ TEST(RealtimeScheduler, RunsPeriodicAndOnDataTasksOnTheMonotonicClock) {
   s.addTask(onData("consumer", "b", q, 5 * kMillisecond, [&](TickContext&) {
     while (q.pop()) consumed.fetch_add(1);
   }));
-  const TimeNs t0 = monotonicNs();
   s.run(300 * kMillisecond);
   const TimeNs wall = monotonicNs() - t0;
   EXPECT_GE(wall, 300 * kMillisecond);
+  EXPECT_GE(s.now(), 300 * kMillisecond);
   EXPECT_LT(wall, 2 * kSecond);
   // 30 due times in 300 ms; a loaded machine may skip some, never run more.
   EXPECT_GE(produced.load(), 5);

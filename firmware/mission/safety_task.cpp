@@ -1,0 +1,154 @@
+#include "firmware/mission/safety_task.h"
+
+#include <cmath>
+#include <cstdio>
+
+#include "firmware/task_table.h"
+
+namespace vantage {
+
+SafetyController::SafetyController(const VantageConfig& cfg, EventLog& events)
+    : cfg_(cfg),
+      events_(events),
+      dt_s_(1.0 / (cfg.scheduler.safety_task.rate_hz > 0 ? cfg.scheduler.safety_task.rate_hz
+                                                         : findTask("safety")->rate_hz)),
+      saesm_(cfg.safety.saesm, cfg.robot),
+      follower_(cfg.safety.follower, cfg.robot),
+      body_(planning::BodyBox::of(cfg.robot, cfg.safety.saesm.obstacle_min_height_m)) {}
+
+std::optional<mapping::CellKey> SafetyController::sweepHits(const mapping::OccupancyMap& map,
+                                                            const Pose2& pose,
+                                                            const VelocityCommand& u,
+                                                            double margin_m) const {
+  if (std::abs(u.v_mps) < 1e-3 && std::abs(u.w_radps) < 1e-3) return std::nullopt;
+  // At least the time it takes to brake to a stop from this speed, and the distance covered.
+  const double stop_s = std::abs(u.v_mps) / cfg_.robot.linear_decel_mps2;
+  const double horizon = std::max(cfg_.safety.stop_lookahead_s, stop_s + 0.2);
+  const int steps = std::max(6, static_cast<int>(std::ceil(std::abs(u.v_mps) * horizon / 0.1)));
+  for (int k = 1; k <= steps; ++k) {
+    const double t = horizon * k / steps;
+    Pose2 q = pose;
+    const double yaw = pose.yaw + u.w_radps * t;
+    q.x += u.v_mps * t * std::cos(0.5 * (pose.yaw + yaw));
+    q.y += u.v_mps * t * std::sin(0.5 * (pose.yaw + yaw));
+    q.yaw = yaw;
+    auto hit = planning::bodyHitsOccupied(map, q, body_, margin_m, cfg_.safety.saesm.floor_z_m);
+    if (hit) return hit;
+  }
+  return std::nullopt;
+}
+
+void SafetyController::hold(TimeNs now, const std::string& why, SafetyStatus& st, bool emergency) {
+  st.hold = true;
+  st.stop = why;
+  RobotProfile braking = cfg_.robot;
+  if (emergency) {
+    braking.linear_accel_mps2 = cfg_.robot.linear_decel_mps2;
+    braking.angular_accel_radps2 *= 2.0;
+  }
+  st.cmd = control::limitCommand({now, 0, 0}, last_cmd_, braking, dt_s_);
+  if (why != last_stop_ && !why.empty()) events_.add(now, "safety", "stop: " + why);
+  last_stop_ = why;
+}
+
+SafetyStatus SafetyController::step(TimeNs now, const Odometry* o, const MapSnapshot* snap,
+                                    const planning::Plan* p, const TimeNs* scan_t) {
+  SafetyStatus st;
+  st.stamp = now;
+  st.state = saesm_.state();
+  st.recoveries = saesm_.recoveries();
+  if (!o || !snap || !snap->occupancy) {
+    hold(now, "waiting for odometry and a map", st, true);
+  } else if (now - o->stamp > static_cast<TimeNs>(cfg_.safety.odom_timeout_ms * 1e6)) {
+    hold(now, "odometry is " + std::to_string((now - o->stamp) / kNsPerMs) + " ms old", st, true);
+  } else if (!scan_t || now - *scan_t > static_cast<TimeNs>(cfg_.safety.lidar_timeout_ms * 1e6)) {
+    hold(now,
+         scan_t ? "LiDAR is " + std::to_string((now - *scan_t) / kNsPerMs) + " ms old"
+                : "no LiDAR scan yet",
+         st, true);
+  } else {
+    if (p && p->sequence != last_plan_seq_) {
+      saesm_.onPlan(*p);
+      last_plan_seq_ = p->sequence;
+    }
+    const Pose2 pose = toPose2(o->T_W_B);
+    planning::SaesmOutput out = saesm_.update(now, pose, *snap->occupancy);
+    for (const auto& e : out.events) {
+      events_.add(now, "safety",
+                  std::string(planning::toString(e.from)) + " -> " + planning::toString(e.to) +
+                      ": " + e.reason);
+    }
+    st.state = out.state;
+    st.recoveries = saesm_.recoveries();
+    st.exploration_complete = out.exploration_complete;
+    st.path = out.path;
+    st.reverse = out.reverse;
+    if (out.path != follower_.path() || out.reverse != follower_.reverse()) {
+      if (out.path.empty()) {
+        follower_.clear();
+      } else {
+        follower_.setPath(out.path, out.reverse);
+      }
+    }
+    if (out.hold || out.path.empty()) {
+      hold(now, "", st, false);
+    } else {
+      // Never faster than what stops the robot within the verified-free distance ahead.
+      const double a = cfg_.robot.linear_accel_mps2;
+      const double ahead = std::max(0.0, out.free_distance_m - out.progress_m);
+      double limit = std::min(cfg_.robot.linear_speed_max_mps,
+                              std::sqrt(2.0 * a * std::max(0.0, ahead - 0.05)));
+      limit = std::max(limit, cfg_.safety.unknown_speed_mps > 0
+                                  ? cfg_.safety.unknown_speed_mps
+                                  : 0.3 * cfg_.robot.linear_speed_min_mps);
+      // Slow (the profile's tight-place speed) when anything occupied is near the body.
+      if (planning::bodyHitsOccupied(*snap->occupancy, pose, body_, cfg_.safety.slow_margin_m,
+                                     cfg_.safety.saesm.floor_z_m)) {
+        limit = std::min(limit, cfg_.robot.linear_speed_min_mps);
+      }
+      const control::FollowResult fr = follower_.step(pose, last_cmd_, dt_s_, limit);
+      st.cmd = fr.cmd;
+      st.hold = false;
+      // Last resort: the body, a margin larger, along the commanded motion must not meet an
+      // occupied cell of the newest map.
+      // Already within the margin (e.g. after a corner cut): only contact blocks, so the robot
+      // can move away.
+      const bool inside =
+          planning::bodyHitsOccupied(*snap->occupancy, pose, body_, cfg_.safety.stop_margin_m,
+                                     cfg_.safety.saesm.floor_z_m)
+              .has_value();
+      const double margin = inside ? 0.0 : cfg_.safety.stop_margin_m;
+      const auto hit = sweepHits(*snap->occupancy, pose, st.cmd, margin);
+      if (hit) {
+        // Turning on the spot towards the path may still be clear: the follower realigns.
+        const VelocityCommand turn{now, 0.0, st.cmd.w_radps};
+        if (std::abs(turn.w_radps) > 1e-3 && !sweepHits(*snap->occupancy, pose, turn, margin)) {
+          st.cmd = control::limitCommand(turn, last_cmd_, cfg_.robot, dt_s_);
+        } else {
+          const Vec3 w = snap->occupancy->centerOf(*hit);
+          char b[128];
+          std::snprintf(b, sizeof b, "obstacle at (%.2f, %.2f, %.2f) within the safe distance",
+                        w.x(), w.y(), w.z());
+          hold(now, b, st, true);
+          if (blocked_since_ < 0) blocked_since_ = now;
+          if (now - blocked_since_ > static_cast<TimeNs>(cfg_.safety.blocked_replan_s * 1e9)) {
+            for (const auto& e : saesm_.pathBlocked(now, b, *snap->occupancy, pose)) {
+              events_.add(now, "safety",
+                          std::string(planning::toString(e.from)) + " -> " +
+                              planning::toString(e.to) + ": " + e.reason);
+            }
+            follower_.clear();
+            blocked_since_ = -1;
+          }
+        }
+      } else {
+        blocked_since_ = -1;
+        last_stop_.clear();
+      }
+    }
+  }
+  last_cmd_ = st.cmd;
+  return st;
+}
+
+}  // namespace vantage

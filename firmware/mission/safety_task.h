@@ -1,0 +1,51 @@
+// The safety task's logic (100 Hz): it owns the SAESM state (§IV-E), turns the path into
+// velocity commands with the follower, and stops the robot when the sensors are stale or the
+// body would meet an obstacle. Plain inputs in, a command out: testable without a scheduler.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "core/control/path_follower.h"
+#include "core/planning/footprint.h"
+#include "core/planning/plan.h"
+#include "core/planning/saesm.h"
+#include "firmware/mission/events.h"
+#include "firmware/mission/mission_state.h"
+#include "firmware/mission/pipeline.h"
+#include "firmware/settings.h"
+
+namespace vantage {
+
+class SafetyController {
+ public:
+  SafetyController(const VantageConfig& cfg, EventLog& events);
+
+  // One control step at `now` (every 1/rate_hz). Null inputs mean "none yet".
+  SafetyStatus step(TimeNs now, const Odometry* odom, const MapSnapshot* map,
+                    const planning::Plan* plan, const TimeNs* last_scan_time);
+
+  std::size_t recoveries() const { return saesm_.recoveries(); }
+  planning::SaesmState state() const { return saesm_.state(); }
+
+ private:
+  std::optional<mapping::CellKey> sweepHits(const mapping::OccupancyMap& map, const Pose2& pose,
+                                            const VelocityCommand& u, double margin_m) const;
+  // Brakes to a stop: with the profile's deceleration, or the emergency one for a fault or an
+  // obstacle.
+  void hold(TimeNs now, const std::string& why, SafetyStatus& st, bool emergency);
+
+  const VantageConfig& cfg_;
+  EventLog& events_;
+  double dt_s_;
+  planning::Saesm saesm_;
+  control::PathFollower follower_;
+  planning::BodyBox body_;
+  std::uint64_t last_plan_seq_ = 0;
+  VelocityCommand last_cmd_;
+  std::string last_stop_;
+  TimeNs blocked_since_ = -1;
+};
+
+}  // namespace vantage
