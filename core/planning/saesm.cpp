@@ -63,6 +63,7 @@ void Saesm::transition(SaesmState to, TimeNs now, std::string reason, SaesmOutpu
   if (to == SaesmState::Recovering && state_ != SaesmState::Recovering) ++recoveries_;
   state_ = to;
   stalled_since_ = -1;
+  reject_reported_ = false;
 }
 
 void Saesm::recordTrail(const Vec2& p) {
@@ -76,6 +77,7 @@ void Saesm::recordTrail(const Vec2& p) {
 void Saesm::buildCorridor(Corridor& c, const std::vector<Vec2>& path,
                           const mapping::OccupancyMap& map, const Pose2& robot, bool turns) {
   const double res = map.resolution();
+  res_ = res;
   band_lo_ =
       static_cast<int>(std::ceil((config_.floor_z_m + config_.obstacle_min_height_m) / res - 1e-6));
   band_hi_ = std::max(
@@ -234,7 +236,7 @@ bool Saesm::backwardCheck(const Corridor& c, double progress, double* occupied_s
   for (const Column* col : c.backward) {
     if (col->s > end + 1e-6) continue;
     if (col->s < progress - 1e-6) break;
-    if (col->occupied > 0) occ = col->s;
+    if (col->occupied > 0 && !col->tolerated) occ = col->s;
     if (!columnFree(*col)) unverified = col->s;
   }
   if (occupied_s) *occupied_s = occ;
@@ -244,8 +246,6 @@ bool Saesm::backwardCheck(const Corridor& c, double progress, double* occupied_s
 
 bool Saesm::acceptPlan(const Plan& plan, const mapping::OccupancyMap& map, const Pose2& robot,
                        TimeNs now, SaesmOutput& out) {
-  (void)now;
-  (void)out;
   if (plan.status != PlanStatus::Path || plan.path.size() < 2) return false;
   const Vec2 r(robot.x, robot.y);
   if ((plan.path.front().p - r).norm() > config_.max_plan_offset_m) return false;  // stale
@@ -254,10 +254,41 @@ bool Saesm::acceptPlan(const Plan& plan, const mapping::OccupancyMap& map, const
   for (std::size_t i = 1; i < plan.path.size(); ++i) pts.push_back(plan.path[i].p);
   Corridor c;
   buildCorridor(c, pts, map, robot);
+  tolerateMarginAtStart(c, robot);
   double occ = 0.0;
-  if (!backwardCheck(c, 0.0, &occ, nullptr)) return false;
+  if (!backwardCheck(c, 0.0, &occ, nullptr)) {
+    ++rejected_plans_;
+    // Said once per state, so that a robot that keeps refusing plans is visible in the log.
+    if (!reject_reported_ && state_ != SaesmState::Executing) {
+      reject_reported_ = true;
+      out.events.push_back(SaesmEvent{
+          now, state_, state_,
+          fmt("plan refused: occupied cell within the safe margin %.1f m along it", occ)});
+    }
+    return false;
+  }
   corridor_ = std::move(c);
   return true;
+}
+
+void Saesm::tolerateMarginAtStart(Corridor& c, const Pose2& robot) const {
+  if (c.path.size() < 2) return;
+  const Vec2 r(robot.x, robot.y);
+  const Vec2 d0 = c.path[1] - c.path[0];
+  const Vec2 u =
+      d0.norm() > 1e-9 ? Vec2(d0.normalized()) : Vec2(std::cos(robot.yaw), std::sin(robot.yaw));
+  const double cy = std::cos(robot.yaw), sy = std::sin(robot.yaw);
+  const double hl = 0.5 * robot_.length_m, hw = 0.5 * robot_.width_m, m = config_.safe_distance_m;
+  for (auto& [key, col] : c.columns) {
+    if (col.occupied == 0) continue;
+    const Vec2 q = columnCenter(key) - r;
+    const double lx = q.x() * cy + q.y() * sy, ly = -q.x() * sy + q.y() * cy;
+    const bool in_margin = std::abs(lx) <= hl + m + 1e-9 && std::abs(ly) <= hw + m + 1e-9;
+    const bool in_body = std::abs(lx) < hl && std::abs(ly) < hw;
+    // Not ahead: the motion does not close in on it (beside or behind the robot).
+    const bool ahead = q.dot(u) > 0.3 * q.norm();
+    if (in_margin && !in_body && !ahead) col.tolerated = true;
+  }
 }
 
 void Saesm::startRecovery(const mapping::OccupancyMap& map, const Pose2& pose) {

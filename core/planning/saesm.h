@@ -102,6 +102,7 @@ class Saesm {
 
   SaesmState state() const { return state_; }
   std::size_t recoveries() const { return recoveries_; }
+  std::size_t rejectedPlans() const { return rejected_plans_; }
   const std::deque<Vec2>& trail() const { return trail_; }
 
  private:
@@ -111,7 +112,10 @@ class Saesm {
     double s = 0.0;
     int occupied = 0;
     int free = 0;
-    bool driven = false;  // under the robot or already driven over: free by evidence
+    bool driven = false;     // under the robot or already driven over: free by evidence
+    bool tolerated = false;  // occupied, already within the robot's safe margin (not its body)
+                             // where the plan was accepted, and not ahead of the motion: the
+                             // plan leads away from it (the safety task's contact check guards)
   };
   struct Corridor {
     std::vector<Vec2> path;
@@ -137,18 +141,28 @@ class Saesm {
   bool acceptPlan(const Plan& plan, const mapping::OccupancyMap& map, const Pose2& robot,
                   TimeNs now, SaesmOutput& out);
   void recordTrail(const Vec2& p);
+  // Marks the corridor's occupied columns the robot is already within the safe margin of, and
+  // that the path's first segment does not head towards (see Column::tolerated).
+  void tolerateMarginAtStart(Corridor& c, const Pose2& robot) const;
   void startRecovery(const mapping::OccupancyMap& map, const Pose2& robot);
   std::uint64_t columnKey(int x, int y) const {
     return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(x)) << 32) |
            static_cast<std::uint32_t>(y);
   }
+  Vec2 columnCenter(std::uint64_t key) const {
+    const int x = static_cast<int>(static_cast<std::int32_t>(key >> 32));
+    const int y = static_cast<int>(static_cast<std::int32_t>(key & 0xffffffffu));
+    return Vec2((x + 0.5) * res_, (y + 0.5) * res_);
+  }
   bool columnFree(const Column& col) const {
+    if (col.tolerated) return true;
     return col.occupied == 0 && (col.driven || col.free >= min_free_cells_);
   }
 
   SaesmConfig config_;
   RobotProfile robot_;
   int band_lo_ = 0, band_hi_ = 0, min_free_cells_ = 1;
+  double res_ = 0.1;      // the map's resolution: a column's edge
   double front_m_ = 0.5;  // half body length + margin: how far the body reaches ahead
   SaesmState state_ = SaesmState::Exploring;
   bool has_plan_ = false;
@@ -163,6 +177,8 @@ class Saesm {
   bool has_start_ = false;
   Vec2 start_ = Vec2::Zero();
   std::size_t recoveries_ = 0;
+  std::size_t rejected_plans_ = 0;
+  bool reject_reported_ = false;  // a refused plan was logged since the last transition
   std::vector<mapping::CellChange> changes_;
 };
 
