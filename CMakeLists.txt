@@ -69,3 +69,13 @@ if(VANTAGE_BUILD_TESTS OR VANTAGE_BUILD_BENCH)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# `cmake --install build --prefix /opt/vantage`: the programs, the shipped configuration and
+# the systemd unit (copied into /etc/systemd/system by the operator, see README).
+install(TARGETS vantage vantage-ouster vantage-atsp RUNTIME DESTINATION bin)
+if(TARGET vantage-sim)
+  install(TARGETS vantage-sim RUNTIME DESTINATION bin)
+endif()
+install(DIRECTORY config/ DESTINATION share/vantage/config)
+install(FILES firmware/systemd/vantage.service DESTINATION share/vantage/systemd)
+install(FILES README.md LICENSE DESTINATION .)

@@ -22,7 +22,6 @@ struct MissionSettings {
   std::string name = "mission";
   std::string platform = "sim";  // sim (lockstep, in-process simulator) | hil | robot
   double max_mission_time_s = 1800;
-  bool return_to_start = false;
 
   template <class V>
   void visit(V& v) {
@@ -31,7 +30,6 @@ struct MissionSettings {
             cfg::Choices{"sim", "hil", "robot"});
     v.field("max_mission_time_s", max_mission_time_s, "the mission fails after this long",
             cfg::Range{1, 86400}, "s");
-    v.field("return_to_start", return_to_start, "drive back to the start when complete");
   }
 };
 

@@ -882,13 +882,6 @@ void OccupancyMap::states(std::span<const CellKey> keys, std::span<Occupancy> ou
 }
 
 void OccupancyMap::writeBinaryOctomap(std::ostream& out) const {
-  // OctoMap reports progress on std::cout (" done."); a library must not write to stdout.
-  std::ostringstream chatter;
-  std::streambuf* const cout_buf = std::cout.rdbuf(chatter.rdbuf());
-  struct Restore {
-    std::streambuf* buf;
-    ~Restore() { std::cout.rdbuf(buf); }
-  } restore{cout_buf};
   const Impl& m = *impl_;
   octomap::OcTree tree(m.res);
   tree.setProbHit(m.config.prob_hit);
@@ -910,7 +903,16 @@ void OccupancyMap::writeBinaryOctomap(std::ostream& out) const {
   tree.updateInnerOccupancy();
   tree.toMaxLikelihood();
   tree.prune();
-  tree.writeBinaryConst(out);
+  // OctoMap's writeBinaryConst() writes this header and then the data, but reports " done." on
+  // stderr from inside the library (checkpoints would litter the log); same bytes, no chatter.
+  out << "# Octomap OcTree binary file\n";
+  out << "# (feel free to add / change comments, but leave the first line as it is!)\n";
+  out << "id " << tree.getTreeType() << "\n";
+  out << "size " << tree.size() << "\n";
+  out << "res " << tree.getResolution() << "\n";
+  out << "data\n";
+  tree.writeBinaryData(out);
+  if (!out.good()) throw std::runtime_error("occupancy map: writing the OctoMap stream failed");
 }
 
 // ---------------------------------------------------------------------------------------------

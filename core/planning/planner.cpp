@@ -17,7 +17,9 @@ GridFootprint footprintOf(const RobotProfile& r, double safe) {
   f.body_height_m = r.height_m;
   f.body_radius_m = 0.5 * r.width_m + safe;
   f.turn_radius_m = std::hypot(0.5 * r.length_m, 0.5 * r.width_m) + safe;
-  f.contact_radius_m = safe;
+  // Leaving a tight spot the body may come closer than the safe distance, never into contact:
+  // the centre line keeps the body's half-width (the safety task checks the full box).
+  f.contact_radius_m = std::max(safe, 0.5 * r.width_m);
   return f;
 }
 

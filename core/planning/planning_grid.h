@@ -78,9 +78,9 @@ struct GridConfig {
 // The robot as the grid sees it: the body band and the clearance radii of the three checks.
 struct GridFootprint {
   double body_height_m = 0.7;
-  double body_radius_m = 0.4;     // inscribed half-width + safe distance: edges (driving straight)
-  double turn_radius_m = 0.68;    // circumscribed radius + safe distance: nodes (turning)
-  double contact_radius_m = 0.1;  // safe distance only: leaving a tight spot
+  double body_radius_m = 0.4;      // inscribed half-width + safe distance: edges (driving straight)
+  double turn_radius_m = 0.68;     // circumscribed radius + safe distance: nodes (turning)
+  double contact_radius_m = 0.25;  // half the body width: leaving a tight spot
 };
 
 enum class Clearance : int { Body = 0, Turn = 1, Contact = 2 };

@@ -75,7 +75,9 @@ void Saesm::recordTrail(const Vec2& p) {
 }
 
 void Saesm::buildCorridor(Corridor& c, const std::vector<Vec2>& path,
-                          const mapping::OccupancyMap& map, const Pose2& robot, bool turns) {
+                          const mapping::OccupancyMap& map, const Pose2& robot, bool turns,
+                          double margin_m) {
+  if (margin_m < 0.0) margin_m = config_.safe_distance_m;
   const double res = map.resolution();
   res_ = res;
   band_lo_ =
@@ -94,10 +96,9 @@ void Saesm::buildCorridor(Corridor& c, const std::vector<Vec2>& path,
     c.s[i] = c.s[i - 1] + (path[i] - path[i - 1]).norm();
   // Columns count by their centres; the planner inflates by a cell more than these, so that a
   // path it found clear is clear here too.
-  const double half_w = 0.5 * robot_.width_m + config_.safe_distance_m;
-  const double front = front_m_;
-  const double turn =
-      std::hypot(0.5 * robot_.length_m, 0.5 * robot_.width_m) + config_.safe_distance_m;
+  const double half_w = 0.5 * robot_.width_m + margin_m;
+  const double front = front_m_ - config_.safe_distance_m + margin_m;
+  const double turn = std::hypot(0.5 * robot_.length_m, 0.5 * robot_.width_m) + margin_m;
   auto add = [&](int x, int y, double s) {
     auto [it, inserted] = c.columns.try_emplace(columnKey(x, y));
     if (inserted || s < it->second.s) it->second.s = s;
@@ -307,7 +308,9 @@ void Saesm::startRecovery(const mapping::OccupancyMap& map, const Pose2& pose) {
   }
   // Keep the point reached as the trail's newest so that the trail stays connected.
   if (back.size() >= 2) trail_.push_back(back.back());
-  buildCorridor(corridor_, back, map, pose, /*turns=*/false);
+  // The robot drove this way, so the body fitted: the retrace is checked against the body
+  // itself, not the safe margin (a low obstacle seen late beside the trail must not trap it).
+  buildCorridor(corridor_, back, map, pose, /*turns=*/false, /*margin_m=*/0.0);
   for (auto& [key, col] : corridor_.columns) col.driven = true;  // all of it was driven
   recovery_start_progress_ = 0.0;
 }

@@ -127,10 +127,11 @@ class Saesm {
   };
 
   void transition(SaesmState to, TimeNs now, std::string reason, SaesmOutput& out);
+  // `margin_m`: around the body (< 0: the safe distance).
   // `turns`: the robot turns on the spot at the path's vertices (a planned path), as opposed to
   // a driven trail whose vertices it rounded smoothly.
   void buildCorridor(Corridor& c, const std::vector<Vec2>& path, const mapping::OccupancyMap& map,
-                     const Pose2& robot, bool turns = true);
+                     const Pose2& robot, bool turns = true, double margin_m = -1.0);
   void syncCorridor(Corridor& c, const mapping::OccupancyMap& map);
   double progressOn(const Corridor& c, const Vec2& p) const;
   // Backward check: walks the columns from the path's end towards the robot; returns false and

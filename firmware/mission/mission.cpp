@@ -2,12 +2,17 @@
 
 #include <spdlog/spdlog.h>
 #include <unistd.h>
+#include <nlohmann/json.hpp>
 
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <mutex>
+#include <optional>
 #include <thread>
 
 #include "core/control/path_follower.h"
@@ -21,11 +26,17 @@
 #include "firmware/mission/pipeline.h"
 #include "firmware/mission/platform_io.h"
 #include "firmware/mission/safety_task.h"
+#include "firmware/output/atomic_file.h"
 #include "firmware/task_table.h"
 #include "firmware/watchdog.h"
 #include "scheduler/scheduler.h"
 
 namespace vantage {
+namespace {
+std::atomic<int> g_stop_signal{0};
+extern "C" void onStopSignal(int sig) { g_stop_signal.store(sig); }
+}  // namespace
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -88,6 +99,23 @@ struct Mission::Impl {
   TimeNs last_odom_stamp = -1;
   std::uint64_t odom_rejected = 0;
   std::vector<TrajectoryRow> trajectory;  // status task
+
+  // Checkpoints: every output.checkpoint_period_s the status task hands the log, trajectory
+  // and newest map snapshot to this writer thread, which rewrites them atomically (so a kill -9
+  // or power loss leaves the last checkpoint, never a torn file).
+  struct Checkpoint {
+    TimeNs t = 0;
+    std::string events, trajectory_csv, summary;
+    std::shared_ptr<const mapping::OccupancyMap> occupancy;
+  };
+  std::mutex ck_mutex;
+  std::condition_variable ck_cv;
+  std::optional<Checkpoint> ck_pending;
+  bool ck_quit = false;
+  std::thread ck_thread;
+  TimeNs last_checkpoint = 0;
+  void checkpointWriter();
+  void stopCheckpoints();
   double path_length_m = 0;
   bool have_prev_pose = false;
   Vec3 prev_pose = Vec3::Zero();
@@ -141,6 +169,14 @@ void Mission::Impl::setupSim() {
 
 MissionResult Mission::run() {
   Impl& m = *impl_;
+  // SIGINT (Ctrl-C) and SIGTERM (systemctl stop) abort the mission cleanly: the status task
+  // sees the flag, the run stops and every output is written. A second signal kills at once.
+  struct sigaction sa {};
+  sa.sa_handler = onStopSignal;
+  sa.sa_flags = static_cast<int>(SA_RESETHAND);
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
   VantageConfig& cfg = m.cfg;
   const bool simulated = cfg.mission.platform == "sim";
   fs::create_directories(m.out_dir);
@@ -227,7 +263,9 @@ MissionResult Mission::run() {
   m.mission_state = "exploring";
   const TimeNs until = m.opt.duration_s > 0 ? fromSec(m.opt.duration_s)
                                             : fromSec(cfg.mission.max_mission_time_s) + kNsPerSec;
+  if (cfg.output.checkpoint_period_s > 0) m.ck_thread = std::thread([&m] { m.checkpointWriter(); });
   const std::string reason = s.run(until);
+  m.stopCheckpoints();
   const TimeNs end = s.now();
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
@@ -507,6 +545,35 @@ void Mission::Impl::taskStatus(sched::TickContext& c, sched::Scheduler& s) {
     pr.map_completeness = obs > 0 && known ? double(*known) / double(obs) : 0.0;
   }
   progress.write(pr);
+  const double ck_period = cfg.output.checkpoint_period_s;
+  if (ck_period > 0 && c.now - last_checkpoint >= fromSec(ck_period)) {
+    last_checkpoint = c.now;
+    Checkpoint ck;
+    ck.t = c.now;
+    ck.events = events.text();
+    ck.trajectory_csv = trajectoryCsv(trajectory);
+    ck.occupancy = snap ? snap->occupancy : nullptr;
+    nlohmann::json j;
+    j["scene"] = cfg.sim.scene;
+    j["planner"] = cfg.planning.planner;
+    j["seed"] = cfg.seed;
+    j["status"] = "running";
+    j["failure"] = nullptr;
+    j["checkpoint_t_s"] = toSec(c.now);
+    j["path_length_m"] = pr.path_length_m;
+    j["map_completeness"] = pr.map_completeness;
+    j["vp_completeness"] = pr.vp_completeness;
+    j["vp_expected"] = pr.vp_expected;
+    j["vp_observed"] = pr.vp_observed;
+    j["collisions"] = pr.collisions;
+    j["recoveries"] = pr.recoveries;
+    ck.summary = j.dump(2) + "\n";
+    {
+      std::lock_guard<std::mutex> lk(ck_mutex);
+      ck_pending = std::move(ck);  // a checkpoint still waiting is superseded
+    }
+    ck_cv.notify_one();
+  }
   std::vector<std::string> commands;
   if (io) {
     io->publish(pr, st.get());
@@ -514,6 +581,11 @@ void Mission::Impl::taskStatus(sched::TickContext& c, sched::Scheduler& s) {
   }
 
   if (mission_state != "exploring") return;
+  if (const int sig = g_stop_signal.load()) {
+    mission_state = "aborted";
+    failure = std::string(sig == SIGINT ? "SIGINT" : "SIGTERM") +
+              " received: the maps so far are written";
+  }
   for (const auto& command : commands) {
     if (command == "abort") {
       mission_state = "aborted";
@@ -545,6 +617,42 @@ void Mission::Impl::taskStatus(sched::TickContext& c, sched::Scheduler& s) {
     c.requestStop(mission_state);
   }
   (void)s;
+}
+
+void Mission::Impl::checkpointWriter() {
+  for (;;) {
+    Checkpoint ck;
+    {
+      std::unique_lock<std::mutex> lk(ck_mutex);
+      ck_cv.wait(lk, [&] { return ck_pending.has_value() || ck_quit; });
+      if (!ck_pending) return;
+      ck = std::move(*ck_pending);
+      ck_pending.reset();
+    }
+    try {
+      const fs::path dir(out_dir);
+      out::writeFileAtomic((dir / "events.log").string(), std::string_view(ck.events));
+      out::writeFileAtomic((dir / "trajectory.csv").string(), std::string_view(ck.trajectory_csv));
+      if (ck.occupancy) {
+        out::writeFileAtomic((dir / "occupancy.bt").string(),
+                             [&](std::ostream& o) { ck.occupancy->writeBinaryOctomap(o); });
+      }
+      out::writeFileAtomic((dir / "summary.json").string(), std::string_view(ck.summary));
+    } catch (const std::exception& e) {
+      // A full disk must not stop the robot; the next checkpoint tries again.
+      spdlog::warn("checkpoint at t={:.1f} s not written: {}", toSec(ck.t), e.what());
+    }
+  }
+}
+
+void Mission::Impl::stopCheckpoints() {
+  {
+    std::lock_guard<std::mutex> lk(ck_mutex);
+    ck_quit = true;
+    ck_pending.reset();
+  }
+  ck_cv.notify_all();
+  if (ck_thread.joinable()) ck_thread.join();
 }
 
 void Mission::Impl::taskWatchdog(sched::TickContext& c, sched::Scheduler& s) {

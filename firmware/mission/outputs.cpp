@@ -46,8 +46,8 @@ void writeImage(const std::string& path, const cv::Mat& img, const std::string& 
   std::vector<int> params;
   if (ext == ".jpg") params = {cv::IMWRITE_JPEG_QUALITY, 90};
   if (!cv::imencode(ext, img, buf, params)) throw std::runtime_error("cannot encode " + path);
-  out::writeFileAtomic(path, std::string_view(reinterpret_cast<const char*>(buf.data()),
-                                              buf.size()));
+  out::writeFileAtomic(path,
+                       std::string_view(reinterpret_cast<const char*>(buf.data()), buf.size()));
 }
 
 // Plan view: free / occupied / unknown columns in the body's height band, the driven path

@@ -22,8 +22,8 @@ void MappingPipeline::addOdometry(const Odometry& odom) {
 void MappingPipeline::addScan(const LidarScan& scan) {
   ++counters_.scans;
   if (!scan.complete) ++counters_.incomplete_scans;
-  auto reg = std::make_shared<mapping::RegisteredScan>(mapping::registerScan(
-      scan, poses_, T_B_S_, settings_.occupancy.min_range_m, 60 * kNsPerMs));
+  auto reg = std::make_shared<mapping::RegisteredScan>(
+      mapping::registerScan(scan, poses_, T_B_S_, settings_.occupancy.min_range_m, 60 * kNsPerMs));
   counters_.columns_without_pose += reg->columns_without_pose;
   counters_.points += reg->size();
   if (!reg->empty()) {

@@ -47,8 +47,36 @@ void SafetyController::hold(TimeNs now, const std::string& why, SafetyStatus& st
     braking.angular_accel_radps2 *= 2.0;
   }
   st.cmd = control::limitCommand({now, 0, 0}, last_cmd_, braking, dt_s_);
-  if (why != last_stop_ && !why.empty()) events_.add(now, "safety", "stop: " + why);
-  last_stop_ = why;
+  // Each distinct stop once, the same one again at most every 5 s.
+  if (!why.empty() && (why != last_stop_ || now - last_stop_logged_ > 5 * kNsPerSec)) {
+    events_.add(now, "safety", "stop: " + why);
+    last_stop_ = why;
+    last_stop_logged_ = now;
+  }
+}
+
+std::optional<VelocityCommand> SafetyController::escape(const mapping::OccupancyMap& map,
+                                                        const Pose2& pose, const Vec3& hit,
+                                                        double margin_m, TimeNs now) const {
+  const double v = 0.5 * cfg_.robot.linear_speed_min_mps;
+  const double w = 0.5 * cfg_.robot.angular_speed_min_radps;
+  const VelocityCommand cands[] = {{now, v, 0},  {now, -v, 0},  {now, v, w}, {now, v, -w},
+                                   {now, -v, w}, {now, -v, -w}, {now, 0, w}, {now, 0, -w}};
+  std::optional<VelocityCommand> best;
+  double best_d = -1.0;
+  for (const VelocityCommand& u : cands) {
+    if (sweepHits(map, pose, u, margin_m)) continue;
+    // Where the body's centre is after a second of it, and how far that is from the obstacle.
+    const double yaw = pose.yaw + u.w_radps;
+    const Vec2 c(pose.x + u.v_mps * std::cos(0.5 * (pose.yaw + yaw)),
+                 pose.y + u.v_mps * std::sin(0.5 * (pose.yaw + yaw)));
+    const double d = (c - Vec2(hit.x(), hit.y())).norm();
+    if (d > best_d + 1e-9) {
+      best_d = d;
+      best = u;
+    }
+  }
+  return best;
 }
 
 SafetyStatus SafetyController::step(TimeNs now, const Odometry* o, const MapSnapshot* snap,
@@ -119,11 +147,33 @@ SafetyStatus SafetyController::step(TimeNs now, const Odometry* o, const MapSnap
               .has_value();
       const double margin = inside ? 0.0 : cfg_.safety.stop_margin_m;
       const auto hit = sweepHits(*snap->occupancy, pose, st.cmd, margin);
-      if (hit) {
+      // An escape under way continues while its sweep stays clear.
+      if (now < escape_until_ && !sweepHits(*snap->occupancy, pose, escape_cmd_, margin)) {
+        st.cmd = control::limitCommand({now, escape_cmd_.v_mps, escape_cmd_.w_radps}, last_cmd_,
+                                       cfg_.robot, dt_s_);
+      } else if (hit) {
+        escape_until_ = -1;
         // Turning on the spot towards the path may still be clear: the follower realigns.
         const VelocityCommand turn{now, 0.0, st.cmd.w_radps};
+        const Vec3 hit_w = snap->occupancy->centerOf(*hit);
+        std::optional<VelocityCommand> esc;
         if (std::abs(turn.w_radps) > 1e-3 && !sweepHits(*snap->occupancy, pose, turn, margin)) {
           st.cmd = control::limitCommand(turn, last_cmd_, cfg_.robot, dt_s_);
+        } else if ((esc = escape(*snap->occupancy, pose, hit_w, margin, now))) {
+          // Boxed in: move a little away from the obstacle, then the follower tries again.
+          escape_cmd_ = *esc;
+          escape_until_ = now + static_cast<TimeNs>(0.8 * kNsPerSec);
+          char b[160];
+          std::snprintf(b, sizeof b,
+                        "obstacle at (%.2f, %.2f, %.2f) blocks the motion: escaping with v %.2f "
+                        "m/s, w %.2f rad/s",
+                        hit_w.x(), hit_w.y(), hit_w.z(), esc->v_mps, esc->w_radps);
+          if (std::string(b) != last_stop_ || now - last_stop_logged_ > 5 * kNsPerSec) {
+            events_.add(now, "safety", b);
+            last_stop_ = b;
+            last_stop_logged_ = now;
+          }
+          st.cmd = control::limitCommand(*esc, last_cmd_, cfg_.robot, dt_s_);
         } else {
           const Vec3 w = snap->occupancy->centerOf(*hit);
           char b[128];
@@ -143,7 +193,6 @@ SafetyStatus SafetyController::step(TimeNs now, const Odometry* o, const MapSnap
         }
       } else {
         blocked_since_ = -1;
-        last_stop_.clear();
       }
     }
   }

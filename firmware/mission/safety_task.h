@@ -35,6 +35,11 @@ class SafetyController {
   // Brakes to a stop: with the profile's deceleration, or the emergency one for a fault or an
   // obstacle.
   void hold(TimeNs now, const std::string& why, SafetyStatus& st, bool emergency);
+  // Boxed in where the follower's motion (and turning on the spot) would meet `hit`: the
+  // slow motion among a few candidates (forward, back, arcs, the other turn) whose sweep is
+  // clear and that takes the body farthest from it; none clear → nullopt.
+  std::optional<VelocityCommand> escape(const mapping::OccupancyMap& map, const Pose2& pose,
+                                        const Vec3& hit, double margin_m, TimeNs now) const;
 
   const VantageConfig& cfg_;
   EventLog& events_;
@@ -45,7 +50,10 @@ class SafetyController {
   std::uint64_t last_plan_seq_ = 0;
   VelocityCommand last_cmd_;
   std::string last_stop_;
+  TimeNs last_stop_logged_ = -1;
   TimeNs blocked_since_ = -1;
+  VelocityCommand escape_cmd_;  // the escape being driven, until escape_until_
+  TimeNs escape_until_ = -1;
 };
 
 }  // namespace vantage

@@ -1,0 +1,96 @@
+#!/usr/bin/env python3
+"""A mission survives being stopped: SIGTERM (systemctl stop) aborts cleanly with every output
+written; kill -9 leaves the last checkpoint — whole files that parse, never torn ones."""
+
+import argparse
+import json
+import pathlib
+import shutil
+import signal
+import subprocess
+import sys
+import time
+
+
+def wait_for(pred, timeout_s):
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout_s:
+        if pred():
+            return True
+        time.sleep(0.2)
+    return False
+
+
+def start(args, out, extra):
+    cmd = [args.vantage, "--config", args.config, "--out", str(out), "--quiet",
+           "--set", "output.checkpoint_period_s=2"] + extra
+    log = open(str(out) + ".log", "w")
+    return subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT)
+
+
+def checkpoint_ok(out):
+    s = out / "summary.json"
+    if not s.exists():
+        return False
+    try:
+        j = json.loads(s.read_text())
+    except json.JSONDecodeError:
+        return False
+    return j.get("status") == "running" and j.get("checkpoint_t_s", 0) >= 4
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--vantage", required=True)
+    ap.add_argument("--config", required=True)
+    ap.add_argument("--work", required=True)
+    args = ap.parse_args()
+    work = pathlib.Path(args.work)
+    shutil.rmtree(work, ignore_errors=True)
+    work.mkdir(parents=True)
+    failures = []
+
+    # SIGTERM: a clean abort.
+    out = work / "term"
+    p = start(args, out, [])
+    if not wait_for(lambda: checkpoint_ok(out), 300):
+        failures.append("SIGTERM run: no checkpoint within 300 s")
+    p.send_signal(signal.SIGTERM)
+    rc = p.wait(timeout=300)
+    s = json.loads((out / "summary.json").read_text())
+    print(f"SIGTERM: exit {rc}, status {s['status']}, failure {s['failure']}")
+    if rc != 1 or s["status"] != "aborted" or "SIGTERM" not in (s["failure"] or ""):
+        failures.append(f"SIGTERM run: exit {rc}, status {s['status']}, failure {s['failure']}")
+    for f in ("report.html", "occupancy.bt", "background.ply", "trajectory.csv", "events.log"):
+        if not (out / f).exists():
+            failures.append(f"SIGTERM run: {f} missing")
+
+    # kill -9: the last checkpoint is whole.
+    out = work / "kill"
+    p = start(args, out, [])
+    if not wait_for(lambda: checkpoint_ok(out), 300):
+        failures.append("kill -9 run: no checkpoint within 300 s")
+    time.sleep(1.0)  # likely mid-way through the next checkpoint
+    p.kill()
+    p.wait()
+    try:
+        j = json.loads((out / "summary.json").read_text())
+        print(f"kill -9: checkpoint at t={j['checkpoint_t_s']} s, map {j['map_completeness']:.3f}")
+    except Exception as e:  # noqa: BLE001
+        failures.append(f"kill -9: summary.json does not parse: {e}")
+    bt = (out / "occupancy.bt").read_bytes() if (out / "occupancy.bt").exists() else b""
+    if not bt.startswith(b"# Octomap OcTree binary file") or b"\ndata\n" not in bt:
+        failures.append("kill -9: occupancy.bt is missing or not a whole OctoMap file")
+    rows = (out / "trajectory.csv").read_text().splitlines() if (out / "trajectory.csv").exists() else []
+    if len(rows) < 10 or any(len(r.split(",")) != len(rows[0].split(",")) for r in rows):
+        failures.append("kill -9: trajectory.csv missing, short or torn")
+    leftovers = [str(f) for f in out.rglob("*") if ".tmp" in f.name]
+    if leftovers:
+        print("note: temporary files of the interrupted write remain:", leftovers)
+    for f in failures:
+        print("FAIL:", f)
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

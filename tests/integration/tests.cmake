@@ -1,0 +1,16 @@
+# End-to-end: the construction mission (Spot, 5 m grid, 3.5 m range) run twice at once through
+# the whole process — simulator packets through the Ouster decoder, fusion, object models,
+# planner, safety task — checked against the acceptance figures and for determinism.
+add_test(NAME mission_construction
+         COMMAND python3 ${CMAKE_CURRENT_LIST_DIR}/mission_test.py --vantage $<TARGET_FILE:vantage>
+                 --config ${PROJECT_SOURCE_DIR}/config/missions/construction.yaml
+                 --work ${CMAKE_BINARY_DIR}/mission_construction)
+set_tests_properties(mission_construction PROPERTIES TIMEOUT 1200 LABELS mission)
+
+# Stopped from outside: SIGTERM aborts with every output written, kill -9 leaves whole files.
+add_test(NAME mission_signals
+         COMMAND python3 ${CMAKE_CURRENT_LIST_DIR}/mission_signals_test.py
+                 --vantage $<TARGET_FILE:vantage>
+                 --config ${PROJECT_SOURCE_DIR}/config/missions/construction.yaml
+                 --work ${CMAKE_BINARY_DIR}/mission_signals)
+set_tests_properties(mission_signals PROPERTIES TIMEOUT 900 LABELS mission)
