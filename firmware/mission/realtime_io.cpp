@@ -1,12 +1,482 @@
-#include <stdexcept>
+// The realtime platform I/O (platform robot | hil — one code path; on the bench the counterpart
+// is vantage-sim instead of the robot):
+//
+//   Ouster lidar  UDP (hardware.ouster_bind : hardware.ouster_lidar_port) → channels.packets
+//   odometry      DDS rt/odom (nav_msgs/Odometry)                          → channels.odometry
+//   camera        DDS rt/spot_cam/image/compressed, or an OpenCV source    → channels.frames
+//   operator      DDS rt/vantage/command                                   → takeCommands()
+//   cmd_vel       sendCommand()  → DDS rt/cmd_vel (geometry_msgs/Twist)
+//   status        publish()      → DDS rt/vantage/status, rt/vantage/path
+//
+// Clocks. Everything pushed into the channels is stamped in scheduler time,
+// t = CLOCK_MONOTONIC − epoch_monotonic_ns (the epoch start() is given).
+//  - DDS stamps are ROS time, i.e. CLOCK_REALTIME ns. The node is created with a zero mapping
+//    (it hands over wire stamps untouched) and this file maps them with a dds::TimeMapping
+//    whose offset is sampled once in start(): offset = realtime_now − monotonic_now + epoch,
+//    so wire = t + offset and t = wire − offset. (Creating the node in the constructor, before
+//    the epoch is known, lets DDS errors surface from makeRealtimeIo rather than from start().)
+//  - Ouster packets carry their own column timestamps on the sensor's clock (internal
+//    oscillator since boot, PTP, or the simulator's time in hil); a Packet is only a payload, so
+//    the column timestamps inside each packet are rewritten onto the scheduler clock (and the
+//    CRC-64 footer recomputed where the profile has one). The offset sensor → scheduler is the
+//    smallest (receive time − last column time) seen, i.e. the least-delayed packet, taken over
+//    the last kWindowFrames frames and held fixed within a frame, so the column spacing of the
+//    sensor (motion de-skewing depends on it) is kept exactly and stamps never run ahead of the
+//    kernel receive time by more than needed to stay monotonic. A jump of the sensor clock by
+//    more than kResyncNs (re-initialisation, PTP lock, a restarted simulator) restarts the
+//    estimate.
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <time.h>
+#include <unistd.h>
 
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <mutex>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "drivers/camera/opencv_source.h"
+#include "drivers/ouster/metadata.h"
+#include "drivers/ouster/packet.h"
+#include "drivers/ouster/udp_source.h"
+#include "firmware/dds/dds_node.h"
 #include "firmware/mission/platform_io.h"
 
 namespace vantage {
+namespace {
 
-std::unique_ptr<PlatformIo> makeRealtimeIo(const VantageConfig& cfg, EventLog&) {
-  throw std::runtime_error("platform " + cfg.mission.platform +
-                           ": the realtime platform I/O is not built yet");
+TimeNs clockNs(clockid_t clock) {
+  timespec ts{};
+  clock_gettime(clock, &ts);
+  return static_cast<TimeNs>(ts.tv_sec) * kNsPerSec + ts.tv_nsec;
+}
+
+// Two's-complement arithmetic on sensor timestamps (arbitrary 64-bit values on the wire).
+TimeNs wrapSub(TimeNs a, TimeNs b) {
+  return static_cast<TimeNs>(static_cast<std::uint64_t>(a) - static_cast<std::uint64_t>(b));
+}
+TimeNs wrapAdd(TimeNs a, TimeNs b) {
+  return static_cast<TimeNs>(static_cast<std::uint64_t>(a) + static_cast<std::uint64_t>(b));
+}
+
+std::string readMetadataFile(const std::string& path) {
+  if (path.empty()) {
+    throw std::runtime_error(
+        "hardware.ouster_metadata is not set: the realtime platforms need the sensor's metadata "
+        "JSON file");
+  }
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    throw std::runtime_error(
+        "ouster metadata file '" + path + "' (hardware.ouster_metadata) " +
+        (std::filesystem::exists(path, ec) ? "is not a regular file" : "does not exist"));
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    throw std::runtime_error(
+        "ouster metadata file '" + path +
+        "' (hardware.ouster_metadata) cannot be read: " + std::strerror(errno));
+  }
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) {
+    throw std::runtime_error("ouster metadata file '" + path +
+                             "' (hardware.ouster_metadata): read "
+                             "error");
+  }
+  return ss.str();
+}
+
+// UdpSource binds with SO_REUSEADDR, which on Linux lets a second UDP socket share a port that
+// another SO_REUSEADDR socket (another vantage, a replay tool) already holds — and silently
+// steal its datagrams. A probe bind without SO_REUSEADDR conflicts with any socket on the port.
+void checkPortFree(const std::string& bind_address, int port) {
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<std::uint16_t>(port));
+  if (inet_pton(AF_INET, bind_address.c_str(), &addr.sin_addr) != 1) return;  // UdpSource says
+  const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  if (fd < 0) return;
+  const int r = ::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr));
+  const int err = errno;
+  ::close(fd);
+  if (r != 0 && err == EADDRINUSE) {
+    throw std::runtime_error("ouster lidar port " + bind_address + ":" + std::to_string(port) +
+                             " (hardware.ouster_bind / hardware.ouster_lidar_port) is in use by "
+                             "another socket: " +
+                             std::strerror(err));
+  }
+}
+
+// Ouster column timestamps → scheduler time (see the top of the file).
+class LidarClock {
+ public:
+  static constexpr int kWindowFrames = 10;
+  static constexpr TimeNs kResyncNs = 2 * kNsPerSec;
+
+  explicit LidarClock(const ouster::Metadata& m) : format_(m) {}
+
+  // Rewrites the column timestamps of `p` received at scheduler time `receive_t`. Returns
+  // false (packet untouched; the assembler will count why) when it does not parse.
+  bool restamp(Packet& p, TimeNs receive_t) {
+    ouster::LidarPacketView v;
+    if (ouster::parseLidarPacket(format_, p, v) != ouster::PacketStatus::Ok) {
+      ++unparsed_;
+      return false;
+    }
+    const int cols = format_.columnsPerPacket();
+    // The packet leaves the sensor after its last column fired: its newest valid column time is
+    // the closest to the receive time. Columns without the valid bit (outside the column window)
+    // may carry no time at all; they only follow the offset.
+    int ref = -1;
+    for (int c = 0; c < cols && ref < 0; ++c)
+      if (v.columnValid(c)) ref = c;
+    if (ref < 0 && !have_) {
+      ++unstamped_;
+      return false;
+    }
+    if (ref >= 0) {
+      const auto base = static_cast<TimeNs>(v.columnTimestampNs(ref));
+      TimeNs lo = 0, hi = 0;  // relative to base
+      for (int c = ref + 1; c < cols; ++c) {
+        if (!v.columnValid(c)) continue;
+        const TimeNs d = wrapSub(static_cast<TimeNs>(v.columnTimestampNs(c)), base);
+        lo = std::min(lo, d);
+        hi = std::max(hi, d);
+      }
+      const TimeNs t_first = wrapAdd(base, lo), t_last = wrapAdd(base, hi);
+      const TimeNs sample = wrapSub(receive_t, t_last);
+      const std::uint32_t frame = v.frameId();
+      const TimeNs jump = have_ ? wrapSub(sample, offset_) : 0;
+      bool new_offset = true;
+      if (!have_ || jump > kResyncNs || jump < -kResyncNs) {
+        if (have_) ++resyncs_;
+        have_ = true;
+        window_.clear();
+        offset_ = sample;
+      } else if (frame != frame_) {
+        window_.push_back(frame_min_);
+        if (window_.size() > static_cast<std::size_t>(kWindowFrames)) window_.pop_front();
+        offset_ = sample;
+        for (const TimeNs w : window_) offset_ = std::min(offset_, w);
+      } else {
+        frame_min_ = std::min(frame_min_, sample);
+        new_offset = false;
+      }
+      if (new_offset) {
+        frame_ = frame;
+        frame_min_ = sample;
+        // A less-delayed packet (or a resync) may lower the offset: never let this frame's
+        // first column go back behind what was already stamped.
+        const TimeNs first = wrapAdd(t_first, offset_);
+        if (last_stamp_ != std::numeric_limits<TimeNs>::min() && first <= last_stamp_)
+          offset_ = wrapAdd(offset_, last_stamp_ + 1 - first);
+      }
+      last_stamp_ = std::max(last_stamp_, wrapAdd(t_last, offset_));
+    }
+
+    std::uint8_t* d = p.data();
+    for (int c = 0; c < cols; ++c) {
+      std::uint8_t* at = d + format_.columnOffset(c);  // the column timestamp, both layouts
+      std::uint64_t t = 0;
+      std::memcpy(&t, at, sizeof t);
+      t = static_cast<std::uint64_t>(wrapAdd(static_cast<TimeNs>(t), offset_));
+      std::memcpy(at, &t, sizeof t);
+    }
+    if (format_.hasCrc()) {
+      const std::size_t n = p.size() - sizeof(std::uint64_t);
+      const std::uint64_t crc = ouster::crc64(d, n);
+      std::memcpy(d + n, &crc, sizeof crc);
+    }
+    return true;
+  }
+
+  std::uint64_t unparsed() const { return unparsed_; }
+  std::uint64_t unstamped() const { return unstamped_; }
+  std::uint64_t resyncs() const { return resyncs_; }
+
+ private:
+  ouster::PacketFormat format_;
+  bool have_ = false;
+  std::uint32_t frame_ = 0;
+  TimeNs offset_ = 0;     // applied to the current frame
+  TimeNs frame_min_ = 0;  // smallest sample of the current frame
+  std::deque<TimeNs> window_;
+  TimeNs last_stamp_ = std::numeric_limits<TimeNs>::min();
+  std::uint64_t unparsed_ = 0, unstamped_ = 0, resyncs_ = 0;
+};
+
+class RealtimeIo final : public PlatformIo {
+ public:
+  RealtimeIo(const VantageConfig& cfg, EventLog& events) : cfg_(cfg), events_(events) {
+    const HardwareSettings& hw = cfg.hardware;
+    metadata_json_ = readMetadataFile(hw.ouster_metadata);
+    try {
+      meta_ = ouster::parseMetadata(metadata_json_);
+    } catch (const std::exception& e) {
+      throw std::runtime_error("ouster metadata file '" + hw.ouster_metadata + "': " + e.what());
+    }
+    format_size_ = ouster::PacketFormat(meta_).packetSize();
+    lidar_.emplace(meta_);
+
+    checkPortFree(hw.ouster_bind, hw.ouster_lidar_port);
+    ouster::UdpSourceConfig uc;
+    uc.bind_address = hw.ouster_bind;
+    uc.lidar_port = hw.ouster_lidar_port;
+    uc.imu_port = -1;  // the mission has no IMU channel
+    try {
+      udp_ = std::make_unique<ouster::UdpSource>(uc, format_size_);
+    } catch (const std::exception& e) {
+      throw std::runtime_error(std::string("ouster lidar: ") + e.what());
+    }
+
+    camera_.model = cfg.sim.camera.model;  // the Eq. 1–2 model the planner uses as well
+    camera_.mount = cfg.robot.camera;
+    camera_dds_ = hw.camera_source == "dds";
+    if (!camera_dds_) {
+      if (hw.camera_source.empty())
+        throw std::runtime_error("hardware.camera_source is empty: 'dds' or an OpenCV source");
+      camera::OpenCvSourceConfig oc;
+      oc.uri = hw.camera_source;
+      oc.start_time_ns = 0;  // a recording starts with the mission (scheduler time 0)
+      opencv_ = std::make_unique<camera::OpenCvFrameSource>(oc, camera_, [this] { return now(); });
+    }
+
+    if (!cfg.dds.enabled) {
+      throw std::runtime_error("platform " + cfg.mission.platform +
+                               " needs DDS (dds.enabled is false): odometry, cmd_vel and the "
+                               "operator's commands travel over it");
+    }
+    try {
+      node_ = std::make_unique<dds::Node>(cfg.dds, dds::TimeMapping{0});
+    } catch (const std::exception& e) {
+      throw std::runtime_error("DDS domain " + std::to_string(cfg.dds.domain_id) + ": " + e.what());
+    }
+  }
+
+  ~RealtimeIo() override { stop(); }
+
+  std::string lidarMetadataJson() const override { return metadata_json_; }
+
+  void start(const PlatformChannels& channels, std::int64_t epoch_monotonic_ns) override {
+    std::lock_guard<std::mutex> lk(node_mutex_);
+    if (started_ || stopped_) return;
+    channels_ = channels;
+    epoch_.store(epoch_monotonic_ns);
+    // wire (ROS, CLOCK_REALTIME) = scheduler + offset.
+    const TimeNs mono = clockNs(CLOCK_MONOTONIC);
+    const TimeNs real = clockNs(CLOCK_REALTIME);
+    wire_offset_.store(real - mono + epoch_monotonic_ns);
+    started_ = true;
+    running_.store(true);
+
+    if (channels_.odometry) {
+      node_->onOdometry([this](const Odometry& o) {
+        Odometry m = o;
+        m.stamp = time().toInternal(o.stamp);
+        channels_.odometry->push(std::move(m));
+      });
+    }
+    node_->onCommand([this](const std::string& c) {
+      std::lock_guard<std::mutex> lk(commands_mutex_);
+      commands_.push_back(c);
+    });
+    if (camera_dds_ && channels_.frames) {
+      node_->onImage([this](const CameraFrame& f) {
+        auto in = std::make_shared<FrameIn>();
+        {
+          std::lock_guard<std::mutex> lk(camera_mutex_);
+          if (!camera::makeFrame(f.bgr, time().toInternal(f.stamp), camera_, true, in->frame,
+                                 camera_counters_))
+            return;
+        }
+        pushFrame(std::move(in));
+      });
+    }
+    if (channels_.packets) lidar_thread_ = std::thread([this] { lidarLoop(); });
+    if (opencv_ && channels_.frames) camera_thread_ = std::thread([this] { cameraLoop(); });
+  }
+
+  void stop() override {
+    {
+      std::lock_guard<std::mutex> lk(node_mutex_);
+      if (stopped_) return;
+      stopped_ = true;
+      running_.store(false);
+    }
+    if (lidar_thread_.joinable()) lidar_thread_.join();
+    if (camera_thread_.joinable()) camera_thread_.join();
+    std::lock_guard<std::mutex> lk(node_mutex_);
+    if (node_ && started_) {
+      // Leave the base with a zero command rather than the last one.
+      node_->publishCmdVel(VelocityCommand{now(), 0.0, 0.0});
+      events_.add(now(), "driver",
+                  "realtime io stopped: " + std::to_string(lidar_packets_.load()) +
+                      " lidar packets (" + std::to_string(lidar_->unparsed()) + " unparsed, " +
+                      std::to_string(lidar_->unstamped()) + " before the first valid column, " +
+                      std::to_string(lidar_->resyncs()) + " sensor clock resyncs), " +
+                      std::to_string(frames_.load()) + " camera frames");
+    }
+    node_.reset();  // deletes the participant: no callback runs after this
+    udp_.reset();   // closes the socket
+    opencv_.reset();
+  }
+
+  void sendCommand(const VelocityCommand& cmd) override {
+    std::lock_guard<std::mutex> lk(node_mutex_);
+    if (node_ && !stopped_) node_->publishCmdVel(cmd);
+  }
+
+  void publish(const Progress& p, const SafetyStatus* safety) override {
+    dds::StatusMessage m;
+    m.stamp = time().toWire(p.t);
+    m.mission_state = p.mission_state;
+    m.saesm_state = p.saesm_state;
+    m.sim_time_s = toSec(p.t);
+    m.map_completeness = p.map_completeness;
+    m.vp_completeness = p.vp_completeness;
+    m.path_length_m = p.path_length_m;
+    m.recoveries = static_cast<std::uint32_t>(p.recoveries);
+    m.objects = static_cast<std::uint32_t>(p.objects);
+    m.realtime_factor = 1.0;
+    m.healthy = p.mission_state != "failed";
+    std::lock_guard<std::mutex> lk(node_mutex_);
+    if (!node_ || stopped_) return;
+    node_->publishStatus(m);
+    if (safety && safety->path != last_path_) {
+      last_path_ = safety->path;
+      dds::StampedPath path;
+      path.stamp = time().toWire(p.t);
+      for (const Vec2& q : safety->path)
+        path.W_poses.push_back(poseFromXyzRpy(q.x(), q.y(), 0, 0, 0, 0));
+      node_->publishPath(path);
+    }
+  }
+
+  std::vector<std::string> takeCommands() override {
+    std::lock_guard<std::mutex> lk(commands_mutex_);
+    std::vector<std::string> out;
+    out.swap(commands_);
+    return out;
+  }
+
+  std::string describe() const override {
+    const HardwareSettings& hw = cfg_.hardware;
+    std::string s = "lidar udp " + hw.ouster_bind + ":" +
+                    std::to_string(udp_ ? udp_->lidarPort() : hw.ouster_lidar_port) + " (" +
+                    (meta_.prod_line.empty() ? "ouster" : meta_.prod_line) + " " +
+                    meta_.lidar_mode + " " + ouster::profileName(meta_.udp_profile_lidar) + ", " +
+                    hw.ouster_metadata +
+                    ", column times mapped onto the scheduler clock); DDS domain " +
+                    std::to_string(cfg_.dds.domain_id) +
+                    (cfg_.dds.config_file.empty() ? "" : " (" + cfg_.dds.config_file + ")") +
+                    ": in rt/" + dds::topics::kOdom + ", rt/" + dds::topics::kCommand;
+    s += camera_dds_ ? std::string(", rt/") + dds::topics::kImage : "; camera " + hw.camera_source;
+    s += std::string("; out rt/") + dds::topics::kCmdVel + ", rt/" + dds::topics::kStatus +
+         ", rt/" + dds::topics::kPath + "; detections: none (no rt/" + dds::topics::kDetections +
+         " subscription in the DDS node; frames carry empty detection sets)";
+    return s;
+  }
+
+ private:
+  dds::TimeMapping time() const { return dds::TimeMapping{wire_offset_.load()}; }
+  TimeNs now() const { return clockNs(CLOCK_MONOTONIC) - epoch_.load(); }
+
+  void pushFrame(std::shared_ptr<FrameIn> in) {
+    in->detections.stamp = in->frame.stamp;  // no detector: an empty set for this frame
+    ++frames_;
+    channels_.frames->push(std::move(in));
+  }
+
+  void lidarLoop() {
+    const TimeNs epoch = epoch_.load();
+    while (running_.load()) {
+      ouster::RawPacket raw;
+      if (udp_->read(raw, 50) != ouster::ReadResult::Packet) continue;
+      if (raw.kind != ouster::PacketKind::Lidar) continue;
+      Packet p = std::move(raw.bytes);
+      lidar_->restamp(p, raw.receive_time_ns - epoch);
+      ++lidar_packets_;
+      channels_.packets->push(std::move(p));
+    }
+  }
+
+  void cameraLoop() {
+    while (running_.load()) {
+      auto in = std::make_shared<FrameIn>();
+      const camera::FrameStatus st = opencv_->read(in->frame);
+      if (st == camera::FrameStatus::End) {
+        events_.add(now(), "driver", "camera " + opencv_->describe() + ": end of the recording");
+        return;
+      }
+      if (st == camera::FrameStatus::NotReady) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+        continue;
+      }
+      if (!opencv_->live()) {
+        // A recording is played at its own rate: each frame leaves at its stamp.
+        while (running_.load() && now() < in->frame.stamp)
+          std::this_thread::sleep_for(std::chrono::milliseconds(
+              std::clamp<TimeNs>((in->frame.stamp - now()) / kNsPerMs, 1, 20)));
+        if (!running_.load()) return;
+      }
+      pushFrame(std::move(in));
+    }
+  }
+
+  VantageConfig cfg_;
+  EventLog& events_;
+  std::string metadata_json_;
+  ouster::Metadata meta_;
+  std::size_t format_size_ = 0;
+  camera::CameraConfig camera_;
+  bool camera_dds_ = true;
+
+  PlatformChannels channels_;
+  std::atomic<TimeNs> epoch_{0};
+  std::atomic<TimeNs> wire_offset_{0};
+  std::atomic<bool> running_{false};
+  bool started_ = false, stopped_ = false;  // under node_mutex_
+
+  std::unique_ptr<ouster::UdpSource> udp_;  // the lidar thread's
+  std::optional<LidarClock> lidar_;         // the lidar thread's
+  std::atomic<std::uint64_t> lidar_packets_{0};
+  std::thread lidar_thread_;
+
+  std::unique_ptr<camera::OpenCvFrameSource> opencv_;  // the camera thread's
+  std::thread camera_thread_;
+  std::mutex camera_mutex_;  // DDS image callbacks
+  camera::FrameSourceCounters camera_counters_;
+  std::atomic<std::uint64_t> frames_{0};
+
+  mutable std::mutex node_mutex_;
+  std::unique_ptr<dds::Node> node_;
+  std::vector<Vec2> last_path_;
+
+  std::mutex commands_mutex_;
+  std::vector<std::string> commands_;
+};
+
+}  // namespace
+
+std::unique_ptr<PlatformIo> makeRealtimeIo(const VantageConfig& cfg, EventLog& events) {
+  if (cfg.mission.platform != "robot" && cfg.mission.platform != "hil") {
+    throw std::runtime_error("platform " + cfg.mission.platform +
+                             ": the realtime platform I/O serves 'robot' and 'hil' only");
+  }
+  return std::make_unique<RealtimeIo>(cfg, events);
 }
 
 }  // namespace vantage
