@@ -88,7 +88,28 @@ TEST_F(SaesmTest, RejectsAPathThroughAnOccupiedCell) {
   saesm_.onPlan(pathPlan(1, 0, {Vec2(0, 0), Vec2(3, 0)}));
   const SaesmOutput out = saesm_.update(ms(10), Pose2{0, 0, 0}, map_);
   EXPECT_EQ(out.state, SaesmState::Exploring);
-  EXPECT_TRUE(out.events.empty());
+  // The refusal is said once (no transition), so that a robot refusing plans shows in the log.
+  ASSERT_EQ(out.events.size(), 1u);
+  EXPECT_EQ(out.events[0].from, SaesmState::Exploring);
+  EXPECT_EQ(out.events[0].to, SaesmState::Exploring);
+  EXPECT_NE(out.events[0].reason.find("plan refused"), std::string::npos) << out.events[0].reason;
+  saesm_.onPlan(pathPlan(2, ms(20), {Vec2(0, 0), Vec2(3, 0)}));
+  EXPECT_TRUE(saesm_.update(ms(30), Pose2{0, 0, 0}, map_).events.empty());
+}
+
+TEST_F(SaesmTest, AcceptsAPlanLeadingAwayFromAnObstacleAlreadyInsideTheSafeMargin) {
+  // A post beside the robot, inside body half-width 0.3 + margin 0.1 but outside the body.
+  rays(map_, 0.0, 0.3, 0.35, 0.37, 0.3, 0.5, true);
+  // Along the post (beside it, then away): accepted, the safety task guards contact.
+  saesm_.onPlan(pathPlan(1, 0, {Vec2(0, 0), Vec2(0, -2.5)}));
+  EXPECT_EQ(saesm_.update(ms(10), Pose2{0, 0, -M_PI / 2}, map_).state, SaesmState::Executing);
+}
+
+TEST_F(SaesmTest, RefusesAPlanHeadingIntoAnObstacleInsideTheSafeMargin) {
+  // The same post, but the plan drives at it.
+  rays(map_, 0.0, 0.3, 0.35, 0.37, 0.3, 0.5, true);
+  saesm_.onPlan(pathPlan(1, 0, {Vec2(0, 0), Vec2(0, 2.5)}));
+  EXPECT_EQ(saesm_.update(ms(10), Pose2{0, 0, M_PI / 2}, map_).state, SaesmState::Exploring);
 }
 
 TEST_F(SaesmTest, ExecutingToExploringWhenTheBackwardCheckFindsAnOccupiedCell) {

@@ -1,0 +1,172 @@
+// The safety task's controller in closed loop with a unicycle: stale sensors hold the robot, a
+// wall across the path is never touched, and a robot boxed in where it cannot turn on the spot
+// moves away from the obstacle instead of holding forever.
+#include "firmware/mission/safety_task.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "core/mapping/occupancy_map.h"
+
+namespace vantage {
+namespace {
+
+constexpr TimeNs kTick = 10 * kNsPerMs;  // 100 Hz
+
+// A map with free floor-height space around the origin and occupied cells where `wall` says.
+MapSnapshot mapWith(const std::vector<Vec3f>& wall) {
+  mapping::OccupancyConfig oc;
+  oc.max_range_m = 8.0;
+  mapping::OccupancyMap map(oc);
+  std::vector<Vec3f> origins, points;
+  // Free space: rays over the floor band in every direction (ending in the far ring, which
+  // becomes occupied 4 m away — well outside the tests' motion).
+  for (int a = 0; a < 720; ++a) {
+    for (float z = 0.15f; z < 0.95f; z += 0.1f) {
+      const float t = static_cast<float>(a) * 0.5f * static_cast<float>(M_PI) / 180.0f;
+      origins.emplace_back(0.0f, 0.0f, z);
+      points.emplace_back(4.0f * std::cos(t), 4.0f * std::sin(t), z);
+    }
+  }
+  for (int k = 0; k < 5; ++k) map.insertScan(origins, points);
+  origins.clear();
+  points.clear();
+  for (const Vec3f& w : wall) {
+    // A short ray from 0.3 m nearer the origin (through space already free) ending in w.
+    const Vec3f d(w.x(), w.y(), 0.0f);
+    const Vec3f o = w - 0.3f * d / std::max(1e-3f, d.norm());
+    origins.push_back(o);
+    points.push_back(w);
+  }
+  for (int k = 0; k < 5; ++k) map.insertScan(origins, points);
+  MapSnapshot s;
+  s.occupancy = map.snapshot();
+  s.version = map.version();
+  return s;
+}
+
+Odometry odomAt(TimeNs t, double x, double y, double yaw) {
+  Odometry o;
+  o.stamp = t;
+  o.T_W_B = Pose3::Identity();
+  o.T_W_B.translation() = Vec3(x, y, 0.0);
+  o.T_W_B.linear() = Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix();
+  return o;
+}
+
+planning::Plan straightPlan(std::uint64_t seq, TimeNs t, Vec2 a, Vec2 b) {
+  planning::Plan p;
+  p.sequence = seq;
+  p.stamp = t;
+  p.start = a;
+  p.status = planning::PlanStatus::Path;
+  p.path = {{a, false}, {b, false}};
+  p.path_length_m = (b - a).norm();
+  return p;
+}
+
+VantageConfig spotConfig() {
+  VantageConfig cfg;
+  cfg.robot.name = "spot";
+  cfg.robot.length_m = 1.1;
+  cfg.robot.width_m = 0.5;
+  cfg.robot.height_m = 0.95;
+  cfg.robot.linear_speed_min_mps = 0.7;
+  cfg.robot.linear_speed_max_mps = 0.9;
+  cfg.robot.angular_speed_min_radps = 0.4;
+  cfg.robot.angular_speed_max_radps = 0.6;
+  return cfg;
+}
+
+TEST(SafetyController, HoldsWhileOdometryOrLidarIsStale) {
+  const VantageConfig cfg = spotConfig();
+  EventLog events;
+  SafetyController sc(cfg, events);
+  const MapSnapshot snap = mapWith({});
+  const TimeNs t = 10 * kNsPerSec;
+  const TimeNs fresh_scan = t - 50 * kNsPerMs;
+  const Odometry stale_odom = odomAt(t - 2 * kNsPerSec, 0, 0, 0);
+  SafetyStatus st = sc.step(t, &stale_odom, &snap, nullptr, &fresh_scan);
+  EXPECT_TRUE(st.hold);
+  EXPECT_NE(st.stop.find("odometry is 2000 ms old"), std::string::npos) << st.stop;
+  const Odometry odom = odomAt(t, 0, 0, 0);
+  const TimeNs old_scan = t - 3 * kNsPerSec;
+  st = sc.step(t + kTick, &odom, &snap, nullptr, &old_scan);
+  EXPECT_TRUE(st.hold);
+  EXPECT_NE(st.stop.find("LiDAR is"), std::string::npos) << st.stop;
+  st = sc.step(t + 2 * kTick, nullptr, &snap, nullptr, &fresh_scan);
+  EXPECT_TRUE(st.hold);
+  EXPECT_EQ(st.cmd.v_mps, 0.0);
+  EXPECT_GE(events.count("safety", "stop: "), 2u);
+}
+
+// Drives the controller with a perfect unicycle for `seconds`; returns the poses.
+std::vector<Pose2> drive(SafetyController& sc, const MapSnapshot& snap, Pose2 pose,
+                         const planning::Plan& plan, double seconds, TimeNs t0) {
+  std::vector<Pose2> poses;
+  VelocityCommand cmd;
+  for (TimeNs t = t0; t < t0 + static_cast<TimeNs>(seconds * kNsPerSec); t += kTick) {
+    const Odometry o = odomAt(t, pose.x, pose.y, pose.yaw);
+    const TimeNs scan = t - 20 * kNsPerMs;
+    const SafetyStatus st = sc.step(t, &o, &snap, &plan, &scan);
+    cmd = st.cmd;
+    const double dt = toSec(kTick);
+    pose.x += cmd.v_mps * dt * std::cos(pose.yaw);
+    pose.y += cmd.v_mps * dt * std::sin(pose.yaw);
+    pose.yaw += cmd.w_radps * dt;
+    poses.push_back(pose);
+  }
+  return poses;
+}
+
+TEST(SafetyController, NeverDrivesIntoAWallAcrossThePath) {
+  const VantageConfig cfg = spotConfig();
+  EventLog events;
+  SafetyController sc(cfg, events);
+  // A wall 2 m ahead, across the path, from the floor to above the body.
+  std::vector<Vec3f> wall;
+  for (float y = -1.0f; y <= 1.0f; y += 0.05f) {
+    for (float z = 0.15f; z < 1.0f; z += 0.1f) wall.emplace_back(2.05f, y, z);
+  }
+  const MapSnapshot snap = mapWith(wall);
+  const TimeNs t0 = 5 * kNsPerSec;
+  const planning::Plan plan = straightPlan(1, t0, Vec2(0, 0), Vec2(3.5, 0));
+  const auto poses = drive(sc, snap, Pose2{0, 0, 0}, plan, 10.0, t0);
+  double max_x = -1e9;
+  for (const Pose2& p : poses) max_x = std::max(max_x, p.x);
+  // The body's front (0.55 m ahead of the centre) stays short of the wall's cells (x ≥ 2.0).
+  EXPECT_LT(max_x + 0.55, 2.0) << "front reached x = " << max_x + 0.55;
+}
+
+TEST(SafetyController, BoxedInWhereItCannotTurnItMovesAwayInsteadOfHoldingForever) {
+  const VantageConfig cfg = spotConfig();
+  EventLog events;
+  SafetyController sc(cfg, events);
+  // Posts just outside the rear corners' turning circle on both sides and one close to the
+  // right rear: turning on the spot towards the goal behind-left sweeps the rear into it.
+  const std::vector<Vec3f> posts = {
+      {-0.45f, -0.42f, 0.25f}, {-0.45f, -0.42f, 0.35f}, {-0.45f, -0.42f, 0.45f}};
+  const MapSnapshot snap = mapWith(posts);
+  const TimeNs t0 = 5 * kNsPerSec;
+  // The goal is to the left: the robot must turn by 90° first.
+  const planning::Plan plan = straightPlan(1, t0, Vec2(0, 0), Vec2(0, 3.0));
+  const auto poses = drive(sc, snap, Pose2{0, 0, 0}, plan, 12.0, t0);
+  const Pose2 end = poses.back();
+  // The turn on the spot was blocked and the robot escaped it…
+  EXPECT_GE(events.count("safety", "obstacle at"), 1u) << events.text();
+  // … then got going towards the goal rather than staying boxed in.
+  EXPECT_GT(end.y, 0.5) << "end (" << end.x << ", " << end.y << ", " << end.yaw << ")";
+  // And never touched the post: the body box stays clear of it all along.
+  for (const Pose2& p : poses) {
+    const double dx = -0.45 - p.x, dy = -0.42 - p.y;
+    const double lx = dx * std::cos(p.yaw) + dy * std::sin(p.yaw);
+    const double ly = -dx * std::sin(p.yaw) + dy * std::cos(p.yaw);
+    EXPECT_FALSE(std::abs(lx) < 0.55 && std::abs(ly) < 0.25)
+        << "body touched the post at (" << p.x << ", " << p.y << ", " << p.yaw << ")";
+  }
+}
+
+}  // namespace
+}  // namespace vantage
