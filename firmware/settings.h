@@ -103,6 +103,8 @@ struct SafetySettings {
   double stop_margin_m = 0.05;     // obstacle stop: body + this along the motion (the planner
                                    // keeps the full safe distance; this is the last resort)
   double blocked_replan_s = 1.0;   // blocked this long: drop the path, SAESM explores again
+  double no_progress_s = 15.0;     // executing without getting nearer the goal (or moving away
+                                   // 0.3 m) this long: a pseudo-collision, as when blocked
   double slow_margin_m = 0.5;      // occupied cells this close to the body: the slow speed
   double stop_lookahead_s = 0.6;   // how far ahead along the motion the body is checked
   double unknown_speed_mps = 0.0;  // speed cap where the path is unverified (0 = slow profile)
@@ -120,6 +122,8 @@ struct SafetySettings {
     v.field("slow_margin_m", slow_margin_m,
             "obstacles this close to the body limit the speed to linear_speed_min_mps",
             cfg::Range{0, 5}, "m");
+    v.field("no_progress_s", no_progress_s, "executing without progress this long recovers",
+            cfg::Range{1, 600}, "s");
     v.field("blocked_replan_s", blocked_replan_s,
             "time blocked by the obstacle stop before the path is dropped", cfg::Range{0.05, 60},
             "s");
@@ -144,7 +148,9 @@ struct OutputSettings {
     v.field("checkpoint_period_s", checkpoint_period_s, "checkpoint period (0 = only at the end)",
             cfg::Range{0, 3600}, "s");
     v.field("report", report, "write report.html");
-    v.field("topdown_px_per_m", topdown_px_per_m, "top-down map scale", cfg::Range{1, 200}, "px/m");
+    v.field("topdown_px_per_m", topdown_px_per_m,
+            "top-down map scale (at least; small sites are drawn larger)", cfg::Range{1, 200},
+            "px/m");
     v.field("trajectory_rate_hz", trajectory_rate_hz, "trajectory.csv rate", cfg::Range{0.1, 100},
             "Hz");
   }

@@ -5,7 +5,8 @@ name: spot
 length_m: 1.10            # body incl. legs' footprint at a stand
 width_m: 0.50
 height_m: 0.95            # top of the LiDAR
-ground_clearance_m: 0.03  # feet on the floor; anything taller than 3 cm counts for collisions
+ground_clearance_m: 0.10  # Spot steps over what is lower (a frame's foot, a cable); the 0.1 m
+                          # map's floor layer could not show it anyway
 linear_speed_min_mps: 0.7
 linear_speed_max_mps: 0.9
 angular_speed_min_radps: 0.4

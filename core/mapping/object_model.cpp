@@ -4,6 +4,7 @@
 #include <cassert>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 
 namespace vantage::mapping {
 
@@ -95,6 +96,58 @@ bool usable(const Vec3f& p, double resolution_m) {
 }
 
 }  // namespace
+
+// S_mask in the image (the detector's own view): IOMax of the mask's box and the model's box
+// projected from the measurement's camera pose, times the ratio of their areas. It ranks a
+// measurement by how complete a view of the model it is, like the 3D volumes of §IV-B, but a
+// thin object seen edge-on (a window frame: the LiDAR sees only its nearest post, its box is a
+// sliver of the model's) scores as the complete view it is. nullopt without a mask box, or
+// with the camera inside the model's box: the caller falls back to the volumes.
+std::optional<double> imageScore(const Measurement& z, const Aabb3& m_box) {
+  const PanoramaModel& cam = z.camera;
+  if (z.box.width <= 0 || z.box.height <= 0 || cam.width <= 0 || m_box.empty()) {
+    return std::nullopt;
+  }
+  const Vec3 from = z.W_from();
+  if (m_box.inflated(0.05).contains(from)) return std::nullopt;
+  const Pose3 T_C_W = z.T_W_C.inverse();
+  const double W = cam.width;
+  const double cx = z.box.x + 0.5 * z.box.width;  // unwrap azimuths around the mask
+  double x0 = 1e18, x1 = -1e18, y0 = 1e18, y1 = -1e18;
+  constexpr int kN = 4;  // samples per box edge: the box's outline bulges in the panorama
+  const Vec3 lo = m_box.min, ext = m_box.max - m_box.min;
+  for (int i = 0; i <= kN; ++i) {
+    for (int j = 0; j <= kN; ++j) {
+      for (int k = 0; k <= kN; ++k) {
+        if (i % kN && j % kN && k % kN) continue;  // the surface only
+        const Vec3 W_p = lo + Vec3(ext.x() * i / kN, ext.y() * j / kN, ext.z() * k / kN);
+        const Vec3 C_p = T_C_W * W_p;
+        const double rho = std::hypot(C_p.x(), C_p.y());
+        if (rho < 1e-6) return std::nullopt;
+        double ix = W * (-std::atan2(C_p.y(), C_p.x()) + kPi) / (2.0 * kPi);
+        while (ix - cx > 0.5 * W) ix -= W;
+        while (ix - cx < -0.5 * W) ix += W;
+        const double t = -C_p.z() / rho;
+        const double iy = std::clamp(cam.fy() * (cam.cylindrical() ? t : std::atan(t)) + cam.y0(),
+                                     0.0, static_cast<double>(cam.height));
+        x0 = std::min(x0, ix);
+        x1 = std::max(x1, ix);
+        y0 = std::min(y0, iy);
+        y1 = std::max(y1, iy);
+      }
+    }
+  }
+  const double a_model = (x1 - x0) * (y1 - y0);
+  const double a_mask = static_cast<double>(z.box.width) * z.box.height;
+  if (a_model <= 0.0) return std::nullopt;
+  const double ix0 = std::max(x0, static_cast<double>(z.box.x));
+  const double ix1 = std::min(x1, static_cast<double>(z.box.x + z.box.width));
+  const double iy0 = std::max(y0, static_cast<double>(z.box.y));
+  const double iy1 = std::min(y1, static_cast<double>(z.box.y + z.box.height));
+  const double inter = std::max(0.0, ix1 - ix0) * std::max(0.0, iy1 - iy0);
+  const double io_max = inter / std::max(a_mask, a_model);
+  return std::min(1.0, io_max * a_mask / a_model);
+}
 
 Aabb3 voxelBoxOf(const std::vector<Vec3f>& W_points, double resolution_m) {
   Aabb3 b;
@@ -197,6 +250,15 @@ ObjectModel::Update ObjectModel::addObservation(const Measurement& z) {
   // covers the whole model, (V_mask / V_model)² for one that covers part of it.
   const double v_model = m_box.volume();
   u.score = v_model > 0.0 ? ioMax(z_box, m_box) * z_box.volume() / v_model : 0.0;
+  // The image's view of completeness where the volumes understate it (see imageScore()).
+  if (config_.image_score && !box().empty()) {
+    // The box of the voxel centres: the surface the mask outlines (a voxel's rounding would
+    // double the silhouette of a 0.1 m thin object seen edge-on).
+    const Aabb3 centres = m_box.inflated(-0.5 * config_.resolution_m);
+    if (const auto s2 = imageScore(z, centres.empty() ? m_box : centres)) {
+      u.score = std::max(u.score, *s2);
+    }
+  }
 
   ObservationSet& set = sets_[u.sector];
   ++set.total;

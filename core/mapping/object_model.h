@@ -28,6 +28,9 @@ struct ObjectModelConfig {
   // T_score: an observation is valid when its mask score S = IOMax(V_mask, V_model) · V_mask,
   // taken relative to V_model (so that one threshold fits chairs and forklifts), exceeds this.
   double t_score = 0.3;
+  // Also score a measurement in the image (mask box against the model's projected box), taking
+  // the larger of the two: a thin object seen edge-on is then a complete view.
+  bool image_score = true;
   double t_p = 0.5;     // T_p: a keyframe is kept when valid / all observations of its set > T_p
   double p_hit = 0.7;   // voxel update by an accepted observation's points (Bayes)
   double p_inc = 0.05;  // p_inc: ray-cast back, voxel inside the keyframe mask
@@ -50,6 +53,8 @@ struct ObjectModelConfig {
     v.field("t_iou", t_iou, "T_iou: association box IoU threshold", cfg::Range{0, 1}, "");
     v.field("t_score", t_score, "T_score: valid observation mask score, relative to V_model",
             cfg::Range{0, 1}, "");
+    v.field("image_score", image_score,
+            "also score observations in the image (thin objects seen edge-on)");
     v.field("t_p", t_p, "T_p: keyframe true-positive probability threshold", cfg::Range{0, 1}, "");
     v.field("p_hit", p_hit, "voxel probability of an accepted observation's points",
             cfg::Range{0.5, 0.999}, "");

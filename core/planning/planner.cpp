@@ -259,7 +259,7 @@ void Planner::updateSemantic(std::span<const mapping::ObjectSummary> objects, co
   if (config_.planner == "frontier") return;  // the geometric baselines know no semantics
   const SemanticConfig& sc = config_.semantic;
   const int M = sc.sectors.count;
-  auto usable = [&](const Vec2& p) { return prm_.nodeValid(grid_, p); };
+  auto usable = [&](const Vec2& p) { return viewpointValid(p); };
   // Which objects need their sector viewpoints (re)sampled, nearest first.
   struct Job {
     double d2;
@@ -357,7 +357,7 @@ std::vector<SemanticTarget> Planner::semanticTargets() const {
       if (s.vp && s.attempts >= 0) vps.push_back(*s.vp);
     }
   }
-  auto usable = [&](const Vec2& p) { return prm_.nodeValid(grid_, p); };
+  auto usable = [&](const Vec2& p) { return viewpointValid(p); };
   return registerOnGrid(vps, config_.semantic.grid_m, usable);
 }
 
@@ -366,7 +366,7 @@ std::int64_t Planner::keyOf(const Vec2& p) const {
   return (q(p.x()) << 32) ^ (q(p.y()) & 0xffffffff);
 }
 
-void Planner::abandon(const Target& t, TimeNs stamp, Plan& plan) {
+void Planner::abandon(const Target& t, TimeNs stamp, Plan& plan, const std::string& why) {
   if (t.geo_cell >= 0) {
     auto it = geo_.find(t.geo_cell);
     if (it != geo_.end()) {
@@ -383,14 +383,23 @@ void Planner::abandon(const Target& t, TimeNs stamp, Plan& plan) {
       it->second.sectors[m].attempts = -1000000;
     }
   }
-  plan.events.push_back({stamp, "viewpoint_abandoned",
-                         format("viewpoint (%.1f, %.1f) unreachable for %.0f cycles", t.vp.p.x(),
-                                t.vp.p.y(), config_.global.unreachable_cycles)});
+  plan.events.push_back(
+      {stamp, "viewpoint_abandoned",
+       format("viewpoint (%.1f, %.1f): ", t.vp.p.x(), t.vp.p.y()) +
+           (why.empty() ? format("unreachable for %.0f cycles", config_.global.unreachable_cycles)
+                        : why)});
 }
 
-int Planner::linkNode(const Vec2& p, const PrmTree& tree) const {
+bool Planner::viewpointValid(const Vec2& p) const {
+  // Where the robot may stop, look and turn to leave: a PRM node's clearance. (Body clearance
+  // alone would reach sectors in gaps narrower than the turning circle, but the robot then
+  // cannot turn to leave them: that needs heading-aware planning, not done yet.)
+  return prm_.nodeValid(grid_, p);
+}
+
+int Planner::linkNode(const Vec2& p, const PrmTree& tree, double radius_m) const {
   std::vector<int> near;
-  prm_.nodesNear(p, config_.global.link_m, near);
+  prm_.nodesNear(p, radius_m > 0 ? radius_m : config_.global.link_m, near);
   for (int id : near) {
     if (tree.reachable(id) && prm_.edgeValid(grid_, prm_.node(id).p, p)) return id;
   }
@@ -409,6 +418,14 @@ Plan Planner::plan(const PlanInput& in) {
   plan.stamp = in.stamp;
   const Vec2 robot(in.robot.x, in.robot.y);
   plan.start = robot;
+
+  // Plans the SAESM refused: a refusal for their first viewpoint each.
+  if (in.refused_plan > refused_seen_) {
+    for (const auto& [seq, p] : recent_first_) {
+      if (seq > refused_seen_ && seq <= in.refused_plan) ++refused_[keyOf(p)];
+    }
+    refused_seen_ = in.refused_plan;
+  }
 
   // 1. Map mirror (frontier cells come with it, from the journal).
   syncMap(in, plan);
@@ -522,7 +539,7 @@ Plan Planner::plan(const PlanInput& in) {
         t.vp.sectors.push_back(m.sector);
       }
       t.vp.ig = computeIg(st.p, &t.bins);
-      t.node = linkNode(st.p, tree);
+      t.node = linkNode(st.p, tree, config_.global.semantic_link_m);
       sem_c.push_back({static_cast<int>(sem_t.size()), 0.0, t.bins});
       sem_t.push_back(std::move(t));
     }
@@ -607,7 +624,15 @@ Plan Planner::plan(const PlanInput& in) {
   std::vector<const Target*> unreachable;
   for (Target& t : targets) {
     if (t.node < 0 || !tree.reachable(t.node) || !prm_.node(t.node).alive) {
-      t.node = linkNode(t.vp.p, tree);
+      t.node =
+          linkNode(t.vp.p, tree,
+                   t.vp.kind == ViewpointKind::Semantic ? config_.global.semantic_link_m : 0.0);
+    }
+    const auto refused = refused_.find(keyOf(t.vp.p));
+    if (refused != refused_.end() && refused->second >= config_.global.refused_plans) {
+      refused_.erase(refused);
+      abandon(t, in.stamp, plan, "the safety task refused every path to it");
+      continue;
     }
     std::vector<Vec2> path = t.node >= 0 ? pathToTarget(t, tree) : std::vector<Vec2>{};
     if (path.size() < 2) {
@@ -681,10 +706,31 @@ Plan Planner::plan(const PlanInput& in) {
   }
   for (const Target& t : reachable) plan.viewpoints.push_back(t.vp);
   previous_first_ = reachable[static_cast<std::size_t>(first)].vp.p;
+  recent_first_.push_back({plan.sequence, previous_first_});
+  while (recent_first_.size() > 16) recent_first_.pop_front();
 
   // 7. The path to the first viewpoint: A* on the PRM, shortcut under the AGC assumption, split
   // where it enters or leaves verified free space.
-  const std::vector<Vec2> raw = prm_.shortcut(grid_, paths[static_cast<std::size_t>(first)]);
+  std::vector<Vec2> chosen = paths[static_cast<std::size_t>(first)];
+  // Edges outside the LPH are not pruned as the map grows: the chosen path's are checked now.
+  // A stale one is cut off here (the robot drives the valid part while the next cycle routes
+  // around it) and the whole roadmap is pruned once.
+  for (std::size_t i = 2; i < chosen.size(); ++i) {
+    if (prm_.edgeValid(grid_, chosen[i - 1], chosen[i])) continue;
+    int edges = 0;
+    const BoundsConfig& bb = config_.grid.bounds;
+    const int nodes =
+        prm_.prune(grid_, Vec2(bb.min_x_m, bb.min_y_m), Vec2(bb.max_x_m, bb.max_y_m), &edges);
+    plan.stats.prm_pruned_nodes += nodes;
+    plan.stats.prm_pruned_edges += edges;
+    plan.events.push_back(
+        {in.stamp, "stale_roadmap",
+         format("edge at (%.1f, %.1f) of the path became blocked: roadmap pruned (%.0f nodes)",
+                chosen[i - 1].x(), chosen[i - 1].y(), nodes)});
+    chosen.resize(i);
+    break;
+  }
+  const std::vector<Vec2> raw = prm_.shortcut(grid_, chosen);
   plan.status = PlanStatus::Path;
   plan.path.push_back({raw.front(), false});
   const double step = grid_.resolution();

@@ -13,6 +13,7 @@
 #pragma once
 
 #include <cstdint>
+#include <deque>
 #include <map>
 #include <memory>
 #include <span>
@@ -96,6 +97,9 @@ struct GlobalConfig {
   double time_cost_c = 1.0;      // c in C_ij = c · ‖VP_i − VP_j‖ / v
   double hysteresis = 0.15;      // the previous first viewpoint's C_0k is discounted by this share
   double link_m = 1.0;           // a non-PRM viewpoint links to PRM nodes this close
+  double semantic_link_m = 2.5;  // … a semantic one this close (it may stand in a narrow gap)
+  int refused_plans = 6;         // a viewpoint whose plans the SAESM refused this often is
+                                 // abandoned (the roadmap and the body check disagree there)
   int unreachable_cycles = 20;   // a viewpoint unreachable this many cycles is abandoned …
   int min_component_nodes = 30;  // … while the robot reaches at least this many PRM nodes
   AtspConfig atsp = plannerAtsp();  // re-solved every cycle: a smaller kick budget suffices
@@ -113,6 +117,11 @@ struct GlobalConfig {
     v.field("hysteresis", hysteresis, "discount on the previous first viewpoint",
             cfg::Range{0, 0.9}, "");
     v.field("link_m", link_m, "viewpoints link to PRM nodes this close", cfg::Range{0.1, 10}, "m");
+    v.field("semantic_link_m", semantic_link_m, "semantic viewpoints link to PRM nodes this close",
+            cfg::Range{0.1, 10}, "m");
+    v.field("refused_plans", refused_plans,
+            "refusals by the safety task after which a viewpoint is abandoned", cfg::Range{1, 1e6},
+            "");
     v.field("unreachable_cycles", unreachable_cycles,
             "cycles before an unreachable viewpoint is abandoned", cfg::Range{1, 1e6}, "");
     v.field("min_component_nodes", min_component_nodes,
@@ -182,6 +191,9 @@ struct PlanInput {
   double speed_mps = 0.0;  // forward speed (odometry B_v.x): turning away from the motion first
                            // costs the time to stop
   TimeNs stamp = 0;
+  // The safety task's SAESM refused plans up to this sequence (its path check found the path
+  // blocked where the roadmap thought it clear): their first viewpoints count a refusal each.
+  std::uint64_t refused_plan = 0;
 };
 
 class Planner {
@@ -248,9 +260,11 @@ class Planner {
   Vec2 regionLo(int r) const;
   Vec2 regionHi(int r) const;
   void liveFrontier(int region, std::vector<FrontierBin>& out) const;
-  int linkNode(const Vec2& p, const PrmTree& tree) const;
+  // The reachable PRM node within radius_m (0: global.link_m) linked to p by a valid edge.
+  int linkNode(const Vec2& p, const PrmTree& tree, double radius_m = 0.0) const;
+  bool viewpointValid(const Vec2& p) const;
   std::int64_t keyOf(const Vec2& p) const;
-  void abandon(const Target& t, TimeNs stamp, Plan& plan);
+  void abandon(const Target& t, TimeNs stamp, Plan& plan, const std::string& why = "");
   std::vector<Vec2> pathToTarget(const Target& t, const PrmTree& tree) const;
 
   PlannerConfig config_;
@@ -276,6 +290,9 @@ class Planner {
   std::vector<Region> regions_;
   Vec2 previous_first_ = Vec2::Constant(1e300);
   std::unordered_map<std::int64_t, int> unreachable_;  // viewpoint position → cycles unreachable
+  std::unordered_map<std::int64_t, int> refused_;      // viewpoint position → plans refused
+  std::deque<std::pair<std::uint64_t, Vec2>> recent_first_;  // (plan sequence, first viewpoint)
+  std::uint64_t refused_seen_ = 0;
 };
 
 }  // namespace vantage::planning

@@ -257,8 +257,27 @@ bool Saesm::acceptPlan(const Plan& plan, const mapping::OccupancyMap& map, const
   buildCorridor(c, pts, map, robot);
   tolerateMarginAtStart(c, robot);
   double occ = 0.0;
+  if (!backwardCheck(c, 0.0, &occ, nullptr) && occ > config_.partial_accept_m) {
+    // Blocked far ahead (the planner's roadmap is stale there): drive the clear part while the
+    // planner, receding horizon, routes around; stop well before the blocked column.
+    const double keep = occ - front_m_ - 0.3;
+    std::vector<Vec2> part = {pts.front()};
+    double s_acc = 0.0;
+    for (std::size_t i = 1; i < pts.size() && s_acc < keep; ++i) {
+      const double len = (pts[i] - pts[i - 1]).norm();
+      if (s_acc + len <= keep) {
+        part.push_back(pts[i]);
+      } else {
+        part.push_back(pts[i - 1] + (keep - s_acc) / len * (pts[i] - pts[i - 1]));
+      }
+      s_acc += len;
+    }
+    buildCorridor(c, part, map, robot);
+    tolerateMarginAtStart(c, robot);
+  }
   if (!backwardCheck(c, 0.0, &occ, nullptr)) {
     ++rejected_plans_;
+    if (state_ != SaesmState::Executing) last_refused_seq_ = plan.sequence;
     // Said once per state, so that a robot that keeps refusing plans is visible in the log.
     if (!reject_reported_ && state_ != SaesmState::Executing) {
       reject_reported_ = true;
@@ -390,8 +409,14 @@ SaesmOutput Saesm::update(TimeNs now, const Pose2& robot, const mapping::Occupan
       break;
     }
     case SaesmState::Recovering: {
-      if (fresh && pending_.status == PlanStatus::Path && pending_.stamp >= recovery_started_ &&
-          acceptPlan(pending_, map, robot, now, out)) {
+      // Back off at least min_recovery_m first (unless the retrace is that short): a new path
+      // straight away would often be the one that just failed.
+      const double backed = progressOn(corridor_, r);
+      const double retrace = corridor_.s.empty() ? 0.0 : corridor_.s.back();
+      const bool backed_enough =
+          backed >= std::min(config_.min_recovery_m, retrace - config_.goal_tolerance_m);
+      if (fresh && backed_enough && pending_.status == PlanStatus::Path &&
+          pending_.stamp >= recovery_started_ && acceptPlan(pending_, map, robot, now, out)) {
         transition(SaesmState::Executing, now, "new path found during recovery", out);
       }
       break;

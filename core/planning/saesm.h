@@ -36,6 +36,7 @@ struct SaesmEvent {
 struct SaesmConfig {
   double safe_distance_m = 0.1;    // safe margin around the body along the path (§V-A)
   double t_back_m = 2.0;           // T_back: how far recovery retraces the last valid path
+  double min_recovery_m = 0.6;     // … and at least how far before a new path may end it
   double trail_spacing_m = 0.1;    // the driven path is remembered at this spacing
   double trail_length_m = 40.0;    // … and this far back
   double goal_tolerance_m = 0.3;   // the path's end is reached this close
@@ -47,6 +48,8 @@ struct SaesmConfig {
   double verified_free_fraction = 0.5;  // same rule as the planner's grid
   double start_free_radius_m = 1.2;     // around the first pose the low band the sensor cannot
                                         // see is taken as free (as the planner does)
+  double partial_accept_m = 3.0;        // a plan blocked farther along than this is driven up to
+                                        // the blockage (the planner re-routes meanwhile)
 
   template <class V>
   void visit(V& v) {
@@ -54,6 +57,8 @@ struct SaesmConfig {
             cfg::Range{0, 2}, "m");
     v.field("t_back_m", t_back_m, "T_back: distance the recovery retraces", cfg::Range{0.1, 50},
             "m");
+    v.field("min_recovery_m", min_recovery_m, "retraced before a new path may end a recovery",
+            cfg::Range{0, 50}, "m");
     v.field("trail_spacing_m", trail_spacing_m, "spacing of the remembered driven path",
             cfg::Range{0.02, 1}, "m");
     v.field("trail_length_m", trail_length_m, "length of the remembered driven path",
@@ -71,6 +76,8 @@ struct SaesmConfig {
             "share of a column's band that must be free to count as free", cfg::Range{0, 1}, "");
     v.field("start_free_radius_m", start_free_radius_m, "start area taken as free",
             cfg::Range{0, 10}, "m");
+    v.field("partial_accept_m", partial_accept_m,
+            "plans blocked beyond this are driven up to the blockage", cfg::Range{0.5, 1000}, "m");
   }
 };
 
@@ -103,6 +110,8 @@ class Saesm {
   SaesmState state() const { return state_; }
   std::size_t recoveries() const { return recoveries_; }
   std::size_t rejectedPlans() const { return rejected_plans_; }
+  // Sequence of the newest plan refused while looking for one (exploring or recovering).
+  std::uint64_t lastRefusedSequence() const { return last_refused_seq_; }
   const std::deque<Vec2>& trail() const { return trail_; }
 
  private:
@@ -179,6 +188,7 @@ class Saesm {
   Vec2 start_ = Vec2::Zero();
   std::size_t recoveries_ = 0;
   std::size_t rejected_plans_ = 0;
+  std::uint64_t last_refused_seq_ = 0;
   bool reject_reported_ = false;  // a refused plan was logged since the last transition
   std::vector<mapping::CellChange> changes_;
 };

@@ -90,23 +90,33 @@ std::optional<SemanticViewpoint> sampleSector(const mapping::ObjectSummary& obje
                                               const SemanticConfig& config, Usable&& usable) {
   const Vec3 c3 = object.W_box.center();
   const Vec2 c(c3.x(), c3.y());
-  const Vec2 dir = sectorDirection(m, config.sectors.count);
+  const Vec2 dir0 = sectorDirection(m, config.sectors.count);
   std::optional<SemanticViewpoint> best;
   // From the centre outwards: skip the part inside the footprint and the too-close ring.
   const double reach =
       (object.W_box.max - object.W_box.min).head<2>().norm() * 0.5 + config.sectors.radius_m;
-  for (double t = 0.0; t <= reach; t += config.candidate_step_m) {
-    const Vec2 p = c + t * dir;
-    const double d = footprintDistance(object.W_box, p);
-    if (d < config.sectors.min_radius_m) continue;
-    if (d > config.sectors.radius_m) break;
-    if (observationSector(object.W_box, p, config.sectors) != m) continue;
-    if (!usable(p)) continue;
-    const ObservationScore s =
-        observationScore(object, Vec3(p.x(), p.y(), camera_z_m), grid, pano, config);
-    if (s.occluded_fraction > config.max_occluded_fraction) continue;
-    if (s.incomplete_fraction > config.max_incomplete_fraction) continue;
-    if (!best || s.area_px > best->score_px) best = SemanticViewpoint{object.id, m, p, s.area_px};
+  // The centreline first (§IV-C1). Where nothing on it is usable (an object beside a wall, a
+  // desk in the way) the sector may still be observable from elsewhere in it: lines turned
+  // off the centreline by quarters of the sector's half-angle, nearest first.
+  const double half = kPi / config.sectors.count;
+  for (int k = 0; k < 7 && !best; ++k) {
+    const int side = (k % 2 == 1) ? 1 : -1;
+    const double turn = k == 0 ? 0.0 : side * ((k + 1) / 2) * 0.25 * half;
+    const Vec2 dir(std::cos(turn) * dir0.x() - std::sin(turn) * dir0.y(),
+                   std::sin(turn) * dir0.x() + std::cos(turn) * dir0.y());
+    for (double t = 0.0; t <= reach; t += config.candidate_step_m) {
+      const Vec2 p = c + t * dir;
+      const double d = footprintDistance(object.W_box, p);
+      if (d < config.sectors.min_radius_m) continue;
+      if (d > config.sectors.radius_m) break;
+      if (observationSector(object.W_box, p, config.sectors) != m) continue;
+      if (!usable(p)) continue;
+      const ObservationScore s =
+          observationScore(object, Vec3(p.x(), p.y(), camera_z_m), grid, pano, config);
+      if (s.occluded_fraction > config.max_occluded_fraction) continue;
+      if (s.incomplete_fraction > config.max_incomplete_fraction) continue;
+      if (!best || s.area_px > best->score_px) best = SemanticViewpoint{object.id, m, p, s.area_px};
+    }
   }
   return best;
 }

@@ -488,6 +488,7 @@ void Mission::Impl::taskPlanning(sched::TickContext& c) {
   in.objects = snap->objects;
   in.robot = toPose2(o->T_W_B);
   in.stamp = c.now;
+  if (auto st = safety.read()) in.refused_plan = st->refused_plan;
   planning::Plan p = planner->plan(in);
   for (const auto& e : p.events) log(c.now, "planning", e.what + ": " + e.reason);
   plan.write(std::move(p));

@@ -31,7 +31,8 @@ struct SafetyStatus {
   std::string stop;  // why the robot is held still ("" = moving or nothing to do)
   std::size_t recoveries = 0;
   bool exploration_complete = false;
-  std::vector<Vec2> path;  // being followed
+  std::uint64_t refused_plan = 0;  // newest plan the SAESM refused (fed back to the planner)
+  std::vector<Vec2> path;          // being followed
   bool reverse = false;
   VelocityCommand cmd;
 };

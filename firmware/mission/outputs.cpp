@@ -63,8 +63,11 @@ cv::Mat renderTopdown(const OutputInputs& in, const mapping::LabelledCloud* clou
                   in.gt->floor_origin_y + in.gt->floor_rows * in.gt->floor_resolution_m, 0));
   }
   if (b.empty()) b = Aabb3::fromMinMax(Vec3(-5, -5, 0), Vec3(5, 5, 1));
-  const double ppm = in.cfg->output.topdown_px_per_m;
   const double margin = 1.0;
+  // At least 900 px across the long side (a small site would be a thumbnail), at most 60 px/m.
+  const double extent = std::max(b.max.x() - b.min.x(), b.max.y() - b.min.y()) + 2 * margin;
+  const double ppm =
+      std::max(in.cfg->output.topdown_px_per_m, std::min(60.0, 900.0 / std::max(1.0, extent)));
   const double x0 = b.min.x() - margin, y0 = b.min.y() - margin;
   const int W = std::max(64, static_cast<int>((b.max.x() - b.min.x() + 2 * margin) * ppm));
   const int H = std::max(64, static_cast<int>((b.max.y() - b.min.y() + 2 * margin) * ppm));

@@ -1,5 +1,7 @@
 #include "firmware/mission/pipeline.h"
 
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
 #include <limits>
 
@@ -87,7 +89,28 @@ void MappingPipeline::fuse(const PendingFrame& f, const mapping::RegisteredScan&
   ++counters_.frames_fused;
   counters_.measurements += r.measurements.size();
   if (r.measurements.empty()) return;
-  objects_.integrate(r.measurements);
+  const auto rep = objects_.integrate(r.measurements);
+  if (spdlog::should_log(spdlog::level::debug)) {
+    for (std::size_t i = 0; i < r.measurements.size() && i < rep.updates.size(); ++i) {
+      const auto& z = r.measurements[i];
+      const auto& u = rep.updates[i];
+      const Vec3 from = z.W_from();
+      const mapping::ObjectModel* mdl = objects_.find(rep.model_of[i]);
+      const Aabb3 mb = mdl ? mdl->box() : Aabb3();
+      Aabb3 zb;
+      for (const Vec3f& q : z.W_points) zb.extend(q.cast<double>());
+      spdlog::debug(
+          "object box model [{:.2f} {:.2f} {:.2f}]-[{:.2f} {:.2f} {:.2f}] z [{:.2f} {:.2f} "
+          "{:.2f}]-[{:.2f} {:.2f} {:.2f}]",
+          mb.min.x(), mb.min.y(), mb.min.z(), mb.max.x(), mb.max.y(), mb.max.z(), zb.min.x(),
+          zb.min.y(), zb.min.z(), zb.max.x(), zb.max.y(), zb.max.z());
+      spdlog::debug(
+          "object measurement t={:.2f} track {} -> model {} from ({:.2f}, {:.2f}) sector {} "
+          "score {:.3f} tp {:.2f} valid {} accepted {} points {}",
+          toSec(z.stamp), z.track_id, rep.model_of[i], from.x(), from.y(), u.sector, u.score,
+          u.true_positive, u.valid, u.accepted, z.W_points.size());
+    }
+  }
   for (auto& m : r.measurements) measurements_.push_back(std::move(m));
 }
 

@@ -109,6 +109,7 @@ SafetyStatus SafetyController::step(TimeNs now, const Odometry* o, const MapSnap
     st.state = out.state;
     st.recoveries = saesm_.recoveries();
     st.exploration_complete = out.exploration_complete;
+    st.refused_plan = saesm_.lastRefusedSequence();
     st.path = out.path;
     st.reverse = out.reverse;
     if (out.path != follower_.path() || out.reverse != follower_.reverse()) {
@@ -117,6 +118,37 @@ SafetyStatus SafetyController::step(TimeNs now, const Odometry* o, const MapSnap
       } else {
         follower_.setPath(out.path, out.reverse);
       }
+    }
+    // A robot that keeps moving without getting anywhere (an escape and the follower undoing
+    // each other, a turn it cannot finish) is as stuck as a blocked one.
+    if (out.state != planning::SaesmState::Exploring && !out.path.empty()) {
+      const Vec2 r(pose.x, pose.y), goal = out.path.back();
+      const double d = (goal - r).norm();
+      if (progress_t_ < 0 || (goal - progress_goal_).norm() > 0.5 || d < progress_best_m_ - 0.2 ||
+          (r - progress_from_).norm() > 0.3) {
+        progress_goal_ = goal;
+        progress_best_m_ = d;
+        progress_from_ = r;
+        progress_t_ = now;
+      } else if (now - progress_t_ > static_cast<TimeNs>(cfg_.safety.no_progress_s * 1e9)) {
+        char b[128];
+        std::snprintf(b, sizeof b, "no progress towards (%.2f, %.2f) for %.0f s", goal.x(),
+                      goal.y(), cfg_.safety.no_progress_s);
+        for (const auto& e : saesm_.pathBlocked(now, b, *snap->occupancy, pose)) {
+          events_.add(now, "safety",
+                      std::string(planning::toString(e.from)) + " -> " + planning::toString(e.to) +
+                          ": " + e.reason);
+        }
+        follower_.clear();
+        escape_until_ = -1;
+        progress_t_ = -1;
+        st.state = saesm_.state();
+        hold(now, "", st, false);
+        last_cmd_ = st.cmd;
+        return st;
+      }
+    } else {
+      progress_t_ = -1;
     }
     if (out.hold || out.path.empty()) {
       hold(now, "", st, false);

@@ -52,6 +52,11 @@ class SafetyController {
   std::string last_stop_;
   TimeNs last_stop_logged_ = -1;
   TimeNs blocked_since_ = -1;
+  // Progress watchdog: the goal, the best distance to it and where the robot was since then.
+  Vec2 progress_goal_ = Vec2::Zero();
+  double progress_best_m_ = 0.0;
+  Vec2 progress_from_ = Vec2::Zero();
+  TimeNs progress_t_ = -1;
   VelocityCommand escape_cmd_;  // the escape being driven, until escape_until_
   TimeNs escape_until_ = -1;
 };

@@ -183,8 +183,11 @@ int main(int argc, char** argv) {
           sectors += x ? '#' : '.';
         }
         expected += e;
-        std::printf("  %-18s %-13s sectors %s (%d)  %7zu surface points\n", o.name.c_str(),
-                    o.label.c_str(), sectors.c_str(), e, o.points.size());
+        std::printf(
+            "  %-18s %-13s sectors %s (%d)  %7zu surface points  box (%.2f, %.2f, %.2f)-"
+            "(%.2f, %.2f, %.2f)\n",
+            o.name.c_str(), o.label.c_str(), sectors.c_str(), e, o.points.size(), o.W_box.min.x(),
+            o.W_box.min.y(), o.W_box.min.z(), o.W_box.max.x(), o.W_box.max.y(), o.W_box.max.z());
       }
       std::printf("  %zu targets, %d expected sectors\n", g.objects.size(), expected);
     } else if (hil->parsed()) {

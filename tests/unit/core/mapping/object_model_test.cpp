@@ -382,3 +382,51 @@ TEST(ObjectModel, ObservationFromTooCloseIsFiledButDoesNotObserveTheSector) {
 
 }  // namespace
 }  // namespace vantage::mapping
+
+namespace vantage::mapping {
+namespace {
+
+// A window frame (thin, tall) seen edge-on: the LiDAR returns only its nearest post, so the
+// measurement's box is a sliver of the model's and the volumes of §IV-B score it far below
+// T_score; the detector's mask, though, covers the frame's whole silhouette, and in the image
+// the view is as complete as it gets. It counts as a valid observation of that sector.
+TEST(ObjectModel, AThinObjectSeenEdgeOnIsAValidObservation) {
+  const Vec3 lo(1.05, 1.05, 0.05), hi(1.15, 2.35, 1.75);  // 0.1 × 1.3 × 1.7 m
+  const Vec3 centre = 0.5 * (lo + hi);
+  const PanoramaModel cam;
+  ObjectModel m(0, "window_frame", ObjectModelConfig{}, SectorConfig{});
+  auto withMask = [&](std::vector<Vec3f> pts, const std::vector<Vec3f>& silhouette,
+                      const Vec3& from, TimeNs t) {
+    Measurement z = measurement(std::move(pts), from, t, "window_frame");
+    const Detection d = synth::boxDetection(silhouette, z.T_W_C, cam, "window_frame", 3);
+    z.box = d.box;
+    z.mask = d.mask;
+    z.mask_area_px = d.area();
+    z.camera = cam;
+    return z;
+  };
+  const auto frame = surface(lo, hi);
+  // Face-on first (sector 0 is +x): the whole frame.
+  ASSERT_TRUE(m.addObservation(withMask(frame, frame, Vec3(centre.x() + 2.0, centre.y(), 0.7), 1))
+                  .accepted);
+  // Edge-on from +y, 1.5 m beyond the frame's end: only the end post has returns.
+  const auto post = surface(Vec3(lo.x(), hi.y() - 0.1, lo.z()), hi);
+  const Vec3 from(centre.x(), hi.y() + 1.5, 0.7);
+  const Measurement edge_on = withMask(post, frame, from, 2);
+  const Aabb3 post_box = voxelBoxOf(post, 0.1);  // what the volumes compare
+  const Aabb3 model_box = m.box();
+  EXPECT_LT(ioMax(post_box, model_box) * post_box.volume() / model_box.volume(), 0.3);
+  const auto u = m.addObservation(edge_on);
+  EXPECT_EQ(u.sector, 2);  // +y is sector 2 of 8
+  EXPECT_GT(u.score, 0.5);
+  EXPECT_TRUE(u.valid);
+  EXPECT_TRUE(u.accepted);
+  // A detection whose mask covers only a corner of the frame's silhouette stays invalid.
+  const auto corner = surface(Vec3(lo.x(), hi.y() - 0.3, lo.z()), Vec3(hi.x(), hi.y(), 0.4));
+  const auto c = m.addObservation(withMask(corner, corner, from, 3));
+  EXPECT_LT(c.score, 0.3);
+  EXPECT_FALSE(c.valid);
+}
+
+}  // namespace
+}  // namespace vantage::mapping

@@ -311,6 +311,32 @@ TEST_F(PlannerTest, PlansAPathToAViewpointWhileFrontierRemains) {
   EXPECT_GT(p.path_length_m, 0.0);
 }
 
+TEST_F(PlannerTest, AViewpointWhosePathsTheSafetyTaskKeepsRefusingIsAbandoned) {
+  openRoom();
+  Plan p;
+  for (int i = 0; i < 3; ++i) p = cycle(Pose2{-3, 0, 0}, i * 100 * kNsPerMs);
+  ASSERT_EQ(p.status, PlanStatus::Path);
+  const Vec2 goal = p.path.back().p;
+  // The SAESM refuses every plan (it sees the path blocked where the roadmap does not).
+  bool abandoned = false;
+  for (int i = 3; i < 3 + 12 && !abandoned; ++i) {
+    PlanInput in;
+    in.robot = Pose2{-3, 0, 0};
+    in.stamp = i * 100 * kNsPerMs;
+    in.refused_plan = p.sequence;
+    p = planner_.plan(in);
+    for (const auto& e : p.events) {
+      abandoned = abandoned || (e.what == "viewpoint_abandoned" &&
+                                e.reason.find("refused") != std::string::npos);
+    }
+  }
+  EXPECT_TRUE(abandoned);
+  // The next plan heads elsewhere.
+  if (p.status == PlanStatus::Path) {
+    EXPECT_GT((p.path.back().p - goal).norm(), 0.3);
+  }
+}
+
 TEST_F(PlannerTest, EveryMethodAndTheNoAgcAblationPlanOnTheSameComponents) {
   for (const std::string method : {"ours", "lgs", "nbv", "frontier"}) {
     for (const bool aggressive : {true, false}) {

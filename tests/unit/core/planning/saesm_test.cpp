@@ -97,6 +97,18 @@ TEST_F(SaesmTest, RejectsAPathThroughAnOccupiedCell) {
   EXPECT_TRUE(saesm_.update(ms(30), Pose2{0, 0, 0}, map_).events.empty());
 }
 
+TEST_F(SaesmTest, APlanBlockedFarAheadIsDrivenUpToTheBlockage) {
+  // Free space reaches x = 6 (the fixture's rays); an obstacle on the line at x = 5.
+  rays(map_, 0.0, 5.0, -0.2, 0.2, 0.12, 0.6, true);
+  saesm_.onPlan(pathPlan(1, 0, {Vec2(0, 0), Vec2(5.8, 0)}));
+  const SaesmOutput out = saesm_.update(ms(10), Pose2{0, 0, 0}, map_);
+  ASSERT_EQ(out.state, SaesmState::Executing);
+  ASSERT_GE(out.path.size(), 2u);
+  // Stops short of the obstacle by the body's front (0.5 + 0.1 m) and a margin.
+  EXPECT_LT(out.path.back().x(), 5.0 - 0.6);
+  EXPECT_GT(out.path.back().x(), 3.0);
+}
+
 TEST_F(SaesmTest, AcceptsAPlanLeadingAwayFromAnObstacleAlreadyInsideTheSafeMargin) {
   // A post beside the robot, inside body half-width 0.3 + margin 0.1 but outside the body.
   rays(map_, 0.0, 0.3, 0.35, 0.37, 0.3, 0.5, true);
@@ -224,8 +236,11 @@ TEST_F(SaesmTest, RecoveringToExecutingWhenANewPathArrives) {
   for (int i = 0; i <= 40; ++i) saesm_.update(ms(i * 10), Pose2{0.1 * i, 0, 0}, map_);
   saesm_.onPlan(statusPlan(1, ms(500), PlanStatus::NoPath));
   ASSERT_EQ(saesm_.update(ms(510), Pose2{4.0, 0, 0}, map_).state, SaesmState::Recovering);
-  saesm_.onPlan(pathPlan(2, ms(520), {Vec2(3.6, 0), Vec2(3.6, 2.0)}));
-  const SaesmOutput out = saesm_.update(ms(530), Pose2{3.6, 0, 0}, map_);
+  // Backed off only 0.2 m: a new path does not end the recovery yet (min_recovery_m = 0.6).
+  saesm_.onPlan(pathPlan(2, ms(520), {Vec2(3.8, 0), Vec2(3.8, 2.0)}));
+  EXPECT_EQ(saesm_.update(ms(530), Pose2{3.8, 0, 0}, map_).state, SaesmState::Recovering);
+  saesm_.onPlan(pathPlan(3, ms(540), {Vec2(3.3, 0), Vec2(3.3, 2.0)}));
+  const SaesmOutput out = saesm_.update(ms(550), Pose2{3.3, 0, 0}, map_);
   ASSERT_EQ(out.events.size(), 1u);
   EXPECT_EQ(out.events[0].from, SaesmState::Recovering);
   EXPECT_EQ(out.events[0].to, SaesmState::Executing);
