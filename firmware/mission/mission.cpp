@@ -283,11 +283,11 @@ MissionResult Mission::run() {
       m.failure = reason;
     } else if (m.opt.duration_s > 0) {
       m.mission_state = "aborted";
-      m.failure = "--duration-s " + std::to_string(m.opt.duration_s) + " reached";
+      m.failure = "--duration-s " + fmt::format("{:g}", m.opt.duration_s) + " reached";
     } else {
       m.mission_state = "failed";
-      m.failure =
-          "max_mission_time_s (" + std::to_string(cfg.mission.max_mission_time_s) + " s) passed";
+      m.failure = "max_mission_time_s (" + fmt::format("{:g}", cfg.mission.max_mission_time_s) +
+                  " s) passed";
     }
     m.log(end, "mission", "exploring -> " + m.mission_state + ": " + m.failure);
   }
@@ -609,7 +609,7 @@ void Mission::Impl::taskStatus(sched::TickContext& c, sched::Scheduler& s) {
   } else if (c.now > fromSec(cfg.mission.max_mission_time_s)) {
     mission_state = "failed";
     failure =
-        "max_mission_time_s (" + std::to_string(cfg.mission.max_mission_time_s) + " s) passed";
+        "max_mission_time_s (" + fmt::format("{:g}", cfg.mission.max_mission_time_s) + " s) passed";
   }
   if (mission_state != "exploring") {
     log(c.now, "mission",
