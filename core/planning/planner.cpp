@@ -422,7 +422,7 @@ Plan Planner::plan(const PlanInput& in) {
   // Plans the SAESM refused: a refusal for their first viewpoint each.
   if (in.refused_plan > refused_seen_) {
     for (const auto& [seq, p] : recent_first_) {
-      if (seq > refused_seen_ && seq <= in.refused_plan) ++refused_[keyOf(p)];
+      if (seq == in.refused_plan) ++refused_[keyOf(p)];
     }
     refused_seen_ = in.refused_plan;
   }

@@ -288,6 +288,7 @@ bool Saesm::acceptPlan(const Plan& plan, const mapping::OccupancyMap& map, const
     return false;
   }
   corridor_ = std::move(c);
+  accepted_seq_ = plan.sequence;
   return true;
 }
 
@@ -337,6 +338,10 @@ void Saesm::startRecovery(const mapping::OccupancyMap& map, const Pose2& pose) {
 std::vector<SaesmEvent> Saesm::pathBlocked(TimeNs now, const std::string& reason,
                                            const mapping::OccupancyMap& map, const Pose2& robot) {
   SaesmOutput out;
+  // The plan being driven failed like a refused one: the planner hears of it (and gives up a
+  // viewpoint whose paths keep failing).
+  if (state_ == SaesmState::Executing)
+    last_refused_seq_ = std::max(last_refused_seq_, accepted_seq_);
   if (state_ == SaesmState::Recovering) {
     // Blocked while backing away too: give up this retreat and plan afresh.
     transition(SaesmState::Exploring, now, "recovery blocked: " + reason, out);

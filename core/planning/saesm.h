@@ -110,7 +110,8 @@ class Saesm {
   SaesmState state() const { return state_; }
   std::size_t recoveries() const { return recoveries_; }
   std::size_t rejectedPlans() const { return rejected_plans_; }
-  // Sequence of the newest plan refused while looking for one (exploring or recovering).
+  // Sequence of the newest plan refused while looking for one (exploring or recovering), or
+  // being driven when the safety task found the path blocked.
   std::uint64_t lastRefusedSequence() const { return last_refused_seq_; }
   const std::deque<Vec2>& trail() const { return trail_; }
 
@@ -189,7 +190,8 @@ class Saesm {
   std::size_t recoveries_ = 0;
   std::size_t rejected_plans_ = 0;
   std::uint64_t last_refused_seq_ = 0;
-  bool reject_reported_ = false;  // a refused plan was logged since the last transition
+  std::uint64_t accepted_seq_ = 0;  // sequence of the plan the corridor was built from
+  bool reject_reported_ = false;    // a refused plan was logged since the last transition
   std::vector<mapping::CellChange> changes_;
 };
 
