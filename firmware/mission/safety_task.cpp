@@ -62,21 +62,30 @@ std::optional<VelocityCommand> SafetyController::escape(const mapping::Occupancy
   const double w = 0.5 * cfg_.robot.angular_speed_min_radps;
   const VelocityCommand cands[] = {{now, v, 0},  {now, -v, 0},  {now, v, w}, {now, v, -w},
                                    {now, -v, w}, {now, -v, -w}, {now, 0, w}, {now, 0, -w}};
-  std::optional<VelocityCommand> best;
-  double best_d = -1.0;
-  for (const VelocityCommand& u : cands) {
-    if (sweepHits(map, pose, u, margin_m)) continue;
-    // Where the body's centre is after a second of it, and how far that is from the obstacle.
-    const double yaw = pose.yaw + u.w_radps;
-    const Vec2 c(pose.x + u.v_mps * std::cos(0.5 * (pose.yaw + yaw)),
-                 pose.y + u.v_mps * std::sin(0.5 * (pose.yaw + yaw)));
-    const double d = (c - Vec2(hit.x(), hit.y())).norm();
-    if (d > best_d + 1e-9) {
-      best_d = d;
-      best = u;
+  const Vec2 h(hit.x(), hit.y());
+  const double d_now = (Vec2(pose.x, pose.y) - h).norm();
+  // Pass 1: motions whose sweep is clear. Pass 2, when the map already puts the obstacle's cell
+  // under the body (a 0.1 m cell is coarser than the contact): a body 0.1 m smaller, and only
+  // motions that take it away from the cell — the only way out.
+  for (const double m : {margin_m, -0.1}) {
+    std::optional<VelocityCommand> best;
+    double best_d = -1.0;
+    for (const VelocityCommand& u : cands) {
+      // Where the body's centre is after a second of it, and how far that is from the obstacle.
+      const double yaw = pose.yaw + u.w_radps;
+      const Vec2 c(pose.x + u.v_mps * std::cos(0.5 * (pose.yaw + yaw)),
+                   pose.y + u.v_mps * std::sin(0.5 * (pose.yaw + yaw)));
+      const double d = (c - h).norm();
+      if (m < 0.0 && d < d_now + 0.05) continue;
+      if (sweepHits(map, pose, u, m)) continue;
+      if (d > best_d + 1e-9) {
+        best_d = d;
+        best = u;
+      }
     }
+    if (best) return best;
   }
-  return best;
+  return std::nullopt;
 }
 
 SafetyStatus SafetyController::step(TimeNs now, const Odometry* o, const MapSnapshot* snap,
