@@ -88,6 +88,14 @@ std::optional<VelocityCommand> SafetyController::escape(const mapping::Occupancy
   return std::nullopt;
 }
 
+void SafetyController::logSaesm(TimeNs now, const std::vector<planning::SaesmEvent>& events) {
+  for (const auto& e : events) {
+    events_.add(now, "safety",
+                std::string(planning::toString(e.from)) + " -> " + planning::toString(e.to) + ": " +
+                    e.reason);
+  }
+}
+
 SafetyStatus SafetyController::step(TimeNs now, const Odometry* o, const MapSnapshot* snap,
                                     const planning::Plan* p, const TimeNs* scan_t) {
   SafetyStatus st;
@@ -110,11 +118,7 @@ SafetyStatus SafetyController::step(TimeNs now, const Odometry* o, const MapSnap
     }
     const Pose2 pose = toPose2(o->T_W_B);
     planning::SaesmOutput out = saesm_.update(now, pose, *snap->occupancy);
-    for (const auto& e : out.events) {
-      events_.add(now, "safety",
-                  std::string(planning::toString(e.from)) + " -> " + planning::toString(e.to) +
-                      ": " + e.reason);
-    }
+    logSaesm(now, out.events);
     st.state = out.state;
     st.recoveries = saesm_.recoveries();
     st.exploration_complete = out.exploration_complete;
@@ -143,11 +147,7 @@ SafetyStatus SafetyController::step(TimeNs now, const Odometry* o, const MapSnap
         char b[128];
         std::snprintf(b, sizeof b, "no progress towards (%.2f, %.2f) for %.0f s", goal.x(),
                       goal.y(), cfg_.safety.no_progress_s);
-        for (const auto& e : saesm_.pathBlocked(now, b, *snap->occupancy, pose)) {
-          events_.add(now, "safety",
-                      std::string(planning::toString(e.from)) + " -> " + planning::toString(e.to) +
-                          ": " + e.reason);
-        }
+        logSaesm(now, saesm_.pathBlocked(now, b, *snap->occupancy, pose));
         follower_.clear();
         escape_until_ = -1;
         progress_t_ = -1;
@@ -223,11 +223,7 @@ SafetyStatus SafetyController::step(TimeNs now, const Odometry* o, const MapSnap
           hold(now, b, st, true);
           if (blocked_since_ < 0) blocked_since_ = now;
           if (now - blocked_since_ > static_cast<TimeNs>(cfg_.safety.blocked_replan_s * 1e9)) {
-            for (const auto& e : saesm_.pathBlocked(now, b, *snap->occupancy, pose)) {
-              events_.add(now, "safety",
-                          std::string(planning::toString(e.from)) + " -> " +
-                              planning::toString(e.to) + ": " + e.reason);
-            }
+            logSaesm(now, saesm_.pathBlocked(now, b, *snap->occupancy, pose));
             follower_.clear();
             blocked_since_ = -1;
           }

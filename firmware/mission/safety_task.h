@@ -35,6 +35,8 @@ class SafetyController {
   // Brakes to a stop: with the profile's deceleration, or the emergency one for a fault or an
   // obstacle.
   void hold(TimeNs now, const std::string& why, SafetyStatus& st, bool emergency);
+  // SAESM transitions (and refusals) into the event log.
+  void logSaesm(TimeNs now, const std::vector<planning::SaesmEvent>& events);
   // Boxed in where the follower's motion (and turning on the spot) would meet `hit`: the
   // slow motion among a few candidates (forward, back, arcs, the other turn) whose sweep is
   // clear and that takes the body farthest from it; none clear → nullopt.
