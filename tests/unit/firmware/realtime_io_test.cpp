@@ -20,16 +20,13 @@
 #include "drivers/ouster/udp_source.h"
 #include "firmware/dds/dds_node.h"
 #include "firmware/mission/platform_io.h"
+#include "scheduler/clock.h"
 
 namespace vantage {
 namespace {
 namespace fs = std::filesystem;
 
-TimeNs monotonicNs() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<TimeNs>(ts.tv_sec) * kNsPerSec + ts.tv_nsec;
-}
+using sched::monotonicNs;  // the scheduler's CLOCK_MONOTONIC reading
 
 TimeNs realtimeNs() {
   timespec ts{};
