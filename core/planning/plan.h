@@ -66,6 +66,11 @@ struct Plan {
   Vec2 start = Vec2::Zero();      // robot position the plan was made from
   PlanStatus status = PlanStatus::NoPath;
   std::vector<PathPoint> path;  // start … first viewpoint (empty unless status == Path)
+  // An exit: where it stands the robot cannot turn on the spot (a gap narrower than its turning
+  // circle), so the path is a straight drive along its heading, forwards or (reverse) backwards,
+  // to where it can. The SAESM takes an exit only when no path is being executed.
+  bool exit = false;
+  bool reverse = false;
   double path_length_m = 0.0;
   double unknown_length_m = 0.0;          // of path_length_m, over unverified columns
   std::vector<PlanViewpoint> viewpoints;  // every viewpoint the global planner routed through

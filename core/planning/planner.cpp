@@ -391,19 +391,113 @@ void Planner::abandon(const Target& t, TimeNs stamp, Plan& plan, const std::stri
 }
 
 bool Planner::viewpointValid(const Vec2& p) const {
-  // Where the robot may stop, look and turn to leave: a PRM node's clearance. (Body clearance
-  // alone would reach sectors in gaps narrower than the turning circle, but the robot then
-  // cannot turn to leave them: that needs heading-aware planning, not done yet.)
-  return prm_.nodeValid(grid_, p);
+  // Where the robot may stop and look. A PRM node's clearance lets it turn there to leave; with
+  // narrow_viewpoints the body clearance suffices: the robot arrives straight along the link
+  // from its node and leaves by an exit, so sectors in gaps narrower than its turning circle
+  // (between an object and a wall) are reached too.
+  if (!config_.global.narrow_viewpoints) return prm_.nodeValid(grid_, p);
+  if (grid_.blockedAt(p, Clearance::Body)) return false;
+  return config_.aggressive || grid_.knownFreeAt(p);
 }
 
 int Planner::linkNode(const Vec2& p, const PrmTree& tree, double radius_m) const {
   std::vector<int> near;
   prm_.nodesNear(p, radius_m > 0 ? radius_m : config_.global.link_m, near);
+  // A viewpoint where the robot cannot turn is reached driving straight in from the node: the
+  // body's front then reaches beyond the point by up to the turning radius less the body radius.
+  const bool narrow = grid_.blockedAt(p, Clearance::Turn);
+  const GridFootprint& f = grid_.footprint();
+  const double overhang = std::max(0.0, f.turn_radius_m - f.body_radius_m);
   for (int id : near) {
-    if (tree.reachable(id) && prm_.edgeValid(grid_, prm_.node(id).p, p)) return id;
+    const Vec2 q = prm_.node(id).p;
+    if (!tree.reachable(id) || !prm_.edgeValid(grid_, q, p)) continue;
+    if (narrow) {
+      const Vec2 d = p - q;
+      if (d.norm() < 1e-6) continue;
+      if (!grid_.segmentClear(p, p + overhang * d.normalized(), Clearance::Body,
+                              !config_.aggressive))
+        continue;
+    }
+    return id;
   }
   return -1;
+}
+
+bool Planner::exitPlan(const PlanInput& in, Plan& plan) {
+  const Vec2 robot(in.robot.x, in.robot.y);
+  // Pressed close to something, the robot leaves keeping the clearance it has (as the PRM's
+  // start links do).
+  const Clearance along =
+      grid_.blockedAt(robot, Clearance::Body) ? Clearance::Contact : Clearance::Body;
+  const double step = grid_.resolution();
+  double best = kInf;
+  Vec2 best_q = robot;
+  bool best_reverse = false;
+  // The exit ends at least exit_min_m away (a shorter path would count as reached before the
+  // robot moved), on the first stretch where the robot can turn, 0.2 m into it.
+  const double min_m = config_.global.exit_min_m;
+  for (const bool reverse : {false, true}) {
+    const double yaw = in.robot.yaw + (reverse ? kPi : 0.0);
+    const Vec2 dir(std::cos(yaw), std::sin(yaw));
+    double first = -1.0, last = -1.0;
+    for (double s = step; s <= config_.global.exit_max_m + 1e-9; s += step) {
+      const Vec2 q = robot + s * dir;
+      if (!grid_.segmentClear(robot, q, along, !config_.aggressive)) break;
+      const bool turn_ok = !grid_.blockedAt(q, Clearance::Turn);
+      if (first < 0.0 && turn_ok) first = s;
+      if (first < 0.0) continue;
+      if (!turn_ok) break;
+      last = s;
+      if (s >= std::max(min_m, first + 0.2) - 1e-9) break;
+    }
+    if (last < min_m - 1e-9 || last >= best) continue;
+    best = last;
+    best_q = robot + last * dir;
+    best_reverse = reverse;
+  }
+  if (!std::isfinite(best)) return false;
+  plan.status = PlanStatus::Path;
+  plan.exit = true;
+  plan.reverse = best_reverse;
+  setPath(plan, {robot, best_q});
+  if (!exiting_) {
+    plan.events.push_back(
+        {in.stamp, "exit",
+         format(best_reverse ? "no room to turn at (%.1f, %.1f): backing out %.1f m"
+                             : "no room to turn at (%.1f, %.1f): driving on %.1f m",
+                robot.x(), robot.y(), best)});
+  }
+  exiting_ = true;
+  return true;
+}
+
+void Planner::setPath(Plan& plan, const std::vector<Vec2>& raw) const {
+  plan.path.clear();
+  plan.path_length_m = 0.0;
+  plan.unknown_length_m = 0.0;
+  if (raw.empty()) return;
+  plan.path.push_back({raw.front(), false});
+  const double step = grid_.resolution();
+  auto push = [&](const Vec2& q, bool unknown) {
+    const double len = (q - plan.path.back().p).norm();
+    if (len < 1e-9) return;
+    plan.path.push_back({q, unknown});
+    plan.path_length_m += len;
+    if (unknown) plan.unknown_length_m += len;
+  };
+  for (std::size_t i = 1; i < raw.size(); ++i) {
+    const Vec2 a = raw[i - 1], b = raw[i];
+    const int steps = std::max(1, static_cast<int>(std::ceil((b - a).norm() / step)));
+    auto unknownAt = [&](int k) { return !grid_.knownFreeAt(a + (b - a) * ((k + 0.5) / steps)); };
+    bool run = unknownAt(0);
+    for (int k = 1; k < steps; ++k) {
+      const bool u = unknownAt(k);
+      if (u == run) continue;
+      push(a + (b - a) * (static_cast<double>(k) / steps), run);
+      run = u;
+    }
+    push(b, run);
+  }
 }
 
 std::vector<Vec2> Planner::pathToTarget(const Target& t, const PrmTree& tree) const {
@@ -457,6 +551,15 @@ Plan Planner::plan(const PlanInput& in) {
   updateGeometric(robot, lph_lo, lph_hi, plan);
   updateSemantic(in.objects, robot, in.stamp, plan);
   const std::vector<SemanticTarget> sem = semanticTargets();
+
+  // Where the robot cannot turn on the spot (it stands in a gap narrower than its turning
+  // circle, e.g. at a narrow semantic viewpoint) it first drives straight out; a moving robot is
+  // driving a path already, which the SAESM keeps.
+  if (config_.global.exit_max_m > 0.0 && std::abs(in.speed_mps) < 0.3 &&
+      grid_.blockedAt(robot, Clearance::Turn) && exitPlan(in, plan)) {
+    return plan;
+  }
+  exiting_ = false;
 
   // 4. Shortest paths from the robot (single source: A* to every goal at once).
   const PrmTree tree = prm_.shortestFrom(grid_, robot);
@@ -650,7 +753,18 @@ Plan Planner::plan(const PlanInput& in) {
   int component = 0;
   for (double d : tree.dist_m) component += d < kInf;
   if (component >= config_.global.min_component_nodes) {
+    std::vector<int> near;
     for (const Target* t : unreachable) {
+      // A pocket has the robot's roadmap at its mouth; a viewpoint far from every node the
+      // robot reaches is cut off by the roadmap (a door not linked yet, the robot's part of it
+      // not joined to the rest), which the sampling and the SAESM's recovery mend in time.
+      prm_.nodesNear(t->vp.p, config_.global.pocket_m, near);
+      const bool at_mouth =
+          std::any_of(near.begin(), near.end(), [&](int id) { return tree.reachable(id); });
+      if (!at_mouth) {
+        unreachable_.erase(keyOf(t->vp.p));
+        continue;
+      }
       if (++unreachable_[keyOf(t->vp.p)] < config_.global.unreachable_cycles) continue;
       unreachable_.erase(keyOf(t->vp.p));
       abandon(*t, in.stamp, plan);
@@ -732,28 +846,7 @@ Plan Planner::plan(const PlanInput& in) {
   }
   const std::vector<Vec2> raw = prm_.shortcut(grid_, chosen);
   plan.status = PlanStatus::Path;
-  plan.path.push_back({raw.front(), false});
-  const double step = grid_.resolution();
-  auto push = [&](const Vec2& q, bool unknown) {
-    const double len = (q - plan.path.back().p).norm();
-    if (len < 1e-9) return;
-    plan.path.push_back({q, unknown});
-    plan.path_length_m += len;
-    if (unknown) plan.unknown_length_m += len;
-  };
-  for (std::size_t i = 1; i < raw.size(); ++i) {
-    const Vec2 a = raw[i - 1], b = raw[i];
-    const int steps = std::max(1, static_cast<int>(std::ceil((b - a).norm() / step)));
-    auto unknownAt = [&](int k) { return !grid_.knownFreeAt(a + (b - a) * ((k + 0.5) / steps)); };
-    bool run = unknownAt(0);
-    for (int k = 1; k < steps; ++k) {
-      const bool u = unknownAt(k);
-      if (u == run) continue;
-      push(a + (b - a) * (static_cast<double>(k) / steps), run);
-      run = u;
-    }
-    push(b, run);
-  }
+  setPath(plan, raw);
   return plan;
 }
 

@@ -98,10 +98,17 @@ struct GlobalConfig {
   double hysteresis = 0.15;      // the previous first viewpoint's C_0k is discounted by this share
   double link_m = 1.0;           // a non-PRM viewpoint links to PRM nodes this close
   double semantic_link_m = 2.5;  // … a semantic one this close (it may stand in a narrow gap)
+  // Semantic viewpoints may stand where the robot cannot turn (a gap narrower than its turning
+  // circle between an object and a wall): they need the body clearance only, are reached
+  // straight from their PRM node, and left by an exit.
+  bool narrow_viewpoints = true;
+  double exit_max_m = 3.0;       // an exit drives straight at most this far to where it can turn
+  double exit_min_m = 0.5;       // ... and at least this far (the SAESM goal tolerance is 0.3 m)
   int refused_plans = 6;         // a viewpoint whose plans the SAESM refused this often is
                                  // abandoned (the roadmap and the body check disagree there)
   int unreachable_cycles = 20;   // a viewpoint unreachable this many cycles is abandoned …
   int min_component_nodes = 30;  // … while the robot reaches at least this many PRM nodes
+  double pocket_m = 3.0;  // ... and it lies this close to a node the robot reaches (a pocket)
   AtspConfig atsp = plannerAtsp();  // re-solved every cycle: a smaller kick budget suffices
 
   static AtspConfig plannerAtsp() {
@@ -119,6 +126,12 @@ struct GlobalConfig {
     v.field("link_m", link_m, "viewpoints link to PRM nodes this close", cfg::Range{0.1, 10}, "m");
     v.field("semantic_link_m", semantic_link_m, "semantic viewpoints link to PRM nodes this close",
             cfg::Range{0.1, 10}, "m");
+    v.field("narrow_viewpoints", narrow_viewpoints,
+            "semantic viewpoints need the body clearance only (reached and left straight)");
+    v.field("exit_max_m", exit_max_m,
+            "a robot that cannot turn where it stands drives straight this far at most",
+            cfg::Range{0, 20}, "m");
+    v.field("exit_min_m", exit_min_m, "shortest exit drive", cfg::Range{0, 5}, "m");
     v.field("refused_plans", refused_plans,
             "refusals by the safety task after which a viewpoint is abandoned", cfg::Range{1, 1e6},
             "");
@@ -127,6 +140,9 @@ struct GlobalConfig {
     v.field("min_component_nodes", min_component_nodes,
             "PRM nodes the robot must reach for viewpoints to be abandoned", cfg::Range{1, 1e6},
             "");
+    v.field("pocket_m", pocket_m,
+            "an unreachable viewpoint is abandoned only this close to a reachable node",
+            cfg::Range{0.1, 100}, "m");
     v.section("atsp", atsp);
   }
 };
@@ -263,6 +279,11 @@ class Planner {
   // The reachable PRM node within radius_m (0: global.link_m) linked to p by a valid edge.
   int linkNode(const Vec2& p, const PrmTree& tree, double radius_m = 0.0) const;
   bool viewpointValid(const Vec2& p) const;
+  // Where the robot cannot turn on the spot: the straight drive along its heading (forwards or
+  // backwards, the shorter) to the nearest place where it can. False when there is none.
+  bool exitPlan(const PlanInput& in, Plan& plan);
+  // plan.path from a polyline, split where it enters or leaves verified free space.
+  void setPath(Plan& plan, const std::vector<Vec2>& raw) const;
   std::int64_t keyOf(const Vec2& p) const;
   void abandon(const Target& t, TimeNs stamp, Plan& plan, const std::string& why = "");
   std::vector<Vec2> pathToTarget(const Target& t, const PrmTree& tree) const;
@@ -277,6 +298,7 @@ class Planner {
   Rng rng_;
   PlanningGrid::RayTable rays_;
   bool started_ = false;
+  bool exiting_ = false;  // the previous plan was an exit (its event is said once)
   std::uint64_t map_version_ = 0;
   std::uint64_t sequence_ = 0;
   TimeNs last_prune_ = 0;

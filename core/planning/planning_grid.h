@@ -90,6 +90,7 @@ class PlanningGrid {
   PlanningGrid(const GridConfig& config, const GridFootprint& footprint, double resolution_m);
 
   const GridConfig& config() const { return config_; }
+  const GridFootprint& footprint() const { return footprint_; }
   double resolution() const { return res_; }
   int nx() const { return nx_; }
   int ny() const { return ny_; }

@@ -288,6 +288,7 @@ bool Saesm::acceptPlan(const Plan& plan, const mapping::OccupancyMap& map, const
     return false;
   }
   corridor_ = std::move(c);
+  reverse_ = plan.reverse;
   accepted_seq_ = plan.sequence;
   return true;
 }
@@ -409,8 +410,10 @@ SaesmOutput Saesm::update(TimeNs now, const Pose2& robot, const mapping::Occupan
       break;
     }
     case SaesmState::Executing: {
-      // A newer plan replaces the path when it passes the same check (receding horizon).
-      if (fresh && pending_.status == PlanStatus::Path) acceptPlan(pending_, map, robot, now, out);
+      // A newer plan replaces the path when it passes the same check (receding horizon); an
+      // exit (the robot cannot turn where it stands) is for a robot that has no path.
+      if (fresh && pending_.status == PlanStatus::Path && !pending_.exit)
+        acceptPlan(pending_, map, robot, now, out);
       break;
     }
     case SaesmState::Recovering: {
@@ -451,7 +454,7 @@ SaesmOutput Saesm::update(TimeNs now, const Pose2& robot, const mapping::Occupan
                  out);
     } else {
       out.path = corridor_.path;
-      out.reverse = recovering;
+      out.reverse = recovering || reverse_;
       out.progress_m = progress;
       out.free_distance_m = std::isinf(unverified)
                                 ? length - progress

@@ -180,6 +180,7 @@ class Saesm {
   Plan pending_;
   std::uint64_t last_sequence_ = 0;
   Corridor corridor_;
+  bool reverse_ = false;  // the accepted plan is driven backwards (an exit)
   bool complete_ = false;
   TimeNs stalled_since_ = -1;
   TimeNs recovery_started_ = 0;

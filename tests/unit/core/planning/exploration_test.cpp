@@ -154,6 +154,7 @@ Mission runMission(const std::string& planner_name, bool aggressive) {
   bool complete = false;
   int collisions = 0, recoveries = 0;
   double driven = 0.0;
+  double moved_mps = 0.0;  // speed over the last tick (the planner's odometry speed)
   TimeNs t = 0;
   for (int tick = 0; tick < 6000 && !complete; ++tick, t += fromSec(dt)) {
     if (tick % 5 == 0) {  // 2 Hz: scan, then plan on the new snapshot
@@ -174,6 +175,7 @@ Mission runMission(const std::string& planner_name, bool aggressive) {
       in.map = snap.get();
       in.objects = objects;
       in.robot = pose;
+      in.speed_mps = moved_mps;
       in.stamp = t;
       const Plan plan = planner.plan(in);
       if (std::getenv("EXPLORE_DEBUG")) {
@@ -197,6 +199,7 @@ Mission runMission(const std::string& planner_name, bool aggressive) {
         std::count_if(out.events.begin(), out.events.end(),
                       [](const SaesmEvent& e) { return e.to == SaesmState::Recovering; }));
     complete = out.exploration_complete;
+    moved_mps = 0.0;
     if (out.hold || out.path.size() < 2) continue;
     // Kinematic follower: advance along the path, never past the verified free distance.
     double s = out.progress_m + std::min(speed * dt, out.free_distance_m);
@@ -215,6 +218,7 @@ Mission runMission(const std::string& planner_name, bool aggressive) {
     }
     if (out.reverse) heading = wrapAngle(heading + kPi);
     driven += (at - Vec2(pose.x, pose.y)).norm();
+    moved_mps = (out.reverse ? -1.0 : 1.0) * (at - Vec2(pose.x, pose.y)).norm() / dt;
     pose = Pose2{at.x(), at.y(), heading};
     if (world.collides(pose, robot.length_m, robot.width_m)) ++collisions;
   }

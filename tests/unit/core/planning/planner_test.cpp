@@ -441,6 +441,46 @@ TEST_F(PlannerTest, NoPathWhenTheRobotIsWalledIn) {
   EXPECT_EQ(p.events.back().what, "no_path");
 }
 
+// A dead-end gap 1.3 m wide: the body fits (0.4 m clearance and a cell each side), its turning
+// circle (0.68 m) does not. A robot standing in it drives straight out, the shorter way.
+TEST_F(PlannerTest, ARobotThatCannotTurnWhereItStandsDrivesStraightOutOfTheGap) {
+  openRoom();
+  planner_.applyChanges(box(Vec3(0, 0.65, 0.1), Vec3(3, 0.75, 1.0), Occupancy::Occupied));
+  planner_.applyChanges(box(Vec3(0, -0.75, 0.1), Vec3(3, -0.65, 1.0), Occupancy::Occupied));
+  planner_.applyChanges(box(Vec3(3, -0.75, 0.1), Vec3(3.1, 0.75, 1.0), Occupancy::Occupied));
+  ASSERT_TRUE(planner_.grid().blockedAt(Vec2(2.0, 0.0), Clearance::Turn));
+  ASSERT_FALSE(planner_.grid().blockedAt(Vec2(2.0, 0.0), Clearance::Body));
+  // Facing the dead end: backwards out of it.
+  Plan p = cycle(Pose2{2.0, 0.0, 0.0}, 0);
+  ASSERT_EQ(p.status, PlanStatus::Path);
+  EXPECT_TRUE(p.exit);
+  EXPECT_TRUE(p.reverse);
+  ASSERT_GE(p.path.size(), 2u);
+  const Vec2 end = p.path.back().p;
+  EXPECT_FALSE(planner_.grid().blockedAt(end, Clearance::Turn));
+  EXPECT_LT(end.x(), 0.0);
+  EXPECT_NEAR(end.y(), 0.0, 1e-6);
+  EXPECT_GE(p.path_length_m, planner_.config().global.exit_min_m);
+  EXPECT_LE(p.path_length_m, planner_.config().global.exit_max_m + 1e-9);
+  ASSERT_FALSE(p.events.empty());
+  EXPECT_EQ(p.events.back().what, "exit");
+  // Facing out: forwards, and the event is said once for consecutive exits.
+  p = cycle(Pose2{2.0, 0.0, kPi}, 100 * kNsPerMs);
+  ASSERT_TRUE(p.exit);
+  EXPECT_FALSE(p.reverse);
+  EXPECT_LT(p.path.back().p.x(), 0.0);
+  EXPECT_TRUE(std::none_of(p.events.begin(), p.events.end(),
+                           [](const PlanEvent& e) { return e.what == "exit"; }));
+  // Moving, the robot is driving a path through the gap: no exit.
+  PlanInput in;
+  in.robot = Pose2{2.0, 0.0, kPi};
+  in.speed_mps = 1.0;
+  in.stamp = 200 * kNsPerMs;
+  EXPECT_FALSE(planner_.plan(in).exit);
+  // Where it can turn, there is no exit either.
+  EXPECT_FALSE(cycle(Pose2{-3.0, 0.0, 0.0}, 300 * kNsPerMs).exit);
+}
+
 TEST_F(PlannerTest, IsDeterministicForTheSameSeedAndInput) {
   openRoom();
   Planner other(config(), husky());

@@ -257,6 +257,32 @@ TEST_F(SaesmTest, NoPathWithNothingToRetraceReturnsToExploring) {
       << out.events[1].reason;
 }
 
+TEST_F(SaesmTest, AnExitIsDrivenBackwardsFromExploringButNeverReplacesAPathBeingDriven) {
+  Plan exit = pathPlan(1, 0, {Vec2(2, 0), Vec2(1, 0)});
+  exit.exit = true;
+  exit.reverse = true;
+  saesm_.onPlan(exit);
+  SaesmOutput out = saesm_.update(ms(10), Pose2{2, 0, 0}, map_);
+  ASSERT_EQ(out.state, SaesmState::Executing);
+  EXPECT_TRUE(out.reverse);
+  ASSERT_EQ(out.path.size(), 2u);
+  EXPECT_NEAR(out.path.back().x(), 1.0, 1e-9);
+  // Driving a forward path now: a later exit is not taken (the robot is moving through a gap).
+  saesm_.onPlan(pathPlan(2, ms(20), {Vec2(1, 0), Vec2(4, 0)}));
+  out = saesm_.update(ms(30), Pose2{1, 0, 0}, map_);
+  ASSERT_EQ(out.state, SaesmState::Executing);
+  EXPECT_FALSE(out.reverse);
+  Plan later = pathPlan(3, ms(40), {Vec2(1.2, 0), Vec2(0.4, 0)});
+  later.exit = true;
+  later.reverse = true;
+  saesm_.onPlan(later);
+  out = saesm_.update(ms(50), Pose2{1.2, 0, 0}, map_);
+  EXPECT_EQ(out.state, SaesmState::Executing);
+  EXPECT_FALSE(out.reverse);
+  ASSERT_FALSE(out.path.empty());
+  EXPECT_NEAR(out.path.back().x(), 4.0, 1e-9);
+}
+
 TEST_F(SaesmTest, IgnoresAStalePlanMadeFarFromTheRobot) {
   saesm_.onPlan(pathPlan(1, 0, {Vec2(0, 0), Vec2(3, 0)}));
   const SaesmOutput out = saesm_.update(ms(10), Pose2{0, 2.0, 0}, map_);
