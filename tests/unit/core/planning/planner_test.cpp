@@ -184,6 +184,24 @@ TEST_F(PrmTest, ShortestPathGoesAroundAWallAndShortcutsKeepClearance) {
   EXPECT_LE(short_len, len + 1e-9);
 }
 
+// A wall with a 1.5 m door: the jambs keep nodes (which need room to turn) 0.8 m away, so a
+// crossing edge is longer than most of a dense side's edges. The roadmap still links through.
+TEST_F(PrmTest, DenseRoadmapsOnBothSidesOfADoorAreLinkedThroughIt) {
+  grid_.apply(box(Vec3(-0.05, -8, 0.1), Vec3(0.05, -0.75, 1.0), Occupancy::Occupied));
+  grid_.apply(box(Vec3(-0.05, 0.75, 0.1), Vec3(0.05, 8, 1.0), Occupancy::Occupied));
+  for (int i = 0; i < 6; ++i) prm_.sample(grid_, rng_, Vec2(-6, -6), Vec2(6, 6));
+  const PrmTree tree = prm_.shortestFrom(grid_, Vec2(-3, 0));
+  int far_side = 0, reached = 0;
+  for (int id = 0; id < static_cast<int>(prm_.nodes().size()); ++id) {
+    const PrmNode& n = prm_.node(id);
+    if (!n.alive || n.p.x() < 1.0) continue;
+    ++far_side;
+    reached += tree.reachable(id);
+  }
+  ASSERT_GT(far_side, 20);
+  EXPECT_EQ(reached, far_side);
+}
+
 TEST(Pdls, SemanticViewpointsComeFirstAndRemoveTheFrontierTheyCover) {
   const std::vector<FrontierBin> f = {{1, 50}, {2, 50}, {3, 50}};
   const std::vector<PdlsCandidate> sem = {{0, 0.0, {1, 2}}};
