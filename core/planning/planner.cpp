@@ -552,15 +552,6 @@ Plan Planner::plan(const PlanInput& in) {
   updateSemantic(in.objects, robot, in.stamp, plan);
   const std::vector<SemanticTarget> sem = semanticTargets();
 
-  // Where the robot cannot turn on the spot (it stands in a gap narrower than its turning
-  // circle, e.g. at a narrow semantic viewpoint) it first drives straight out; a moving robot is
-  // driving a path already, which the SAESM keeps.
-  if (config_.global.exit_max_m > 0.0 && std::abs(in.speed_mps) < 0.3 &&
-      grid_.blockedAt(robot, Clearance::Turn) && exitPlan(in, plan)) {
-    return plan;
-  }
-  exiting_ = false;
-
   // 4. Shortest paths from the robot (single source: A* to every goal at once).
   const PrmTree tree = prm_.shortestFrom(grid_, robot);
 
@@ -778,6 +769,7 @@ Plan Planner::plan(const PlanInput& in) {
                 "(%.0f PRM links): pseudo-collision",
                 static_cast<double>(targets.size()), active, tree.root_links)});
     for (const Target& t : targets) plan.viewpoints.push_back(t.vp);
+    maybeExit(in, plan);
     return plan;
   }
   const int n = static_cast<int>(reachable.size()) + 1;
@@ -847,7 +839,33 @@ Plan Planner::plan(const PlanInput& in) {
   const std::vector<Vec2> raw = prm_.shortcut(grid_, chosen);
   plan.status = PlanStatus::Path;
   setPath(plan, raw);
+  maybeExit(in, plan);
   return plan;
+}
+
+void Planner::maybeExit(const PlanInput& in, Plan& plan) {
+  // Where the robot cannot turn on the spot (it stands in a gap narrower than its turning
+  // circle, e.g. at a narrow semantic viewpoint) and the path would have it turn first, it
+  // drives straight out instead. A moving robot is driving a path already, which the SAESM
+  // keeps.
+  const Vec2 robot(in.robot.x, in.robot.y);
+  bool needs = false;
+  if (config_.global.exit_max_m > 0.0 && std::abs(in.speed_mps) < 0.3 &&
+      grid_.blockedAt(robot, Clearance::Turn)) {
+    if (plan.status == PlanStatus::NoPath) {
+      needs = true;
+    } else if (plan.status == PlanStatus::Path && plan.path.size() >= 2) {
+      const Vec2 d = plan.path[1].p - plan.path[0].p;
+      const double turn = std::abs(wrapAngle(std::atan2(d.y(), d.x()) - in.robot.yaw));
+      needs = turn > config_.global.exit_turn_deg * kPi / 180.0;
+    }
+  }
+  if (!needs) {
+    exiting_ = false;
+    return;
+  }
+  Plan exit = plan;
+  if (exitPlan(in, exit)) plan = std::move(exit);
 }
 
 }  // namespace vantage::planning

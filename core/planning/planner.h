@@ -104,6 +104,7 @@ struct GlobalConfig {
   bool narrow_viewpoints = true;
   double exit_max_m = 3.0;       // an exit drives straight at most this far to where it can turn
   double exit_min_m = 0.5;       // ... and at least this far (the SAESM goal tolerance is 0.3 m)
+  double exit_turn_deg = 50;     // ... taken when the path would start with a larger turn
   int refused_plans = 6;         // a viewpoint whose plans the SAESM refused this often is
                                  // abandoned (the roadmap and the body check disagree there)
   int unreachable_cycles = 20;   // a viewpoint unreachable this many cycles is abandoned …
@@ -131,6 +132,9 @@ struct GlobalConfig {
     v.field("exit_max_m", exit_max_m,
             "a robot that cannot turn where it stands drives straight this far at most",
             cfg::Range{0, 20}, "m");
+    v.field("exit_turn_deg", exit_turn_deg,
+            "a path starting with a larger turn where the robot cannot turn begins with an exit",
+            cfg::Range{0, 180}, "deg");
     v.field("exit_min_m", exit_min_m, "shortest exit drive", cfg::Range{0, 5}, "m");
     v.field("refused_plans", refused_plans,
             "refusals by the safety task after which a viewpoint is abandoned", cfg::Range{1, 1e6},
@@ -282,6 +286,7 @@ class Planner {
   // Where the robot cannot turn on the spot: the straight drive along its heading (forwards or
   // backwards, the shorter) to the nearest place where it can. False when there is none.
   bool exitPlan(const PlanInput& in, Plan& plan);
+  void maybeExit(const PlanInput& in, Plan& plan);
   // plan.path from a polyline, split where it enters or leaves verified free space.
   void setPath(Plan& plan, const std::vector<Vec2>& raw) const;
   std::int64_t keyOf(const Vec2& p) const;

@@ -482,16 +482,21 @@ TEST_F(PlannerTest, ARobotThatCannotTurnWhereItStandsDrivesStraightOutOfTheGap) 
   EXPECT_LE(p.path_length_m, planner_.config().global.exit_max_m + 1e-9);
   ASSERT_FALSE(p.events.empty());
   EXPECT_EQ(p.events.back().what, "exit");
-  // Facing out: forwards, and the event is said once for consecutive exits.
-  p = cycle(Pose2{2.0, 0.0, kPi}, 100 * kNsPerMs);
+  // Said once for consecutive exits.
+  p = cycle(Pose2{2.0, 0.0, 0.0}, 100 * kNsPerMs);
   ASSERT_TRUE(p.exit);
-  EXPECT_FALSE(p.reverse);
-  EXPECT_LT(p.path.back().p.x(), 0.0);
   EXPECT_TRUE(std::none_of(p.events.begin(), p.events.end(),
                            [](const PlanEvent& e) { return e.what == "exit"; }));
+  // Facing out it leaves forwards (straight to the mouth when the path would turn it first).
+  p = cycle(Pose2{1.0, 0.0, kPi}, 150 * kNsPerMs);
+  ASSERT_EQ(p.status, PlanStatus::Path);
+  EXPECT_FALSE(p.reverse);
+  ASSERT_GE(p.path.size(), 2u);
+  EXPECT_LT(p.path[1].p.x(), 1.0);
+  EXPECT_NEAR(p.path[1].p.y(), 0.0, 0.2);
   // Moving, the robot is driving a path through the gap: no exit.
   PlanInput in;
-  in.robot = Pose2{2.0, 0.0, kPi};
+  in.robot = Pose2{2.0, 0.0, 0.0};
   in.speed_mps = 1.0;
   in.stamp = 200 * kNsPerMs;
   EXPECT_FALSE(planner_.plan(in).exit);
