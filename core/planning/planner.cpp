@@ -434,7 +434,8 @@ bool Planner::exitPlan(const PlanInput& in, Plan& plan) {
   Vec2 best_q = robot;
   bool best_reverse = false;
   // The exit ends at least exit_min_m away (a shorter path would count as reached before the
-  // robot moved), on the first stretch where the robot can turn, 0.2 m into it.
+  // robot moved), on the first stretch where the robot can turn, 0.45 m into it (the SAESM
+  // counts it reached 0.3 m short).
   const double min_m = config_.global.exit_min_m;
   for (const bool reverse : {false, true}) {
     const double yaw = in.robot.yaw + (reverse ? kPi : 0.0);
@@ -448,7 +449,7 @@ bool Planner::exitPlan(const PlanInput& in, Plan& plan) {
       if (first < 0.0) continue;
       if (!turn_ok) break;
       last = s;
-      if (s >= std::max(min_m, first + 0.2) - 1e-9) break;
+      if (s >= std::max(min_m, first + 0.45) - 1e-9) break;
     }
     if (last < min_m - 1e-9 || last >= best) continue;
     best = last;
@@ -860,12 +861,20 @@ void Planner::maybeExit(const PlanInput& in, Plan& plan) {
       needs = turn > config_.global.exit_turn_deg * kPi / 180.0;
     }
   }
+  // One exit from where the last one ended is not followed by another (the two could take the
+  // robot back and forth): from there the robot turns as planned, the safety task watching.
+  if (has_exit_end_ && (robot - exit_end_).norm() > 1.5) has_exit_end_ = false;
+  if (needs && has_exit_end_ && (robot - exit_end_).norm() < 0.6) needs = false;
   if (!needs) {
     exiting_ = false;
     return;
   }
   Plan exit = plan;
-  if (exitPlan(in, exit)) plan = std::move(exit);
+  if (exitPlan(in, exit)) {
+    plan = std::move(exit);
+    exit_end_ = plan.path.back().p;
+    has_exit_end_ = true;
+  }
 }
 
 }  // namespace vantage::planning

@@ -304,6 +304,8 @@ class Planner {
   PlanningGrid::RayTable rays_;
   bool started_ = false;
   bool exiting_ = false;  // the previous plan was an exit (its event is said once)
+  bool has_exit_end_ = false;
+  Vec2 exit_end_ = Vec2::Zero();  // where the last exit ended
   std::uint64_t map_version_ = 0;
   std::uint64_t sequence_ = 0;
   TimeNs last_prune_ = 0;
