@@ -192,10 +192,10 @@ SafetyStatus SafetyController::step(TimeNs now, const Odometry* o, const MapSnap
       if (now < escape_until_ && !sweepHits(*snap->occupancy, pose, escape_cmd_, margin)) {
         st.cmd = control::limitCommand({now, escape_cmd_.v_mps, escape_cmd_.w_radps}, last_cmd_,
                                        cfg_.robot, dt_s_);
-      } else if (hit && std::abs(last_cmd_.v_mps) > 0.05) {
-        // Moving: brake at the emergency deceleration first (the sweep reaches past the braking
-        // distance); turning towards the path or escaping starts from a stop, at the normal
-        // acceleration, which would not stop a fast robot in time.
+      } else if (hit && std::abs(last_cmd_.v_mps) > cfg_.robot.linear_speed_min_mps) {
+        // Fast: brake at the emergency deceleration first (the sweep reaches past the braking
+        // distance). Turning towards the path or escaping changes the speed at the normal
+        // acceleration, which stops a slow robot within the margin but not a fast one.
         escape_until_ = -1;
         const Vec3 w = snap->occupancy->centerOf(*hit);
         char b[128];
