@@ -146,6 +146,34 @@ cv::Mat renderTopdown(const OutputInputs& in, const mapping::LabelledCloud* clou
 
 }  // namespace
 
+std::vector<metrics::GtObject> gtObjects(const sim::GroundTruth& gt) {
+  std::vector<metrics::GtObject> out;
+  for (const auto& o : gt.objects) {
+    metrics::GtObject g;
+    g.id = o.instance;
+    g.label = o.label;
+    g.W_box = o.W_box;
+    for (int m = 0; m < static_cast<int>(o.sector_expected.size()); ++m) {
+      if (o.sector_expected[m]) g.expected_sectors.push_back(m);
+    }
+    out.push_back(std::move(g));
+  }
+  return out;
+}
+
+metrics::GtSurfaces gtSurfaces(const sim::GroundTruth& gt) {
+  metrics::GtSurfaces s;
+  for (const auto& o : gt.objects) {
+    s.objects.points.insert(s.objects.points.end(), o.points.begin(), o.points.end());
+    s.objects.normals.insert(s.objects.normals.end(), o.normals.begin(), o.normals.end());
+  }
+  s.objects.spacing_m = gt.surface_spacing_m;
+  s.background.points = gt.background_points;
+  s.background.normals = gt.background_normals;
+  s.background.spacing_m = gt.surface_spacing_m;
+  return s;
+}
+
 std::string describeCollision(const sim::CollisionEvent& e) {
   char b[200];
   std::snprintf(b, sizeof b, "body touched %s at (%.2f, %.2f, %.2f), base at (%.2f, %.2f)",
@@ -189,7 +217,6 @@ nlohmann::json writeOutputs(const OutputInputs& in) {
                        [&](std::ostream& o) { mapping::writePly(o, background); });
 
   std::vector<out::ReportObject> report_objects;
-  std::vector<Vec3f> object_points;
   const auto summaries = pl.objects().summaries();
   const int M = cfg.sectors.count;
   for (const auto& model : pl.objects().models()) {
@@ -198,7 +225,6 @@ nlohmann::json writeOutputs(const OutputInputs& in) {
     const mapping::LabelledCloud cloud = scene.subset(model.id());
     out::writeFileAtomic((dir / "objects" / (name + ".ply")).string(),
                          [&](std::ostream& o) { mapping::writePly(o, cloud); });
-    object_points.insert(object_points.end(), cloud.points.begin(), cloud.points.end());
     out::ReportObject ro;
     ro.id = model.id();
     ro.label = model.label();
@@ -246,21 +272,7 @@ nlohmann::json writeOutputs(const OutputInputs& in) {
     in.gt->observable.forEach([&](const Vec3i& k) { keys.push_back(k); });
     s["map_completeness"] = metrics::mapCompleteness(occ, keys).ratio();
 
-    std::vector<metrics::GtObject> gto;
-    metrics::SurfaceSamples gt_obj;
-    for (const auto& o : in.gt->objects) {
-      metrics::GtObject g;
-      g.id = o.instance;
-      g.label = o.label;
-      g.W_box = o.W_box;
-      for (int m = 0; m < static_cast<int>(o.sector_expected.size()); ++m) {
-        if (o.sector_expected[m]) g.expected_sectors.push_back(m);
-      }
-      gto.push_back(g);
-      gt_obj.points.insert(gt_obj.points.end(), o.points.begin(), o.points.end());
-      gt_obj.normals.insert(gt_obj.normals.end(), o.normals.begin(), o.normals.end());
-    }
-    gt_obj.spacing_m = in.gt->surface_spacing_m;
+    const std::vector<metrics::GtObject> gto = gtObjects(*in.gt);
     const metrics::ObjectMatching match = metrics::matchObjects(gto, summaries);
     s["objects"] = {{"gt", match.gt},
                     {"mapped", match.mapped},
@@ -274,29 +286,23 @@ nlohmann::json writeOutputs(const OutputInputs& in) {
     }
     const metrics::VpCompleteness vpm = metrics::vpCompleteness(gto, summaries, match, cfg.sectors);
     s["vp_completeness_mapping"] = vpm.ratio();
-    if (!gt_obj.points.empty()) {
-      const metrics::CloudAccuracy a = metrics::cloudAccuracy(gt_obj, object_points);
-      s["object_map"] = {{"completeness_2p5cm", a.completeness},
-                         {"mean_error_m", a.mean_error_m},
-                         {"gt_points", a.gt_points},
-                         {"points", a.reconstructed_points}};
+    const metrics::DenseMapAccuracy dm =
+        metrics::denseMapAccuracy(gtSurfaces(*in.gt), scene, summaries, match);
+    auto figures = [](const metrics::CloudAccuracy& a) {
+      return nlohmann::json{{"completeness_2p5cm", a.completeness},
+                            {"mean_error_m", a.mean_error_m},
+                            {"gt_points", a.gt_points},
+                            {"points", a.reconstructed_points}};
+    };
+    // The object map is the clouds of the models that are ground-truth objects (as the paper
+    // evaluates its reconstructed objects); false positives are counted above and their clouds
+    // measured apart, with every model's cloud together as a second figure.
+    if (dm.objects.gt_points > 0) {
+      s["object_map"] = figures(dm.objects);
+      s["object_map"]["false_positive_points"] = dm.false_positive_points;
+      s["object_map_all_models"] = figures(dm.objects_all_models);
     }
-    // Background errors are measured to every surface (background and objects: points on an
-    // object no model claimed are not background geometry errors); completeness over the
-    // background's own samples.
-    metrics::SurfaceSamples all = gt_obj;
-    all.points.insert(all.points.end(), in.gt->background_points.begin(),
-                      in.gt->background_points.end());
-    all.normals.insert(all.normals.end(), in.gt->background_normals.begin(),
-                       in.gt->background_normals.end());
-    if (!in.gt->background_points.empty()) {
-      const metrics::CloudAccuracy a =
-          metrics::cloudAccuracy(all, in.gt->background_points, background.points);
-      s["background_map"] = {{"completeness_2p5cm", a.completeness},
-                             {"mean_error_m", a.mean_error_m},
-                             {"gt_points", a.gt_points},
-                             {"points", a.reconstructed_points}};
-    }
+    if (dm.background.gt_points > 0) s["background_map"] = figures(dm.background);
   }
   const auto& dense = pl.dense();
   s["memory"] = {

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "core/metrics/dense_map_metrics.h"
+#include "core/metrics/object_metrics.h"
 #include "core/planning/plan.h"
 #include "firmware/mission/events.h"
 #include "firmware/mission/mission_state.h"
@@ -45,5 +47,10 @@ nlohmann::json writeOutputs(const OutputInputs& in);
 std::string trajectoryCsv(const std::vector<TrajectoryRow>& rows);
 
 std::string describeCollision(const sim::CollisionEvent& e);
+
+// The simulator's ground-truth objects as the metrics take them (box, label, expected sectors),
+// and its surface samples for the dense-map figures.
+std::vector<metrics::GtObject> gtObjects(const sim::GroundTruth& gt);
+metrics::GtSurfaces gtSurfaces(const sim::GroundTruth& gt);
 
 }  // namespace vantage
