@@ -3,8 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <unordered_map>
 
 #include <opencv2/core.hpp>
+
+#include "core/mapping/occupancy_map.h"
 
 namespace vantage::mapping {
 
@@ -16,6 +19,60 @@ int wrapX(int x, int width) {
 }
 
 }  // namespace
+
+std::vector<bool> linkedClusters(const std::vector<Vec3f>& points, const DbscanResult& db, int seed,
+                                 double link_m) {
+  std::vector<bool> keep(static_cast<std::size_t>(db.clusters), false);
+  if (seed < 0 || seed >= db.clusters) return keep;
+  keep[seed] = true;
+  if (!(link_m > 0.0)) return keep;
+  // Kept points bucketed in cells of link_m: a point is within link_m of a kept point only if
+  // one lies in its 27 neighbouring cells.
+  const double inv = 1.0 / link_m;
+  const auto cell = [inv](const Vec3f& p) {
+    return CellKey(static_cast<int>(std::floor(p.x() * inv)),
+                   static_cast<int>(std::floor(p.y() * inv)),
+                   static_cast<int>(std::floor(p.z() * inv)));
+  };
+  std::unordered_map<CellKey, std::vector<std::uint32_t>, CellKeyHash> kept;
+  const auto add = [&](int cluster) {
+    for (std::size_t k = 0; k < points.size(); ++k) {
+      if (db.labels[k] == cluster) kept[cell(points[k])].push_back(static_cast<std::uint32_t>(k));
+    }
+  };
+  add(seed);
+  const double link2 = link_m * link_m;
+  for (bool grew = true; grew;) {
+    grew = false;
+    std::vector<bool> near(keep.size(), false);
+    for (std::size_t k = 0; k < points.size(); ++k) {
+      const int l = db.labels[k];
+      if (l == kNoise || keep[l] || near[l]) continue;
+      const CellKey c = cell(points[k]);
+      for (int dz = -1; dz <= 1 && !near[l]; ++dz) {
+        for (int dy = -1; dy <= 1 && !near[l]; ++dy) {
+          for (int dx = -1; dx <= 1 && !near[l]; ++dx) {
+            const auto it = kept.find(c + CellKey(dx, dy, dz));
+            if (it == kept.end()) continue;
+            for (std::uint32_t j : it->second) {
+              if ((points[j] - points[k]).cast<double>().squaredNorm() <= link2) {
+                near[l] = true;
+                break;
+              }
+            }
+          }
+        }
+      }
+    }
+    for (int l = 0; l < db.clusters; ++l) {
+      if (!near[l]) continue;
+      keep[l] = true;
+      add(l);
+      grew = true;
+    }
+  }
+  return keep;
+}
 
 PanoramaProjector::PanoramaProjector(const PanoramaModel& model)
     : width_(static_cast<float>(model.width)),
@@ -237,9 +294,9 @@ FusionResult fuse(const RegisteredScan& scan, const CameraFrame& frame,
       }
     }
     if (best < 0 || count[best] < config.min_points) continue;
-    z.W_points.reserve(count[best]);
+    const std::vector<bool> keep = linkedClusters(above, db, best, config.link_per_m * best_dist);
     for (std::size_t k = 0; k < above.size(); ++k) {
-      if (db.labels[k] == best) z.W_points.push_back(above[k]);
+      if (db.labels[k] != kNoise && keep[db.labels[k]]) z.W_points.push_back(above[k]);
     }
     const Detection& d = *a.det;
     z.stamp = frame.stamp;

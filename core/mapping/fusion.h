@@ -30,9 +30,15 @@ struct FusionConfig {
   int min_points = 10;               // fewer points left in the nearest cluster: no measurement
   double min_cluster_share = 0.1;    // clusters smaller than this share of the largest one are
                                      // ignored when picking the nearest (stray edge points)
-  int depth_cell_px = 4;             // cell of the occlusion depth grid kept with a measurement
-  double depth_margin = 0.5;         // depth grid: box grown by this share of its size per side
-  std::vector<std::string> labels;   // target labels; empty = every label
+  // Clusters within this share of the camera range of the nearest cluster (transitively) are
+  // kept with it: far away, the LiDAR's rings lie r·Δθ / sin(incidence) apart on a surface seen
+  // at a grazing angle (a seat seen from 4 m: ~0.3 m), which splits one object into clusters; a
+  // gap small against the range is such a sampling gap, not a depth discontinuity. 0 = the
+  // nearest cluster only.
+  double link_per_m = 0.06;
+  int depth_cell_px = 4;            // cell of the occlusion depth grid kept with a measurement
+  double depth_margin = 0.5;        // depth grid: box grown by this share of its size per side
+  std::vector<std::string> labels;  // target labels; empty = every label
   DbscanConfig dbscan;
 
   template <class V>
@@ -51,6 +57,10 @@ struct FusionConfig {
             "points");
     v.field("min_cluster_share", min_cluster_share,
             "clusters below this share of the largest are not candidates", cfg::Range{0, 1}, "");
+    v.field("link_per_m", link_per_m,
+            "clusters closer to the nearest one than this times its range are kept with it "
+            "(0 = the nearest cluster only)",
+            cfg::Range{0, 1}, "m/m");
     v.field("depth_cell_px", depth_cell_px, "cell of the occlusion depth grid", cfg::Range{1, 64},
             "px");
     v.field("depth_margin", depth_margin, "depth grid margin around the box, share of its size",
@@ -148,6 +158,12 @@ struct FusionResult {
 FusionResult fuse(const RegisteredScan& scan, const CameraFrame& frame,
                   const DetectionFrame& detections, const PoseHistory& poses,
                   const FusionConfig& config);
+
+// The clusters of a DBSCAN result to keep with cluster `seed`: those with a point within link_m
+// of a kept point, transitively (single linkage between clusters); noise stays out. `keep` is
+// indexed by cluster label.
+std::vector<bool> linkedClusters(const std::vector<Vec3f>& points, const DbscanResult& db, int seed,
+                                 double link_m);
 
 // The BGR crop of a (possibly wrapping) box, for keyframe pictures; empty when there is no image.
 cv::Mat cropWrapped(const cv::Mat& image, const cv::Rect& box);

@@ -150,6 +150,45 @@ TEST(Fusion, KeepsTheClusterNearestTheCamera) {
   for (const Vec3f& p : z.W_points) EXPECT_NEAR(p.x(), 3.0, 1e-4);
 }
 
+// An object seen from afar whose far part is split from its near part by a sampling gap (a
+// seat seen at a grazing angle): the gap is small against the range, so both parts are kept;
+// a wall 1.5 m behind is not (KeepsTheClusterNearestTheCamera).
+TEST(Fusion, KeepsTheObjectsFarPartAcrossASamplingGap) {
+  Rig rig;
+  const auto near_part = patch(Vec3(4.0, 0.0, 0.5), 6, 0.02);  // 169 points at 4 m
+  const auto far_part = patch(Vec3(4.2, 0.0, 0.5), 6, 0.02);   // 0.2 m behind: a gap > ε
+  auto all = near_part;
+  all.insert(all.end(), far_part.begin(), far_part.end());
+  const auto still = [](TimeNs) { return Pose3::Identity(); };
+  const PoseHistory poses = synth::staticPoses(Pose3::Identity(), 0, 2 * kNsPerSec);
+  const RegisteredScan scan =
+      registerScan(scanOf(all, spreadOverSweep(all.size()), still, rig.T_B_S), poses, rig.T_B_S);
+  const TimeNs t = kT0;
+  DetectionFrame dets{t, {synth::boxDetection(all, rig.T_B_C, rig.cam, "chair")}};
+  // 0.06 × 4 m = 0.24 m of link distance bridges the 0.2 m gap.
+  const FusionResult r = fuse(scan, frameAt(t, rig), dets, poses, rig.config);
+  ASSERT_EQ(r.measurements.size(), 1u);
+  EXPECT_EQ(r.measurements[0].W_points.size(), all.size());
+  // Without linking, the paper's rule alone: the nearest cluster.
+  rig.config.link_per_m = 0.0;
+  const FusionResult r0 = fuse(scan, frameAt(t, rig), dets, poses, rig.config);
+  ASSERT_EQ(r0.measurements.size(), 1u);
+  EXPECT_EQ(r0.measurements[0].W_points.size(), near_part.size());
+}
+
+TEST(Fusion, LinksClustersTransitivelyAndLeavesNoiseOut) {
+  // Clusters 0, 1, 2 in a row 0.3 m apart, 3 far away; one noise point next to cluster 0.
+  std::vector<Vec3f> pts = {{0, 0, 0}, {0.3f, 0, 0}, {0.6f, 0, 0}, {3, 0, 0}, {0.05f, 0, 0}};
+  DbscanResult db;
+  db.labels = {0, 1, 2, 3, kNoise};
+  db.core = {1, 1, 1, 1, 0};
+  db.clusters = 4;
+  EXPECT_EQ(linkedClusters(pts, db, 0, 0.35), (std::vector<bool>{true, true, true, false}));
+  EXPECT_EQ(linkedClusters(pts, db, 0, 0.25), (std::vector<bool>{true, false, false, false}));
+  EXPECT_EQ(linkedClusters(pts, db, 3, 0.35), (std::vector<bool>{false, false, false, true}));
+  EXPECT_EQ(linkedClusters(pts, db, 0, 0.0), (std::vector<bool>{true, false, false, false}));
+}
+
 TEST(Fusion, RespectsTheTimeTolerance) {
   Rig rig;
   rig.config.time_tolerance_ms = 50;
