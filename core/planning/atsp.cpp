@@ -73,19 +73,47 @@ class Tour {
     return touched;
   }
 
+  // Reverses the order in which the len nodes after position i are visited (2 ≤ len ≤ n − 2),
+  // recosting every edge that changes: a perturbation only, the local search never reverses.
+  void reverse(int i, int len) {
+    const int first = mod(i + 1);
+    double before = 0.0, after = 0.0;
+    for (int k = 0; k <= len; ++k) before += cost(at(i + k), at(i + k + 1));
+    flip(first, len);
+    for (int k = 0; k <= len; ++k) after += cost(at(i + k), at(i + k + 1));
+    cost_ += after - before;
+    log_.push_back({first, len, kReversal});
+  }
+
   // Undo log: mark() remembers the current state, undo() returns to the last mark.
   void mark(double) { log_.clear(); }
   void undo(double cost) {
-    for (auto it = log_.rbegin(); it != log_.rend(); ++it)
-      rotate(it->start, it->len, it->len - it->shift);
+    for (auto it = log_.rbegin(); it != log_.rend(); ++it) {
+      if (it->shift == kReversal) {
+        flip(it->start, it->len);
+      } else {
+        rotate(it->start, it->len, it->len - it->shift);
+      }
+    }
     log_.clear();
     cost_ = cost;
   }
 
  private:
   struct Rotation {
-    int start, len, shift;
+    int start, len, shift;  // shift == kReversal: the span was reversed
   };
+  static constexpr int kReversal = -1;
+  // Reverses positions start … start + len − 1, wrapping around the array's end.
+  void flip(int start, int len) {
+    for (int lo = start, hi = mod(start + len - 1), k = 0; 2 * k < len - 1; ++k) {
+      std::swap(t_[static_cast<std::size_t>(lo)], t_[static_cast<std::size_t>(hi)]);
+      pos_[static_cast<std::size_t>(t_[static_cast<std::size_t>(lo)])] = lo;
+      pos_[static_cast<std::size_t>(t_[static_cast<std::size_t>(hi)])] = hi;
+      lo = mod(lo + 1);
+      hi = mod(hi - 1);
+    }
+  }
   // Positions handed in are within one lap of [0, n) (i + r with r ≤ n): no division needed.
   int mod(int p) const {
     const int nn = n();
@@ -135,77 +163,368 @@ CostMatrix transposed(const CostMatrix& c) {
   return t;
 }
 
-// Reduced costs c_ab − u_a − v_b of the assignment problem's optimal duals (Hungarian method,
-// diagonal forbidden). Every tour uses each row and each column once, so every tour's reduced
-// cost is its cost minus the same constant Σu + Σv: searching on reduced costs changes nothing
-// but which edges look cheap. Edges of good tours have small reduced costs far more reliably than
-// small costs, so candidate lists drawn from them are much sharper (the idea behind LKH's
-// alpha-nearness, here with the assignment relaxation that suits asymmetric costs).
-CostMatrix reducedCosts(const CostMatrix& c) {
-  const int n = c.size();
-  double big = 1.0;
-  for (int a = 0; a < n; ++a) {
-    for (int b = 0; b < n; ++b) {
-      if (a != b) big = std::max(big, std::abs(c(a, b)));
-    }
+// The assignment problem (every node one successor, every node one predecessor, no loops) by
+// the Hungarian method with potentials: rows and columns are 1 … n, index 0 is the method's
+// scratch slot. Its optimum is a lower bound on every tour, and it is kept solvable one row at a
+// time, so that the branch and bound below re-solves a child in O(n²) from its parent.
+class Assignment {
+ public:
+  explicit Assignment(int n)
+      : u_(static_cast<std::size_t>(n + 1), 0.0),
+        v_(static_cast<std::size_t>(n + 1), 0.0),
+        row_of_(static_cast<std::size_t>(n + 1), 0) {}
+
+  int n() const { return static_cast<int>(row_of_.size()) - 1; }
+  // The optimum's value (the duals' sum: every assigned edge is tight).
+  double value() const {
+    double sum = 0.0;
+    for (std::size_t k = 1; k < u_.size(); ++k) sum += u_[k] + v_[k];
+    return sum;
   }
-  big *= 4.0 * n;
-  auto cost = [&](int a, int b) { return a == b ? big : c(a, b); };
-  // Rows and columns 1 … n; p[col] = row assigned to col, way[] the augmenting path.
-  std::vector<double> u(static_cast<std::size_t>(n + 1), 0.0),
-      v(static_cast<std::size_t>(n + 1), 0.0);
-  std::vector<int> p(static_cast<std::size_t>(n + 1), 0), way(static_cast<std::size_t>(n + 1), 0);
-  std::vector<double> minv(static_cast<std::size_t>(n + 1));
-  std::vector<char> used(static_cast<std::size_t>(n + 1));
-  for (int row = 1; row <= n; ++row) {
-    p[0] = row;
-    int col0 = 0;
-    std::fill(minv.begin(), minv.end(), kInf);
-    std::fill(used.begin(), used.end(), 0);
+  double u(int node) const { return u_[static_cast<std::size_t>(node + 1)]; }
+  double v(int node) const { return v_[static_cast<std::size_t>(node + 1)]; }
+  // Successor of every node (all rows assigned).
+  void successors(std::vector<int>& succ) const {
+    succ.resize(row_of_.size() - 1);
+    for (std::size_t col = 1; col < row_of_.size(); ++col)
+      succ[static_cast<std::size_t>(row_of_[col] - 1)] = static_cast<int>(col) - 1;
+  }
+  void assignAtZeroPotentials(const std::vector<int>& succ) {
+    std::fill(u_.begin(), u_.end(), 0.0);
+    std::fill(v_.begin(), v_.end(), 0.0);
+    for (std::size_t a = 0; a < succ.size(); ++a)
+      row_of_[static_cast<std::size_t>(succ[a] + 1)] = static_cast<int>(a) + 1;
+  }
+  // Frees the edge from → to (it must be assigned), e.g. before its cost is raised.
+  void unassign(int to) { row_of_[static_cast<std::size_t>(to + 1)] = 0; }
+
+  // Scratch space of augment(), shared by many assignments.
+  struct Scratch {
+    std::vector<double> minv;
+    std::vector<int> way;
+    std::vector<char> used;
+  };
+
+  // Assigns the free node `from` along a shortest augmenting path. Costs may only have risen
+  // for unassigned edges since the last call, which keeps the potentials feasible. Each step
+  // raises the duals' sum, a valid bound throughout: once it exceeds `limit` the search is
+  // abandoned, leaving this assignment unusable, and false is returned.
+  bool augment(int from, const CostMatrix& cost, Scratch& scratch, double limit = kInf) {
+    const int n = this->n();
+    std::vector<double>& minv_ = scratch.minv;
+    std::vector<int>& way_ = scratch.way;
+    std::vector<char>& used_ = scratch.used;
+    minv_.assign(static_cast<std::size_t>(n + 1), kInf);
+    way_.assign(static_cast<std::size_t>(n + 1), 0);
+    used_.assign(static_cast<std::size_t>(n + 1), 0);
+    double bound = limit < kInf ? value() : 0.0;
+    row_of_[0] = from + 1;
+    std::size_t col0 = 0;
     do {
-      used[static_cast<std::size_t>(col0)] = 1;
-      const int row0 = p[static_cast<std::size_t>(col0)];
+      used_[col0] = 1;
+      const int row0 = row_of_[col0];
+      const double u0 = u_[static_cast<std::size_t>(row0)];
+      const double* cost_row = cost.row(row0 - 1) - 1;  // indexed by column 1 … n
       double delta = kInf;
-      int col1 = 0;
-      for (int col = 1; col <= n; ++col) {
-        if (used[static_cast<std::size_t>(col)]) continue;
-        const double cur = cost(row0 - 1, col - 1) - u[static_cast<std::size_t>(row0)] -
-                           v[static_cast<std::size_t>(col)];
-        if (cur < minv[static_cast<std::size_t>(col)]) {
-          minv[static_cast<std::size_t>(col)] = cur;
-          way[static_cast<std::size_t>(col)] = col0;
+      std::size_t col1 = 0;
+      for (std::size_t col = 1; col <= static_cast<std::size_t>(n); ++col) {
+        if (used_[col]) continue;
+        const double cur = cost_row[col] - u0 - v_[col];
+        if (cur < minv_[col]) {
+          minv_[col] = cur;
+          way_[col] = static_cast<int>(col0);
         }
-        if (minv[static_cast<std::size_t>(col)] < delta) {
-          delta = minv[static_cast<std::size_t>(col)];
+        if (minv_[col] < delta) {
+          delta = minv_[col];
           col1 = col;
         }
       }
-      for (int col = 0; col <= n; ++col) {
-        if (used[static_cast<std::size_t>(col)]) {
-          u[static_cast<std::size_t>(p[static_cast<std::size_t>(col)])] += delta;
-          v[static_cast<std::size_t>(col)] -= delta;
+      for (std::size_t col = 0; col <= static_cast<std::size_t>(n); ++col) {
+        if (used_[col]) {
+          u_[static_cast<std::size_t>(row_of_[col])] += delta;
+          v_[col] -= delta;
         } else {
-          minv[static_cast<std::size_t>(col)] -= delta;
+          minv_[col] -= delta;
         }
       }
       col0 = col1;
-    } while (p[static_cast<std::size_t>(col0)] != 0);
+      bound += delta;
+      if (bound > limit) return false;
+    } while (row_of_[col0] != 0);
     do {
-      const int col1 = way[static_cast<std::size_t>(col0)];
-      p[static_cast<std::size_t>(col0)] = p[static_cast<std::size_t>(col1)];
+      const std::size_t col1 = static_cast<std::size_t>(way_[col0]);
+      row_of_[col0] = row_of_[col1];
       col0 = col1;
     } while (col0 != 0);
+    return true;
   }
-  CostMatrix r(n);
-  for (int a = 0; a < n; ++a) {
-    for (int b = 0; b < n; ++b) {
-      r(a, b) = a == b ? 0.0
-                       : c(a, b) - u[static_cast<std::size_t>(a + 1)] -
-                             v[static_cast<std::size_t>(b + 1)];
+
+ private:
+  std::vector<double> u_, v_;  // potentials of rows (from) and columns (to)
+  std::vector<int> row_of_;    // row assigned to each column, 0 = none
+};
+
+// A value no tour can reach: larger than n times any cost.
+double forbiddenCost(const CostMatrix& c) {
+  double big = 1.0;
+  for (int a = 0; a < c.size(); ++a) {
+    for (int b = 0; b < c.size(); ++b) {
+      if (a != b) big = std::max(big, std::abs(c(a, b)));
     }
   }
+  return big * (4.0 * c.size() + 4.0);
+}
+
+// Reduced costs c_ab − u_a − v_b of the assignment problem's optimal duals (diagonal
+// forbidden). Every tour uses each row and each column once, so every tour's reduced cost is its
+// cost minus the same constant Σu + Σv: searching on reduced costs changes nothing but which
+// edges look cheap. Edges of good tours have small reduced costs far more reliably than small
+// costs, so candidate lists drawn from them are much sharper (the idea behind LKH's
+// alpha-nearness, here with the assignment relaxation that suits asymmetric costs). All reduced
+// costs are ≥ 0 and the assignment's edges cost 0: its successors are returned in `succ`.
+CostMatrix reducedCosts(const CostMatrix& c, std::vector<int>& succ) {
+  const int n = c.size();
+  const double big = forbiddenCost(c);
+  CostMatrix cost = c;
+  for (int a = 0; a < n; ++a) cost(a, a) = big;
+  Assignment ap(n);
+  Assignment::Scratch scratch;
+  for (int a = 0; a < n; ++a) ap.augment(a, cost, scratch);
+  ap.successors(succ);
+  CostMatrix r(n);
+  for (int a = 0; a < n; ++a) {
+    for (int b = 0; b < n; ++b) r(a, b) = a == b ? 0.0 : std::max(0.0, c(a, b) - ap.u(a) - ap.v(b));
+  }
+  for (int a = 0; a < n; ++a) r(a, succ[static_cast<std::size_t>(a)]) = 0.0;
   return r;
 }
+
+// Turns the cycles of a successor array into one by patching (Karp–Steele, smallest cycle
+// first): the smallest cycle is merged with whichever other cycle it joins most cheaply, by
+// exchanging the successors of a node a on it and a node b off it (a → b', b → a'), until one
+// cycle is left. O(n) per node of each merged cycle. Returns the tour's cost.
+double patchCycles(const CostMatrix& c, std::vector<int>& succ, std::vector<int>& cycle_of,
+                   std::vector<int>& cycle_size) {
+  const int n = c.size();
+  cycle_of.assign(static_cast<std::size_t>(n), -1);
+  cycle_size.clear();
+  for (int v = 0; v < n; ++v) {
+    if (cycle_of[static_cast<std::size_t>(v)] >= 0) continue;
+    const int id = static_cast<int>(cycle_size.size());
+    int size = 0;
+    for (int w = v; cycle_of[static_cast<std::size_t>(w)] < 0;
+         w = succ[static_cast<std::size_t>(w)]) {
+      cycle_of[static_cast<std::size_t>(w)] = id;
+      ++size;
+    }
+    cycle_size.push_back(size);
+  }
+  for (std::size_t cycles = cycle_size.size(); cycles > 1; --cycles) {
+    int smallest = -1;
+    for (std::size_t k = 0; k < cycle_size.size(); ++k) {
+      if (cycle_size[k] > 0 &&
+          (smallest < 0 || cycle_size[k] < cycle_size[static_cast<std::size_t>(smallest)]))
+        smallest = static_cast<int>(k);
+    }
+    double best = kInf;
+    int best_a = -1, best_b = -1;
+    for (int a = 0; a < n; ++a) {
+      if (cycle_of[static_cast<std::size_t>(a)] != smallest) continue;
+      const int sa = succ[static_cast<std::size_t>(a)];
+      const double out_a = c(a, sa);
+      const double* row_a = c.row(a);
+      for (int b = 0; b < n; ++b) {
+        if (cycle_of[static_cast<std::size_t>(b)] == smallest) continue;
+        const int sb = succ[static_cast<std::size_t>(b)];
+        const double d = row_a[sb] + c(b, sa) - out_a - c(b, sb);
+        if (d < best) {
+          best = d;
+          best_a = a;
+          best_b = b;
+        }
+      }
+    }
+    const int into = cycle_of[static_cast<std::size_t>(best_b)];
+    for (int& k : cycle_of) {
+      if (k == smallest) k = into;
+    }
+    cycle_size[static_cast<std::size_t>(into)] += cycle_size[static_cast<std::size_t>(smallest)];
+    cycle_size[static_cast<std::size_t>(smallest)] = 0;
+    std::swap(succ[static_cast<std::size_t>(best_a)], succ[static_cast<std::size_t>(best_b)]);
+  }
+  double total = 0.0;
+  for (int a = 0; a < n; ++a) total += c(a, succ[static_cast<std::size_t>(a)]);
+  return total;
+}
+
+std::vector<int> tourFromSuccessors(const std::vector<int>& succ, int start) {
+  std::vector<int> tour;
+  int v = start;
+  do {
+    tour.push_back(v);
+    v = succ[static_cast<std::size_t>(v)];
+  } while (v != start && tour.size() <= succ.size());
+  return tour;
+}
+
+// Depth-first branch and bound on the assignment relaxation (in the manner of Carpaneto, Dell'Amico
+// and Toth), truncated after a number of nodes. A node whose assignment has subtours branches
+// on the subtour with the fewest free edges e_1 … e_k: child i forbids e_i and fixes e_1 … e_i-1,
+// so the children partition the tours left. Each child is re-solved from its parent in O(n²) and
+// each node's assignment is patched into a tour, an upper bound. On costs drawn independently
+// (the assignment bound lies within a few percent of the optimum) this proves the optimum in a
+// few dozen nodes where local search takes thousands of kicks; on geometric costs the bound is
+// far off and the node budget is all it costs.
+class AssignmentBranchAndBound {
+ public:
+  // `rc`: reduced costs (≥ 0, the root assignment `succ` at zero cost). `upper`: the cost of a
+  // known tour; only strictly cheaper tours are reported. `integral`: every tour costs an integer
+  // plus the same constant, so a bound within 1 of the best tour prunes too.
+  AssignmentBranchAndBound(const CostMatrix& rc, const std::vector<int>& succ, double upper,
+                           bool integral)
+      : rc_(rc),
+        n_(rc.size()),
+        root_succ_(succ),
+        big_(forbiddenCost(rc)),
+        upper_(upper),
+        margin_(integral ? 1.0 - 1e-6 : 1e-9),
+        work_(rc),
+        ban_(static_cast<std::size_t>(n_) * static_cast<std::size_t>(n_), 0),
+        fixed_(static_cast<std::size_t>(n_), 0) {
+    for (int a = 0; a < n_; ++a) ban(a, a, +1);
+  }
+
+  // Explores at most `max_nodes` nodes, polling `stop` at each. Returns true when the tree was
+  // exhausted: then the best tour found (or the caller's, if none) is optimal.
+  bool run(int max_nodes, const std::function<bool()>& stop) {
+    max_nodes_ = max_nodes;
+    stop_ = &stop;
+    // At zero potentials the root assignment is optimal: every reduced cost is ≥ 0 and its edges
+    // cost 0.
+    Assignment root(n_);
+    root.assignAtZeroPotentials(root_succ_);
+    complete_ = true;
+    explore(root);
+    return complete_;
+  }
+
+  bool found() const { return !best_.empty(); }
+  const std::vector<int>& bestSuccessors() const { return best_; }
+  double bestCost() const { return upper_; }
+  int nodes() const { return nodes_; }
+
+ private:
+  std::size_t index(int a, int b) const {
+    return static_cast<std::size_t>(a) * static_cast<std::size_t>(n_) + static_cast<std::size_t>(b);
+  }
+  // Forbids (sign +1) or allows again (−1) an edge; work_ holds the costs with forbidden edges
+  // at big_, so that the assignment reads plain rows.
+  void ban(int a, int b, int sign) {
+    int& count = ban_[index(a, b)];
+    count += sign;
+    work_(a, b) = count > 0 ? big_ : rc_(a, b);
+  }
+  bool pruned(double bound) const { return bound >= big_ || bound > upper_ - margin_; }
+  bool outOfBudget() {
+    if (complete_ && (nodes_ >= max_nodes_ || (*stop_ && (*stop_)()))) complete_ = false;
+    return !complete_;
+  }
+
+  // Child `i` of a branching on the free edges `tails` (tail → succ[tail]): forbids edge i and
+  // fixes the edges before it; sign −1 undoes it.
+  void constrain(const std::vector<int>& tails, const std::vector<int>& succ, std::size_t i,
+                 int sign) {
+    const int a = tails[i];
+    ban(a, succ[static_cast<std::size_t>(a)], sign);
+    for (std::size_t k = 0; k < i; ++k) {
+      const int x = tails[k], y = succ[static_cast<std::size_t>(x)];
+      fixed_[static_cast<std::size_t>(x)] += sign;
+      for (int z = 0; z < n_; ++z) {
+        if (z != y) ban(x, z, sign);
+        if (z != x) ban(z, y, sign);
+      }
+    }
+  }
+
+  void explore(const Assignment& node) {
+    ++nodes_;
+    std::vector<int> succ;
+    node.successors(succ);
+    // Upper bound: this node's assignment patched into a tour.
+    std::vector<int> patched = succ;
+    const double tour_cost = patchCycles(rc_, patched, cycle_of_, cycle_size_);
+    if (tour_cost < upper_ - 1e-9) {
+      upper_ = tour_cost;
+      best_ = patched;
+    }
+    // Branch on the subtour with the fewest free (unfixed) edges.
+    std::vector<int> seen(static_cast<std::size_t>(n_), 0);
+    int branch_start = -1, branch_free = n_ + 1, subtours = 0;
+    for (int v = 0; v < n_; ++v) {
+      if (seen[static_cast<std::size_t>(v)]) continue;
+      int free = 0;
+      for (int w = v; !seen[static_cast<std::size_t>(w)]; w = succ[static_cast<std::size_t>(w)]) {
+        seen[static_cast<std::size_t>(w)] = 1;
+        free += fixed_[static_cast<std::size_t>(w)] == 0;
+      }
+      ++subtours;
+      if (free < branch_free) {
+        branch_free = free;
+        branch_start = v;
+      }
+    }
+    if (subtours == 1) return;  // the assignment is a tour: patched above, nothing below
+    if (outOfBudget()) return;
+    std::vector<int> tails;
+    int w = branch_start;
+    do {
+      if (!fixed_[static_cast<std::size_t>(w)]) tails.push_back(w);
+      w = succ[static_cast<std::size_t>(w)];
+    } while (w != branch_start);
+    struct Child {
+      Assignment solution;
+      double bound;
+      std::size_t i;
+    };
+    std::vector<Child> children;
+    for (std::size_t i = 0; i < tails.size(); ++i) {
+      constrain(tails, succ, i, +1);
+      Child child{node, 0.0, i};
+      child.solution.unassign(succ[static_cast<std::size_t>(tails[i])]);
+      const bool solved =
+          child.solution.augment(tails[i], work_, scratch_, std::min(big_, upper_ - margin_));
+      constrain(tails, succ, i, -1);
+      if (!solved) continue;
+      child.bound = child.solution.value();
+      if (!pruned(child.bound)) children.push_back(std::move(child));
+    }
+    std::stable_sort(children.begin(), children.end(),
+                     [](const Child& x, const Child& y) { return x.bound < y.bound; });
+    for (const Child& child : children) {
+      if (pruned(child.bound) || outOfBudget()) return;
+      constrain(tails, succ, child.i, +1);
+      explore(child.solution);
+      constrain(tails, succ, child.i, -1);
+    }
+  }
+
+  const CostMatrix& rc_;
+  const int n_;
+  const std::vector<int>& root_succ_;
+  const double big_;
+  double upper_;
+  const double margin_;
+  CostMatrix work_;                         // rc_ with the forbidden edges at big_
+  std::vector<int> ban_;                    // > 0: the edge is forbidden in this subtree
+  std::vector<int> fixed_;                  // > 0: the node's successor is fixed in this subtree
+  std::vector<int> best_;                   // successors of the best tour found
+  std::vector<int> cycle_of_, cycle_size_;  // scratch of patchCycles()
+  Assignment::Scratch scratch_;
+  int nodes_ = 0;
+  int max_nodes_ = 0;
+  bool complete_ = true;
+  const std::function<bool()>* stop_ = nullptr;
+};
 
 class LocalSearch {
  public:
@@ -419,7 +738,8 @@ AtspResult solveHeuristic(const CostMatrix& c, const AtspConfig& config, int sta
   assert(n >= 1 && start >= 0 && start < n);
   if (n <= 3) return solveHeldKarp(c, start);
 
-  const CostMatrix rc = reducedCosts(c);  // same optimum, sharper candidate lists
+  std::vector<int> ap_succ;
+  const CostMatrix rc = reducedCosts(c, ap_succ);  // same optimum, sharper candidate lists
   LocalSearch search(rc, config.neighbours);
   Rng rng(config.seed);
   std::vector<int> all(static_cast<std::size_t>(n));
@@ -448,12 +768,43 @@ AtspResult solveHeuristic(const CostMatrix& c, const AtspConfig& config, int sta
     searches.push_back({std::move(t), cost, 0});
   }
 
+  AtspResult result;
+  if (config.bnb_nodes > 0) {
+    // The assignment bound first: when it is tight it proves the optimum outright, else its best
+    // patched tour (if better than the searches') seeds the first search.
+    bool integral = true;
+    for (int a = 0; a < n && integral; ++a) {
+      for (int b = 0; b < n && integral; ++b) integral = c(a, b) == std::floor(c(a, b));
+    }
+    AssignmentBranchAndBound bnb(rc, ap_succ, best_cost, integral);
+    const bool optimal = bnb.run(config.bnb_nodes, stop);
+    if (bnb.found()) {
+      Tour t(rc, tourFromSuccessors(bnb.bestSuccessors(), start));
+      search.run(t, all);
+      const double cost = t.total();
+      if (cost < best_cost) {
+        best_cost = cost;
+        best = t.order();
+      }
+      searches[0] = {std::move(t), cost, 0};
+    }
+    if (optimal) {
+      rotateToStart(best, start);
+      result.tour = std::move(best);
+      result.cost = closedTourCost(c, result.tour);
+      result.exact = true;
+      return result;
+    }
+  }
+
   const int max_seg = config.kick_max_segment > 0 ? config.kick_max_segment : std::max(2, n / 4);
   const int restart_after = config.restart_kicks > 0 ? config.restart_kicks : std::max(30, 2 * n);
   // The kick reverses the order of three short consecutive segments, a S2 S3 S4 → a S4 S3 S2,
   // keeping each one's direction: all four edges between them change, which no single
   // segment exchange of the local search can undo (a random segment exchange — the double
   // bridge — would be taken straight back).
+  const int reversal_percent = config.reversal_kick_percent;
+  const int max_reversal = std::max(2, n / 2);
   auto kick = [&](Tour& t) {
     std::vector<int> touched;
     auto add = [&](const std::array<int, 6>& nodes) {
@@ -461,6 +812,16 @@ AtspResult solveHeuristic(const CostMatrix& c, const AtspConfig& config, int sta
     };
     const int room = n - 1;  // nodes after a that the segments may use
     if (room < 3) return touched;
+    // Now and then the kick reverses a stretch instead: on nearly symmetric costs (viewpoints
+    // in a plane) local optima that differ by a reversed stretch are otherwise far apart for
+    // moves that keep every segment's direction.
+    if (reversal_percent > 0 && n >= 6 && rng.below(100) < reversal_percent) {
+      const int len = 2 + rng.below(std::max(1, std::min(max_reversal, n - 2) - 1));
+      const int i = rng.below(n);
+      for (int k = 0; k <= len + 1; ++k) touched.push_back(t.at(i + k));
+      t.reverse(i, len);
+      return touched;
+    }
     const int l2 = 1 + rng.below(std::min(max_seg, room - 2));
     const int l3 = 1 + rng.below(std::min(max_seg, room - 1 - l2));
     const int l4 = 1 + rng.below(std::min(max_seg, room - l2 - l3));
@@ -470,7 +831,6 @@ AtspResult solveHeuristic(const CostMatrix& c, const AtspConfig& config, int sta
     add(t.exchange(i, l3, l3 + l4));       // a S4 S3 S2
     return touched;
   };
-  AtspResult result;
   for (int k = 0; k < config.max_kicks; ++k) {
     if (stop && stop()) break;
     ++result.kicks;

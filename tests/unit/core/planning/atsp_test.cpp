@@ -5,9 +5,14 @@
 #include <time.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <fstream>
+#include <functional>
 #include <numeric>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "core/planning/rng.h"
 #include "core/planning/tsplib.h"
@@ -21,6 +26,74 @@ CostMatrix randomMatrix(int n, std::uint64_t seed) {
   CostMatrix c(n);
   for (int a = 0; a < n; ++a) {
     for (int b = 0; b < n; ++b) c(a, b) = a == b ? 0.0 : 1.0 + rng.below(1000);
+  }
+  return c;
+}
+
+constexpr double kPi = 3.14159265358979323846;
+
+double turn(double from_rad, double to_rad) {
+  return std::abs(std::remainder(to_rad - from_rad, 2 * kPi));
+}
+
+// The planner's matrix (§IV-D) on a made-up factory: node 0 is the robot, the others viewpoints
+// in 4–9 clusters of 15 m over a 45 × 70 m hall. C_0k is a road-graph travel time (a detour
+// factor on the straight line, plus turning from the robot's heading), C_k0 = 0 (the path is
+// open) and C_kj = |VP_k − VP_j| / v: asymmetric only through the robot's row and column.
+CostMatrix plannerMatrix(int n, std::uint64_t seed) {
+  Rng rng(seed);
+  const double v_mps = 1.5, w_radps = 1.0;
+  const int clusters = 4 + rng.below(6);
+  std::vector<double> cx, cy;
+  for (int k = 0; k < clusters; ++k) {
+    cx.push_back(rng.uniform(0, 45));
+    cy.push_back(rng.uniform(0, 70));
+  }
+  std::vector<double> x = {rng.uniform(0, 45)}, y = {rng.uniform(0, 70)};
+  const double yaw = rng.uniform(-kPi, kPi);
+  for (int k = 1; k < n; ++k) {
+    const int cl = rng.below(clusters);
+    x.push_back(cx[static_cast<std::size_t>(cl)] + rng.uniform(-7.5, 7.5));
+    y.push_back(cy[static_cast<std::size_t>(cl)] + rng.uniform(-7.5, 7.5));
+  }
+  CostMatrix c(n);
+  for (int a = 0; a < n; ++a) {
+    for (int b = 0; b < n; ++b) {
+      const auto ia = static_cast<std::size_t>(a), ib = static_cast<std::size_t>(b);
+      const double d = std::hypot(x[ib] - x[ia], y[ib] - y[ia]);
+      if (a == b || b == 0) {
+        c(a, b) = 0.0;
+      } else if (a == 0) {
+        c(a, b) = rng.uniform(1.0, 1.6) * d / v_mps +
+                  turn(yaw, std::atan2(y[ib] - y[ia], x[ib] - x[ia])) / w_radps;
+      } else {
+        c(a, b) = d / v_mps;
+      }
+    }
+  }
+  return c;
+}
+
+// Viewpoints with headings: C_ij = travel time plus turning on the spot at both ends,
+// asymmetric everywhere.
+CostMatrix headingMatrix(int n, std::uint64_t seed) {
+  Rng rng(seed);
+  const double v_mps = 1.5, w_radps = 1.0;
+  std::vector<double> x, y, h;
+  for (int k = 0; k < n; ++k) {
+    x.push_back(rng.uniform(0, 45));
+    y.push_back(rng.uniform(0, 70));
+    h.push_back(rng.uniform(-kPi, kPi));
+  }
+  CostMatrix c(n);
+  for (int a = 0; a < n; ++a) {
+    for (int b = 0; b < n; ++b) {
+      const auto ia = static_cast<std::size_t>(a), ib = static_cast<std::size_t>(b);
+      const double bearing = std::atan2(y[ib] - y[ia], x[ib] - x[ia]);
+      c(a, b) = a == b ? 0.0
+                       : std::hypot(x[ib] - x[ia], y[ib] - y[ia]) / v_mps +
+                             (turn(h[ia], bearing) + turn(bearing, h[ib])) / w_radps;
+    }
   }
   return c;
 }
@@ -88,18 +161,47 @@ TEST(Atsp, SolverEqualsBruteForceUpToTenNodes) {
   }
 }
 
+// Both with the branch and bound (which mostly proves these optimal) and by local search alone.
 TEST(Atsp, HeuristicEqualsHeldKarpUpToThirteenNodes) {
-  AtspConfig config;
-  for (int n = 4; n <= 13; ++n) {
-    for (std::uint64_t seed = 1; seed <= 5; ++seed) {
-      const CostMatrix c = randomMatrix(n, seed * 1000 + static_cast<std::uint64_t>(n));
-      const AtspResult exact = solveHeldKarp(c);
-      const AtspResult heur = solveHeuristic(c, config);
-      ASSERT_TRUE(isPermutationFrom(heur.tour, n, 0));
-      EXPECT_FALSE(heur.exact);
-      EXPECT_DOUBLE_EQ(heur.cost, exact.cost) << "n=" << n << " seed=" << seed;
+  for (const int bnb_nodes : {AtspConfig{}.bnb_nodes, 0}) {
+    AtspConfig config;
+    config.bnb_nodes = bnb_nodes;
+    for (int n = 4; n <= 13; ++n) {
+      for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+        const CostMatrix c = randomMatrix(n, seed * 1000 + static_cast<std::uint64_t>(n));
+        const AtspResult exact = solveHeldKarp(c);
+        const AtspResult heur = solveHeuristic(c, config);
+        ASSERT_TRUE(isPermutationFrom(heur.tour, n, 0));
+        EXPECT_DOUBLE_EQ(heur.cost, exact.cost)
+            << "n=" << n << " seed=" << seed << " bnb_nodes=" << bnb_nodes;
+        if (bnb_nodes == 0) {
+          EXPECT_FALSE(heur.exact);
+        }
+      }
+    }
+    // Geometric costs, where the assignment bound is loose.
+    for (int n = 8; n <= 13; ++n) {
+      const CostMatrix c = headingMatrix(n, 900 + static_cast<std::uint64_t>(n));
+      EXPECT_NEAR(solveHeuristic(c, config).cost, solveHeldKarp(c).cost, 1e-9) << "n=" << n;
+      const CostMatrix p = plannerMatrix(n, 900 + static_cast<std::uint64_t>(n));
+      AtspConfig heuristic = config;
+      heuristic.exact_max_nodes = 3;
+      EXPECT_NEAR(solveOpenPath(p, heuristic).cost, solveOpenPath(p, AtspConfig{}).cost, 1e-9)
+          << "n=" << n;
     }
   }
+}
+
+TEST(Atsp, BranchAndBoundProvesUnstructuredInstancesOptimal) {
+  const CostMatrix c = randomMatrix(50, 77);
+  const AtspResult r = solveHeuristic(c, AtspConfig{});
+  ASSERT_TRUE(isPermutationFrom(r.tour, 50, 0));
+  EXPECT_TRUE(r.exact);
+  EXPECT_EQ(r.kicks, 0);
+  AtspConfig local_only;
+  local_only.bnb_nodes = 0;
+  local_only.max_kicks = 20'000;
+  EXPECT_LE(r.cost, solveHeuristic(c, local_only).cost);
 }
 
 TEST(Atsp, ToursStartAtTheRequestedNode) {
@@ -129,47 +231,124 @@ TEST(Atsp, OpenPathEqualsBruteForceAndIgnoresTheReturnEdge) {
 }
 
 TEST(Atsp, SameSeedGivesTheSameTour) {
-  const CostMatrix c = randomMatrix(60, 42);
+  const CostMatrix c = headingMatrix(60, 42);
   AtspConfig config;
   config.max_kicks = 500;
   const AtspResult a = solveHeuristic(c, config);
   const AtspResult b = solveHeuristic(c, config);
   EXPECT_EQ(a.tour, b.tour);
   EXPECT_EQ(a.kicks, 500);
+  EXPECT_FALSE(a.exact);
 }
 
 TEST(Atsp, StopPredicateEndsTheSearch) {
   const CostMatrix c = randomMatrix(40, 3);
   AtspConfig config;
   config.max_kicks = 1'000'000;
+  config.bnb_nodes = 0;
   int polls = 0;
   const AtspResult r = solveHeuristic(c, config, 0, [&] { return ++polls > 25; });
   EXPECT_EQ(r.kicks, 25);
   EXPECT_TRUE(isPermutationFrom(r.tour, 40, 0));
 }
 
-// Acceptance: 50-node random asymmetric instances within 1 % of the best of 100 long restarts,
-// in at most 10 ms (thread CPU time, so that other processes on the machine do not count).
+TEST(Atsp, StopPredicateEndsTheBranchAndBound) {
+  const CostMatrix c = headingMatrix(40, 3);
+  AtspConfig config;
+  config.bnb_nodes = 1'000'000;
+  int polls = 0;
+  const AtspResult r = solveHeuristic(c, config, 0, [&] { return ++polls > 5; });
+  EXPECT_EQ(polls, 7);  // the 6th ends the branch and bound, the 7th the local search
+  EXPECT_EQ(r.kicks, 0);
+  EXPECT_FALSE(r.exact);
+  EXPECT_TRUE(isPermutationFrom(r.tour, 40, 0));
+}
+
+// Acceptance (issue 6): 50-node instances within 1 % of the best of 100 long restarts, in at
+// most 10 ms of thread CPU time (other processes on the machine do not count).
+struct Family {
+  const char* name;
+  CostMatrix (*make)(int, std::uint64_t);
+  bool open_path;  // solved as the planner does, else as a closed tour
+};
+const Family kFamilies[] = {{"random", randomMatrix, false},
+                            {"planner", plannerMatrix, true},
+                            {"heading", headingMatrix, false}};
+
+AtspResult solveAs(const Family& f, const CostMatrix& c, const AtspConfig& config,
+                   const std::function<bool()>& stop = {}) {
+  return f.open_path ? solveOpenPath(c, config, 0, stop) : solveClosedTour(c, config, 0, stop);
+}
+
+// Best of 100 restarts of 2500 kicks each, by local search alone; the branch and bound's own
+// optimum where it proves one (it does for the random family, in far less time).
+double reference(const Family& f, const CostMatrix& c) {
+  AtspConfig proof;
+  proof.bnb_nodes = 100'000;
+  proof.max_kicks = 0;
+  const AtspResult proven = solveAs(f, c, proof);
+  if (proven.exact) return proven.cost;
+  double best = proven.cost;
+  for (std::uint64_t restart = 0; restart < 100; ++restart) {
+    AtspConfig long_run;
+    long_run.seed = 1000 + restart;
+    long_run.max_kicks = 2500;
+    long_run.bnb_nodes = 0;
+    best = std::min(best, solveAs(f, c, long_run).cost);
+  }
+  return best;
+}
+
+struct Gap {
+  double pct;  // above the reference
+  double ms;   // thread CPU time of the solve
+};
+
+// The planner's defaults with the 10 ms as a stop predicate on top, so that a machine slower
+// than this one trades quality for time rather than the other way round. The clock is read at
+// every 8th poll only: reading the thread CPU clock costs a system call, about 1 µs.
+Gap solveTimed(const Family& f, const CostMatrix& c, double ref) {
+  const AtspConfig config;
+  int polls = 0;
+  const double t0 = threadCpuMs();
+  const AtspResult r =
+      solveAs(f, c, config, [&] { return ++polls % 8 == 0 && threadCpuMs() - t0 > 9.0; });
+  const double ms = threadCpuMs() - t0;
+  EXPECT_TRUE(isPermutationFrom(r.tour, c.size(), 0));
+  return {(r.cost / ref - 1.0) * 100.0, ms};
+}
+
 TEST(Atsp, FiftyNodesWithinOnePercentOfLongRestartsInTenMs) {
-  for (std::uint64_t instance = 1; instance <= 3; ++instance) {
-    const CostMatrix c = randomMatrix(50, 50'000 + instance);
-    double reference = 1e300;
-    for (std::uint64_t restart = 0; restart < 100; ++restart) {
-      AtspConfig long_run;
-      long_run.seed = 1000 + restart;
-      long_run.max_kicks = 2500;
-      reference = std::min(reference, solveHeuristic(c, long_run).cost);
+  for (const Family& f : kFamilies) {
+    const std::string name = f.name;
+    const std::uint64_t instances = name == "random" ? 20 : name == "planner" ? 10 : 4;
+    for (std::uint64_t instance = 1; instance <= instances; ++instance) {
+      const CostMatrix c = f.make(50, 50'000 + instance);
+      const Gap g = solveTimed(f, c, reference(f, c));
+      EXPECT_LE(g.pct, 1.0) << f.name << " instance " << instance;
+      EXPECT_LE(g.ms, 10.0) << f.name << " instance " << instance;
     }
-    // The planner's defaults (a kick budget), with the 10 ms as a stop predicate on top so that
-    // a machine slower than this one trades quality for time rather than the other way round.
-    const AtspConfig config;
-    const double t0 = threadCpuMs();
-    const AtspResult r = solveClosedTour(c, config, 0, [&] { return threadCpuMs() - t0 > 9.5; });
-    const double ms = threadCpuMs() - t0;
-    ASSERT_TRUE(isPermutationFrom(r.tour, 50, 0));
-    EXPECT_LE(r.cost, reference * 1.01) << "instance " << instance;
-    EXPECT_LE(ms, 10.0) << "instance " << instance;
-    RecordProperty("ms_instance_" + std::to_string(instance), std::to_string(ms));
+  }
+}
+
+// The sweep behind the acceptance, too slow for every run (about 3 s per geometric instance):
+//   build/bin/test_core --gtest_also_run_disabled_tests --gtest_filter='*Sweep*'
+TEST(Atsp, DISABLED_SweepOfAHundredInstancesPerFamily) {
+  for (const Family& f : kFamilies) {
+    double worst = -1e9, sum = 0.0;
+    std::vector<double> ms;
+    for (std::uint64_t instance = 1; instance <= 100; ++instance) {
+      const CostMatrix c = f.make(50, 50'000 + instance);
+      const Gap g = solveTimed(f, c, reference(f, c));
+      worst = std::max(worst, g.pct);
+      sum += g.pct;
+      ms.push_back(g.ms);
+      EXPECT_LE(g.pct, 1.0) << f.name << " instance " << instance;
+      EXPECT_LE(g.ms, 10.0) << f.name << " instance " << instance;
+    }
+    std::sort(ms.begin(), ms.end());
+    std::printf("%s: gap worst %.3f %% mean %.3f %%, ms p50 %.2f max %.2f\n", f.name, worst,
+                sum / 100.0, ms[50], ms.back());
   }
 }
 
