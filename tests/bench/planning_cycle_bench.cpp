@@ -222,6 +222,46 @@ void BM_PlanningAtspFiftyNodes(benchmark::State& state) {
 }
 BENCHMARK(BM_PlanningAtspFiftyNodes)->Unit(benchmark::kMillisecond);
 
+// The planner's own problem at 50 nodes and its kick budget: the robot and 49 viewpoints in
+// clusters over the hall, C_0k a detoured travel time plus turning, C_k0 = 0, C_kj = |VP_k −
+// VP_j| / v, solved as an open path. Geometric costs: the branch and bound cannot prove these,
+// so this is the local search's time.
+void BM_PlanningAtspFiftyViewpoints(benchmark::State& state) {
+  Rng rng(50002);
+  const int n = 50;
+  const double v_mps = 1.5;
+  std::vector<Vec2> p = {Vec2(rng.uniform(0, 45), rng.uniform(0, 70))};
+  std::vector<Vec2> centres;
+  for (int k = 0; k < 6; ++k) centres.emplace_back(rng.uniform(0, 45), rng.uniform(0, 70));
+  for (int k = 1; k < n; ++k) {
+    p.push_back(centres[static_cast<std::size_t>(rng.below(6))] +
+                Vec2(rng.uniform(-7.5, 7.5), rng.uniform(-7.5, 7.5)));
+  }
+  CostMatrix c(n);
+  for (int a = 0; a < n; ++a) {
+    for (int b = 0; b < n; ++b) {
+      const double d = (p[static_cast<std::size_t>(b)] - p[static_cast<std::size_t>(a)]).norm();
+      if (a == b || b == 0) {
+        c(a, b) = 0.0;
+      } else {
+        c(a, b) = a == 0 ? rng.uniform(1.0, 1.6) * d / v_mps + rng.uniform(0.0, kPi) : d / v_mps;
+      }
+    }
+  }
+  const AtspConfig config = GlobalConfig::plannerAtsp();
+  std::vector<double> ms;
+  double cost = 0.0;
+  for (auto _ : state) {
+    const double c0 = cpuMs();
+    cost = solveOpenPath(c, config).cost;
+    ms.push_back(cpuMs() - c0);
+  }
+  state.counters["cost"] = cost;
+  state.counters["p50_ms"] = percentile(ms, 0.50);
+  state.counters["p99_ms"] = percentile(ms, 0.99);
+}
+BENCHMARK(BM_PlanningAtspFiftyViewpoints)->Unit(benchmark::kMillisecond);
+
 // One 100 Hz SAESM tick while executing a 12 m path through the mapped factory, with one new
 // scan's journal to apply every tenth tick.
 void BM_PlanningSaesmTick(benchmark::State& state) {
