@@ -535,6 +535,7 @@ Plan Planner::plan(const PlanInput& in) {
   const Vec2 lph_lo = robot - half, lph_hi = robot + half;
   if (toSec(in.stamp - last_prune_) >= 1.0 / config_.prm.prune_rate_hz || in.stamp < last_prune_) {
     plan.stats.prm_pruned_nodes = prm_.prune(grid_, lph_lo, lph_hi, &plan.stats.prm_pruned_edges);
+    prm_.relink(grid_, lph_lo, lph_hi, config_.prm.relink_per_prune);
     last_prune_ = in.stamp;
   }
   plan.stats.prm_added = prm_.sample(grid_, rng_, lph_lo, lph_hi);
@@ -837,7 +838,15 @@ Plan Planner::plan(const PlanInput& in) {
     chosen.resize(i);
     break;
   }
-  const std::vector<Vec2> raw = prm_.shortcut(grid_, chosen);
+  // A viewpoint where the robot cannot turn is entered along its link from its node (the link
+  // was checked for the body's overhang in that direction): shortcuts end at that node.
+  std::vector<Vec2> raw;
+  if (chosen.size() >= 3 && grid_.blockedAt(chosen.back(), Clearance::Turn)) {
+    raw = prm_.shortcut(grid_, std::vector<Vec2>(chosen.begin(), chosen.end() - 1));
+    raw.push_back(chosen.back());
+  } else {
+    raw = prm_.shortcut(grid_, chosen);
+  }
   plan.status = PlanStatus::Path;
   setPath(plan, raw);
   maybeExit(in, plan);

@@ -84,20 +84,51 @@ int Prm::addNode(const PlanningGrid& grid, const Vec2& p) {
   return id;
 }
 
-void Prm::link(const PlanningGrid& grid, int id) {
+int Prm::link(const PlanningGrid& grid, int id) {
   std::vector<int> near;
-  const Vec2 p = nodes_[static_cast<std::size_t>(id)].p;
+  PrmNode& n = nodes_[static_cast<std::size_t>(id)];
+  const Vec2 p = n.p;
   nodesNear(p, config_.connect_radius_m, near);
-  int tried = 0;
+  int tried = 0, added = 0;
   for (int other : near) {
     if (other == id) continue;
+    const bool linked = std::any_of(n.edges.begin(), n.edges.end(),
+                                    [&](const PrmEdge& e) { return e.to == other; });
+    if (linked) continue;
     if (++tried > config_.max_neighbours) break;
     const Vec2 q = nodes_[static_cast<std::size_t>(other)].p;
     if (!edgeValid(grid, p, q)) continue;
     const float len = static_cast<float>((q - p).norm());
-    nodes_[static_cast<std::size_t>(id)].edges.push_back({other, len});
+    n.edges.push_back({other, len});
     nodes_[static_cast<std::size_t>(other)].edges.push_back({id, len});
+    ++added;
   }
+  return added;
+}
+
+int Prm::relink(const PlanningGrid& grid, const Vec2& lo, const Vec2& hi, int budget) {
+  std::vector<int> inside;
+  const Vec2 c = 0.5 * (lo + hi);
+  nodesNear(c, 0.5 * (hi - lo).norm() + bucket_m_, inside);
+  inside.erase(std::remove_if(inside.begin(), inside.end(),
+                              [&](int id) {
+                                const Vec2& p = nodes_[static_cast<std::size_t>(id)].p;
+                                return (p.array() < lo.array()).any() ||
+                                       (p.array() > hi.array()).any();
+                              }),
+               inside.end());
+  if (inside.empty()) return 0;
+  std::sort(inside.begin(), inside.end());
+  int added = 0;
+  const int n = std::min<int>(budget, static_cast<int>(inside.size()));
+  // Round robin over the node ids: the first id at or after the cursor, then on.
+  auto start = std::lower_bound(inside.begin(), inside.end(), static_cast<int>(relink_cursor_));
+  std::size_t k = static_cast<std::size_t>(start - inside.begin()) % inside.size();
+  for (int i = 0; i < n; ++i, k = (k + 1) % inside.size()) {
+    added += link(grid, inside[k]);
+    relink_cursor_ = static_cast<std::size_t>(inside[k]) + 1;
+  }
+  return added;
 }
 
 void Prm::removeNode(int id) {

@@ -24,6 +24,7 @@ struct PrmConfig {
   int samples_per_cycle = 400;    // sampling attempts per planning cycle inside the LPH
   double prune_rate_hz = 2.0;     // how often occupied nodes/edges inside the LPH are removed
   double start_radius_m = 2.0;    // the robot links to nodes this close
+  int relink_per_prune = 60;      // nodes inside the LPH re-linked at each prune (in turn)
 
   template <class V>
   void visit(V& v) {
@@ -32,6 +33,9 @@ struct PrmConfig {
     v.field("connect_radius_m", connect_radius_m, "longest dense PRM edge", cfg::Range{0.2, 20},
             "m");
     v.field("max_neighbours", max_neighbours, "edges tried per new node", cfg::Range{1, 100}, "");
+    v.field("relink_per_prune", relink_per_prune,
+            "nodes in the LPH linked again at each prune (edges pruned by noise come back)",
+            cfg::Range{0, 1e6}, "");
     v.field("samples_per_cycle", samples_per_cycle, "sampling attempts per cycle in the LPH",
             cfg::Range{0, 1e6}, "");
     v.field("prune_rate_hz", prune_rate_hz, "rate of removing newly occupied nodes and edges",
@@ -89,6 +93,11 @@ class Prm {
   // Removes nodes and edges inside [lo, hi] that became invalid (occupied within the
   // clearance). Returns the nodes removed; `edges_removed` counts the edges.
   int prune(const PlanningGrid& grid, const Vec2& lo, const Vec2& hi, int* edges_removed = nullptr);
+  // Links up to `budget` nodes inside [lo, hi] (in turn, a cursor going round) to the nearest
+  // nodes they have no edge to yet. Edges exist only where a node is added or re-linked: an edge
+  // pruned while a cell on it was (wrongly, noise) occupied, e.g. the one through a door, is
+  // found again once the cell is free. Returns the edges added.
+  int relink(const PlanningGrid& grid, const Vec2& lo, const Vec2& hi, int budget);
 
   // Alive nodes within r of p, nearest first.
   void nodesNear(const Vec2& p, double r, std::vector<int>& out) const;
@@ -104,7 +113,9 @@ class Prm {
 
  private:
   int bucketOf(const Vec2& p) const;
-  void link(const PlanningGrid& grid, int id);
+  // Edges from id to the nearest max_neighbours nodes it is not linked to yet, where valid.
+  int link(const PlanningGrid& grid, int id);
+  std::size_t relink_cursor_ = 0;
 
   PrmConfig config_;
   bool aggressive_;

@@ -202,6 +202,30 @@ TEST_F(PrmTest, DenseRoadmapsOnBothSidesOfADoorAreLinkedThroughIt) {
   EXPECT_EQ(reached, far_side);
 }
 
+// An edge pruned while a cell on it was occupied (noise that later clears) comes back when the
+// node is re-linked; nodes that already fill the spacing would never be added again to make it.
+TEST_F(PrmTest, AnEdgePrunedByACellThatClearsAgainIsLinkedAgain) {
+  const int a = prm_.addNode(grid_, Vec2(-1.0, 0.0));
+  const int b = prm_.addNode(grid_, Vec2(1.0, 0.0));
+  ASSERT_GE(a, 0);
+  ASSERT_GE(b, 0);
+  auto linked = [&] {
+    const auto& e = prm_.node(a).edges;
+    return std::any_of(e.begin(), e.end(), [&](const PrmEdge& x) { return x.to == b; });
+  };
+  ASSERT_TRUE(linked());
+  grid_.apply(box(Vec3(0.0, -0.1, 0.3), Vec3(0.1, 0.0, 0.4), Occupancy::Occupied));
+  prm_.prune(grid_, Vec2(-5, -5), Vec2(5, 5));
+  EXPECT_FALSE(linked());
+  EXPECT_EQ(prm_.relink(grid_, Vec2(-5, -5), Vec2(5, 5), 10), 0);  // still blocked
+  auto cleared = box(Vec3(0.0, -0.1, 0.3), Vec3(0.1, 0.0, 0.4), Occupancy::Free);
+  for (auto& c : cleared) c.before = Occupancy::Occupied;
+  grid_.apply(cleared);
+  EXPECT_EQ(prm_.relink(grid_, Vec2(-5, -5), Vec2(5, 5), 10), 1);
+  EXPECT_TRUE(linked());
+  EXPECT_EQ(prm_.relink(grid_, Vec2(-5, -5), Vec2(5, 5), 10), 0);  // never twice
+}
+
 TEST(Pdls, SemanticViewpointsComeFirstAndRemoveTheFrontierTheyCover) {
   const std::vector<FrontierBin> f = {{1, 50}, {2, 50}, {3, 50}};
   const std::vector<PdlsCandidate> sem = {{0, 0.0, {1, 2}}};
