@@ -166,6 +166,13 @@ cv::Mat cropWrapped(const cv::Mat& image, const cv::Rect& box) {
 FusionResult fuse(const RegisteredScan& scan, const CameraFrame& frame,
                   const DetectionFrame& detections, const PoseHistory& poses,
                   const FusionConfig& config) {
+  const RegisteredScan* const one[] = {&scan};
+  return fuse(one, frame, detections, poses, config);
+}
+
+FusionResult fuse(std::span<const RegisteredScan* const> scans, const CameraFrame& frame,
+                  const DetectionFrame& detections, const PoseHistory& poses,
+                  const FusionConfig& config) {
   FusionResult res;
   const PanoramaModel& cam = frame.model;
   if (detections.stamp != frame.stamp) {
@@ -179,11 +186,12 @@ FusionResult fuse(const RegisteredScan& scan, const CameraFrame& frame,
     res.message = "camera model has no size";
     return res;
   }
-  if (scan.empty()) {
+  if (scans.empty() || !scans.front() || scans.front()->empty()) {
     res.status = FusionStatus::BadInput;
     res.message = "scan has no registered points";
     return res;
   }
+  const RegisteredScan& scan = *scans.front();
   const DurationNs tolerance_ns = fromSec(config.time_tolerance_ms * 1e-3);
   const DurationNs offset_ns = scan.timeOffset(frame.stamp);
   if (offset_ns > tolerance_ns) {
@@ -241,24 +249,27 @@ FusionResult fuse(const RegisteredScan& scan, const CameraFrame& frame,
         {static_cast<float>(a.depth.x0), static_cast<float>(a.depth.cols * a.depth.cell_px)});
   }
   const float W = static_cast<float>(cam.width);
-  for (std::size_t i = 0; i < scan.size(); ++i) {
-    if (scan.range_m[i] > max_range) continue;
-    const Vec3f& W_p = scan.W_points[i];
-    const Vec3f C_p = T_C_W.leftCols<3>() * W_p + T_C_W.col(3);
-    float ix = 0, iy = 0, rho = 0;
-    if (!projector.column(C_p, ix, rho)) continue;
-    bool any = false;
-    for (const Span& s : spans) {
-      float lx = ix - s.x0;
-      if (lx < 0) lx += W;
-      any = any || lx < s.width;
-    }
-    if (!any || !projector.row(C_p, rho, iy)) continue;
-    ++res.points_projected;
-    const float range = C_p.norm();
-    for (Active& a : active) {
-      a.depth.add(ix, iy, range);
-      if (maskContains(a.det->box, a.det->mask, cam.width, ix, iy)) a.gathered.push_back(W_p);
+  for (const RegisteredScan* sweep : scans) {
+    if (!sweep) continue;
+    for (std::size_t i = 0; i < sweep->size(); ++i) {
+      if (sweep->range_m[i] > max_range) continue;
+      const Vec3f& W_p = sweep->W_points[i];
+      const Vec3f C_p = T_C_W.leftCols<3>() * W_p + T_C_W.col(3);
+      float ix = 0, iy = 0, rho = 0;
+      if (!projector.column(C_p, ix, rho)) continue;
+      bool any = false;
+      for (const Span& s : spans) {
+        float lx = ix - s.x0;
+        if (lx < 0) lx += W;
+        any = any || lx < s.width;
+      }
+      if (!any || !projector.row(C_p, rho, iy)) continue;
+      ++res.points_projected;
+      const float range = C_p.norm();
+      for (Active& a : active) {
+        a.depth.add(ix, iy, range);
+        if (maskContains(a.det->box, a.det->mask, cam.width, ix, iy)) a.gathered.push_back(W_p);
+      }
     }
   }
 

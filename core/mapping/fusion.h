@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -156,6 +157,15 @@ struct FusionResult {
 // the pose at their own column times. A frame farther than time_tolerance_ms from the sweep is
 // not fused (TimeMismatch).
 FusionResult fuse(const RegisteredScan& scan, const CameraFrame& frame,
+                  const DetectionFrame& detections, const PoseHistory& poses,
+                  const FusionConfig& config);
+// The same with several sweeps: scans.front() is the one nearest the frame (the time tolerance
+// is checked against it), the others add their points. The points are in the world frame, so a
+// static object's returns from earlier sweeps fall under its mask as the frame's own do: with a
+// camera slower than the LiDAR (2 Hz against 10 Hz), one sweep holds a fifth of the surface the
+// rings sampled while the frame was current, and what only the other sweeps hit (the rings move
+// over an object as the robot drives) would never enter the object's model.
+FusionResult fuse(std::span<const RegisteredScan* const> scans, const CameraFrame& frame,
                   const DetectionFrame& detections, const PoseHistory& poses,
                   const FusionConfig& config);
 

@@ -32,7 +32,12 @@ void MappingPipeline::addScan(const LidarScan& scan) {
     occupancy_.insertScan(reg->W_origins, reg->W_points);
     dense_.insert(*reg);
     recent_.push_back(reg);
-    while (recent_.size() > 3) recent_.pop_front();
+    // Held for the frames still to come (max_frame_wait_ms late at most) and their windows.
+    const auto keep_ns =
+        static_cast<DurationNs>((settings_.max_frame_wait_ms + settings_.fusion_window_ms) * 1e6);
+    while (recent_.size() > 3 && recent_.front()->t_end_ns < reg->t_end_ns - keep_ns) {
+      recent_.pop_front();
+    }
   }
   fusePending(/*flush_old=*/true, reg->empty() ? scan.stamp() : reg->t_end_ns);
 }
@@ -63,7 +68,14 @@ void MappingPipeline::fusePending(bool flush_old, TimeNs now) {
     }
     const bool too_old = flush_old && now - tf > wait;
     if (best && (best_off == 0 || covered_later || too_old)) {
-      fuse(f, *best);
+      std::vector<const mapping::RegisteredScan*> sweeps{best.get()};
+      const auto window = static_cast<DurationNs>(settings_.fusion_window_ms * 1e6);
+      for (const auto& s : recent_) {
+        if (s != best && s->t_end_ns < best->t_end_ns && s->t_end_ns > tf - window) {
+          sweeps.push_back(s.get());
+        }
+      }
+      fuse(f, sweeps);
       pending_.pop_front();
       continue;
     }
@@ -80,8 +92,9 @@ void MappingPipeline::fusePending(bool flush_old, TimeNs now) {
   }
 }
 
-void MappingPipeline::fuse(const PendingFrame& f, const mapping::RegisteredScan& scan) {
-  mapping::FusionResult r = mapping::fuse(scan, f.frame, f.detections, poses_, settings_.fusion);
+void MappingPipeline::fuse(const PendingFrame& f,
+                           std::span<const mapping::RegisteredScan* const> sweeps) {
+  mapping::FusionResult r = mapping::fuse(sweeps, f.frame, f.detections, poses_, settings_.fusion);
   if (r.status != mapping::FusionStatus::Ok) {
     ++counters_.frames_dropped;
     return;

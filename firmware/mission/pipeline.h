@@ -5,6 +5,7 @@
 
 #include <deque>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -29,6 +30,10 @@ struct MappingSettings {
   mapping::FusionConfig fusion;
   mapping::ObjectModelConfig objects;
   double max_frame_wait_ms = 300;  // a frame no scan covers within this is fused with the nearest
+  // The earlier sweeps that ended within this before a frame are fused with it too, with the one
+  // nearest it (see mapping::fuse): 400 ms = the sim camera's 2 Hz period less one 10 Hz sweep,
+  // so that every sweep's returns reach the object models once. 0 = the nearest sweep only.
+  double fusion_window_ms = 400;
 
   template <class V>
   void visit(V& v) {
@@ -39,6 +44,9 @@ struct MappingSettings {
     v.field("max_frame_wait_ms", max_frame_wait_ms,
             "longest a camera frame waits for the scan that covers its time", cfg::Range{0, 5000},
             "ms");
+    v.field("fusion_window_ms", fusion_window_ms,
+            "earlier sweeps that ended within this before a camera frame are fused with it too",
+            cfg::Range{0, 2000}, "ms");
   }
 };
 
@@ -90,7 +98,8 @@ class MappingPipeline {
     DetectionFrame detections;
   };
   void fusePending(bool flush_old, TimeNs now);
-  void fuse(const PendingFrame& f, const mapping::RegisteredScan& scan);
+  // Fuses a frame with the sweep nearest it (first) and the earlier ones of its window.
+  void fuse(const PendingFrame& f, std::span<const mapping::RegisteredScan* const> sweeps);
 
   MappingSettings settings_;
   RobotProfile robot_;

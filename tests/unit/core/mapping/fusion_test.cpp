@@ -248,6 +248,52 @@ TEST(Fusion, PlacesEachPointWithThePoseAtItsColumnTime) {
   EXPECT_TRUE(r.measurements[0].T_W_C.isApprox(T_W_C, 1e-9));
 }
 
+// A camera slower than the LiDAR: the robot drives towards an object while the rings sweep
+// over it, an earlier sweep hitting its lower half, the frame's own sweep its upper half. Fused
+// with both, the measurement has the whole object; the frame's time is checked against the
+// first sweep only.
+TEST(Fusion, GathersTheObjectFromEarlierSweepsToo) {
+  Rig rig;
+  const auto moving = [](TimeNs t) {
+    return poseFromXyzRpy(0.9 * toSec(t - kT0), 0.0, 0.0, 0.0, 0.0, 0.0);
+  };
+  PoseHistory poses;
+  for (TimeNs t = kT0 - 100 * kNsPerMs; t <= kT0 + 800 * kNsPerMs; t += 10 * kNsPerMs) {
+    poses.push(t, moving(t));
+  }
+  const auto object = patch(Vec3(3.5, 0.0, 0.5), 10, 0.02);  // 441 points, 0.4 m square
+  std::vector<Vec3f> lower, upper;
+  for (const Vec3f& p : object) (p.z() < 0.5f ? lower : upper).push_back(p);
+  const auto sweepAt = [&](const std::vector<Vec3f>& pts, TimeNs t0) {
+    std::vector<TimeNs> times(pts.size());
+    for (std::size_t k = 0; k < pts.size(); ++k) {
+      times[k] = t0 + kSweep * static_cast<TimeNs>(k) / static_cast<TimeNs>(pts.size() - 1);
+    }
+    return registerScan(scanOf(pts, times, moving, rig.T_B_S), poses, rig.T_B_S);
+  };
+  const RegisteredScan earlier = sweepAt(lower, kT0);           // 0.4 s before the frame
+  const RegisteredScan own = sweepAt(upper, kT0 + 4 * kSweep);  // covers the frame
+  const TimeNs t = kT0 + 4 * kSweep + kSweep / 2;
+  const Pose3 T_W_C = moving(t) * rig.T_B_C;
+  DetectionFrame dets{t, {synth::boxDetection(object, T_W_C, rig.cam, "chair")}};
+
+  const RegisteredScan* const both[] = {&own, &earlier};
+  const FusionResult r = fuse(both, frameAt(t, rig), dets, poses, rig.config);
+  ASSERT_EQ(r.status, FusionStatus::Ok) << r.message;
+  ASSERT_EQ(r.measurements.size(), 1u);
+  EXPECT_EQ(r.measurements[0].W_points.size(), object.size());
+  const FusionResult r1 = fuse(own, frameAt(t, rig), dets, poses, rig.config);
+  ASSERT_EQ(r1.measurements.size(), 1u);
+  EXPECT_EQ(r1.measurements[0].W_points.size(), upper.size());
+  // The earlier sweep first: 0.4 s off the frame, beyond the 50 ms tolerance.
+  const RegisteredScan* const late_first[] = {&earlier, &own};
+  EXPECT_EQ(fuse(late_first, frameAt(t, rig), dets, poses, rig.config).status,
+            FusionStatus::TimeMismatch);
+  EXPECT_EQ(fuse(std::span<const RegisteredScan* const>{}, frameAt(t, rig), dets, poses, rig.config)
+                .status,
+            FusionStatus::BadInput);
+}
+
 TEST(Fusion, ProjectsThroughTheLidarToCameraExtrinsic) {
   Rig rig;
   rig.T_B_C = poseFromXyzRpy(0.0, 0.0, 0.6, 0.0, 0.0, kPi / 2);  // camera faces the body's left
