@@ -39,27 +39,39 @@ LabelledCloud extractSceneCloud(const DenseCloud& dense, const ObjectMapper& obj
                               ? static_cast<std::size_t>(options.max_points_per_voxel)
                               : std::numeric_limits<std::size_t>::max();
   const double planarity = options.planarity >= 0.0 ? options.planarity : dense.config().planarity;
-  std::vector<Vec3f> scratch;
-  dense.forEachVoxel(
-      min_points, [&](const CellKey& key, std::uint32_t, std::span<const Vec3f> kept) {
-        std::span<const Vec3f> pts = kept;
-        if (planarity > 0.0) {
-          scratch.assign(kept.begin(), kept.end());
-          projectOntoPlane(scratch, planarity);
-          pts = scratch;
-        }
-        const Vec3 centre = (key.cast<double>() + Vec3::Constant(0.5)) * res;
-        const auto it = owner.find(model_key(centre));
-        const ModelInfo* m = it == owner.end() ? nullptr : &info.at(it->second);
-        const std::size_t n = std::min(cap, pts.size());
-        for (std::size_t i = 0; i < n; ++i) {
-          const Vec3f& p = pts[n == pts.size() ? i : i * pts.size() / n];
-          const bool object = m && !(options.drop_object_ground && p.z() < m->ground_z);
-          cloud.points.push_back(p);
-          cloud.label.push_back(object ? m->label : 0);
-          cloud.instance.push_back(object ? it->second : kBackgroundInstance);
-        }
-      });
+  std::vector<Vec3f> scratch, above;
+  const auto reach2 = static_cast<float>(options.ground_reach_m * options.ground_reach_m);
+  dense.forEachVoxel(min_points, [&](const CellKey& key, std::uint32_t,
+                                     std::span<const Vec3f> kept) {
+    std::span<const Vec3f> pts = kept;
+    if (planarity > 0.0) {
+      scratch.assign(kept.begin(), kept.end());
+      projectOntoPlane(scratch, planarity);
+      pts = scratch;
+    }
+    const Vec3 centre = (key.cast<double>() + Vec3::Constant(0.5)) * res;
+    const auto it = owner.find(model_key(centre));
+    const ModelInfo* m = it == owner.end() ? nullptr : &info.at(it->second);
+    // The voxel's object points above the ground cut, which the points below it may reach.
+    above.clear();
+    if (m && options.drop_object_ground && options.ground_reach_m > 0.0) {
+      for (const Vec3f& p : pts) {
+        if (p.z() >= m->ground_z) above.push_back(p);
+      }
+    }
+    const auto reaches = [&](const Vec3f& p) {
+      return std::any_of(above.begin(), above.end(),
+                         [&](const Vec3f& q) { return (q - p).squaredNorm() <= reach2; });
+    };
+    const std::size_t n = std::min(cap, pts.size());
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3f& p = pts[n == pts.size() ? i : i * pts.size() / n];
+      const bool object = m && !(options.drop_object_ground && p.z() < m->ground_z && !reaches(p));
+      cloud.points.push_back(p);
+      cloud.label.push_back(object ? m->label : 0);
+      cloud.instance.push_back(object ? it->second : kBackgroundInstance);
+    }
+  });
   return cloud;
 }
 

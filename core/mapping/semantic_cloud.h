@@ -16,6 +16,11 @@ struct SceneCloudOptions {
   // Points of an object's voxels below the model's ground height (the floor under the robot plus
   // the fusion's ground_height_m) are floor: they stay in the background.
   bool drop_object_ground = true;
+  // ...except where the object reaches down through the cut: a point below it within this of
+  // one of the voxel's object points above the cut stays with the object (a leg's foot; the
+  // floor lies at least the cut's height, 5 cm, below what stands above it, as under a chair's
+  // base). Not transitive, so it cannot spread over the floor. 0 = the flat cut.
+  double ground_reach_m = 0.03;
 };
 
 // Every extracted point labelled: instance = owning model id (kBackgroundInstance for the

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "tests/unit/core/mapping/synthetic_scene.h"
 
 namespace vantage::mapping {
@@ -56,6 +58,56 @@ TEST(SemanticCloud, SplitsTheDenseCloudIntoBackgroundAndObjectsByVoxelOwner) {
   // Without the ground cut those floor points go to the chair.
   const LabelledCloud raw = extractSceneCloud(dense, objects, {.drop_object_ground = false});
   EXPECT_GT(raw.subset(0).size(), chair.size());
+}
+
+// A leg standing on the floor: its foot below the ground cut stays with the chair, as far as
+// ground_reach_m below the leg's points above the cut; the floor around it, 5 cm below those,
+// stays in the background.
+TEST(SemanticCloud, KeepsALegsFootBelowTheGroundCutAndLeavesTheFloor) {
+  std::vector<Vec3f> leg, floor;
+  for (int k = 0; k <= 60; ++k) {  // a 2 cm thick post from z = 0.012 m to 0.492 m, 8 mm rings
+    for (int s = 0; s < 8; ++s) {
+      const float a = static_cast<float>(s) * 0.25f * static_cast<float>(kPi);
+      leg.emplace_back(0.25f + 0.01f * std::cos(a), 0.25f + 0.01f * std::sin(a),
+                       0.012f + 0.008f * k);
+    }
+  }
+  for (int i = 0; i < 30; ++i) {
+    for (int j = 0; j < 30; ++j) floor.emplace_back(0.105f + 0.01f * i, 0.105f + 0.01f * j, 0.0f);
+  }
+  DenseCloud dense(DenseCloudConfig{.max_points_per_voxel = 4096, .min_points_per_voxel = 1});
+  dense.insert(leg);
+  dense.insert(floor);
+  std::vector<Vec3f> seen;  // what fusion gathers: the leg above the cut
+  for (const Vec3f& p : leg) {
+    if (p.z() >= 0.05f) seen.push_back(p);
+  }
+  ObjectMapper objects;
+  for (int m = 0; m < 3; ++m) {
+    const Measurement z = chairMeasurement(seen, m, m);
+    objects.integrate(std::span<const Measurement>(&z, 1));
+  }
+  ASSERT_EQ(objects.models().size(), 1u);
+  ASSERT_TRUE(objects.models()[0].confirmed());
+
+  const auto count = [](const LabelledCloud& c, float z_lo, float z_hi) {
+    int n = 0;
+    for (const Vec3f& p : c.points) n += p.z() >= z_lo && p.z() < z_hi;
+    return n;
+  };
+  const LabelledCloud cloud = extractSceneCloud(dense, objects, {.planarity = 0.0});
+  const LabelledCloud obj = cloud.subset(0);
+  // The foot within 3 cm of the lowest ring above the cut (z = 0.052): z = 0.028, 0.036,
+  // 0.044; the rings at 0.012 and 0.020 are farther, and the floor 5.2 cm below.
+  EXPECT_EQ(count(obj, -1.0f, 0.024f), 0);
+  EXPECT_EQ(count(obj, 0.024f, 0.05f), 3 * 8);
+  EXPECT_EQ(obj.size(), leg.size() - 2 * 8);
+  EXPECT_EQ(cloud.subset(kBackgroundInstance).size(), floor.size() + 2 * 8);
+  // The flat cut leaves the foot in the background.
+  const LabelledCloud flat =
+      extractSceneCloud(dense, objects, {.planarity = 0.0, .ground_reach_m = 0.0});
+  EXPECT_EQ(count(flat.subset(0), -1.0f, 0.05f), 0);
+  EXPECT_EQ(flat.subset(kBackgroundInstance).size(), floor.size() + 5 * 8);
 }
 
 TEST(SemanticCloud, LeavesUnconfirmedModelsInTheBackground) {
