@@ -275,17 +275,16 @@ TEST_F(LobbyMapping, ObjectCloudErrorMeetsThePapersLobbyFigure) {
 }
 
 // NOT the acceptance figure yet: issue 5 asks for ≥ 97 % (§V-C: 97.28 %); this drive measures
-// 90.1 %. What the objects' clouds miss, by cause (VANTAGE_LOBBY_DIAG=1 prints it by height):
-//  - chair_08, seen only at the end of the drive from ~4.8 m: two observations, so its model is
-//    not confirmed and its 2.2 k scanned samples (2.9 % of all) count as missed;
-//  - the ground cut: object points below floor + fusion.ground_height_m (5 cm) stay in the
-//    background, so the bottoms of the legs (z < 5 cm: 1.9 k samples, 23 % covered) are lost
-//    (ground_height_m = 0.03 measures 91.3 %, same error; not changed here untested elsewhere);
-//  - parts of the armchairs above 0.45 m seen only from afar at grazing angles, whose points the
-//    dense cloud has (96–99 % by the whole scene) but no accepted measurement put in the model.
+// 96.8 % (90.1 % before each camera frame was fused with the earlier sweeps of its window, and
+// before the legs' feet below the ground cut were kept). What the objects' clouds still miss
+// (VANTAGE_LOBBY_DIAG=1 prints it by height):
+//  - above the ground cut, what the whole scene's dense cloud misses too (the objects' clouds
+//    cover as much as the scene does there: 95–99.5 % by height band);
+//  - the legs' feet below floor + 2 cm: 47 % of the samples under the 5 cm cut stay missed (the
+//    cut keeps only the points within 3 cm of the leg above it, so as not to take the floor).
 // A regression floor, not the target.
 TEST_F(LobbyMapping, ObjectCloudCompletenessStaysAboveItsFloor) {
-  EXPECT_GE(result_.objects.completeness, 0.895);
+  EXPECT_GE(result_.objects.completeness, 0.965);
 }
 
 TEST_F(LobbyMapping, BackgroundCloudIsComplete) {
