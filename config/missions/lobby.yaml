@@ -17,6 +17,11 @@ robot:
   profile: spot
   linear_speed_max_mps: 0.9     # §V-C: 0.9 m/s and 0.6 rad/s in the lobby
   angular_speed_max_radps: 0.6
+mapping:
+  # Every sweep's returns reach the object models (the 2 Hz camera sees one sweep in five); the
+  # scripted lobby test measures 96.8 % object completeness with it, ~91 % without. Off by
+  # default: elsewhere it grows false-positive models (firmware/mission/pipeline.h).
+  fusion_window_ms: 400
 planning:
   regions:
     grid_size_m: 10

@@ -841,7 +841,9 @@ Plan Planner::plan(const PlanInput& in) {
   // A viewpoint where the robot cannot turn is entered along its link from its node (the link
   // was checked for the body's overhang in that direction): shortcuts end at that node.
   std::vector<Vec2> raw;
-  if (chosen.size() >= 3 && grid_.blockedAt(chosen.back(), Clearance::Turn)) {
+  // (Standing at it already, the robot goes straight there rather than out to the node and back.)
+  if (chosen.size() >= 3 && grid_.blockedAt(chosen.back(), Clearance::Turn) &&
+      (chosen.back() - robot).norm() > 0.5) {
     raw = prm_.shortcut(grid_, std::vector<Vec2>(chosen.begin(), chosen.end() - 1));
     raw.push_back(chosen.back());
   } else {

@@ -32,8 +32,11 @@ struct MappingSettings {
   double max_frame_wait_ms = 300;  // a frame no scan covers within this is fused with the nearest
   // The earlier sweeps that ended within this before a frame are fused with it too, with the one
   // nearest it (see mapping::fuse): 400 ms = the sim camera's 2 Hz period less one 10 Hz sweep,
-  // so that every sweep's returns reach the object models once. 0 = the nearest sweep only.
-  double fusion_window_ms = 400;
+  // so that every sweep's returns reach the object models once. 0 = the nearest sweep only (the
+  // paper's rule, and the default): in cluttered scenes the window also grows many more
+  // false-positive models (construction: 21 → 53 models, office coverage at 1500 s 92 % → 46 %,
+  // from the semantic viewpoints they bring), so only the lobby mission turns it on for now.
+  double fusion_window_ms = 0;
 
   template <class V>
   void visit(V& v) {
