@@ -440,6 +440,10 @@ SaesmOutput Saesm::update(TimeNs now, const Pose2& robot, const mapping::Occupan
     const bool recovering = state_ == SaesmState::Recovering;
     if (!recovering) recordTrail(r);
     if (!safe) {
+      // A driven path found unsafe counts as refused for the planner too: a viewpoint whose
+      // paths keep turning unsafe on the way (a gap the map narrows as the robot nears it) is
+      // abandoned like one whose plans are refused outright.
+      if (!recovering) last_refused_seq_ = accepted_seq_;
       transition(SaesmState::Exploring, now,
                  fmt(recovering ? "recovery path blocked: occupied cell %.1f m ahead"
                                 : "path unsafe: occupied cell within the safe margin %.1f m ahead",

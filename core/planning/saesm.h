@@ -111,7 +111,7 @@ class Saesm {
   std::size_t recoveries() const { return recoveries_; }
   std::size_t rejectedPlans() const { return rejected_plans_; }
   // Sequence of the newest plan refused while looking for one (exploring or recovering), or
-  // being driven when the safety task found the path blocked.
+  // being driven when the safety task found the path blocked or the backward check unsafe.
   std::uint64_t lastRefusedSequence() const { return last_refused_seq_; }
   const std::deque<Vec2>& trail() const { return trail_; }
 

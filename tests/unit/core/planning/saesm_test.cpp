@@ -135,6 +135,8 @@ TEST_F(SaesmTest, ExecutingToExploringWhenTheBackwardCheckFindsAnOccupiedCell) {
   EXPECT_EQ(out.events[0].to, SaesmState::Exploring);
   EXPECT_NE(out.events[0].reason.find("unsafe"), std::string::npos) << out.events[0].reason;
   EXPECT_TRUE(out.hold);
+  // The planner hears of it as a refusal of that plan (its viewpoint is abandoned after several).
+  EXPECT_EQ(saesm_.lastRefusedSequence(), 1u);
 }
 
 TEST_F(SaesmTest, AnObstacleOutsideTheSafeMarginKeepsExecuting) {
