@@ -103,7 +103,7 @@ struct SafetySettings {
   double stop_margin_m = 0.05;     // obstacle stop: body + this along the motion (the planner
                                    // keeps the full safe distance; this is the last resort)
   double blocked_replan_s = 1.0;   // blocked this long: drop the path, SAESM explores again
-  double no_progress_s = 15.0;     // executing without getting nearer the goal (or moving away
+  double no_progress_s = 8.0;      // executing without getting nearer the goal (or moving away
                                    // 0.3 m) this long: a pseudo-collision, as when blocked
   double slow_margin_m = 0.5;      // occupied cells this close to the body: the slow speed
   double stop_lookahead_s = 0.6;   // how far ahead along the motion the body is checked

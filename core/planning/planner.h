@@ -105,7 +105,7 @@ struct GlobalConfig {
   double exit_max_m = 3.0;       // an exit drives straight at most this far to where it can turn
   double exit_min_m = 0.5;       // ... and at least this far (the SAESM goal tolerance is 0.3 m)
   double exit_turn_deg = 50;     // ... taken when the path would start with a larger turn
-  int refused_plans = 6;         // a viewpoint whose plans the SAESM refused this often is
+  int refused_plans = 3;         // a viewpoint whose plans the SAESM refused this often is
                                  // abandoned (the roadmap and the body check disagree there)
   int unreachable_cycles = 20;   // a viewpoint unreachable this many cycles is abandoned …
   int min_component_nodes = 30;  // … while the robot reaches at least this many PRM nodes
