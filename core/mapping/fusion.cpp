@@ -18,6 +18,55 @@ int wrapX(int x, int width) {
   return m < 0 ? m + width : m;
 }
 
+// Whether pixel (ix, iy) is within `margin` px of a (possibly wrapping) box.
+bool nearBox(const cv::Rect& box, int margin, int image_width, double ix, double iy) {
+  const double ly = iy - box.y;
+  if (ly < -margin || ly >= box.height + margin) return false;
+  const int lx = wrapX(static_cast<int>(ix) - (box.x - margin), image_width);
+  return lx < box.width + 2 * margin;
+}
+
+// For each cluster of `db` over `points`, how many of `outside` lie within `eps` of one of its
+// points (each outside point counts once per cluster it touches).
+std::vector<int> touchingCounts(const std::vector<Vec3f>& points, const DbscanResult& db,
+                                const std::vector<Vec3f>& outside, double eps) {
+  std::vector<int> n(static_cast<std::size_t>(db.clusters), 0);
+  if (outside.empty() || db.clusters == 0 || !(eps > 0.0)) return n;
+  const double inv = 1.0 / eps;
+  const auto cell = [inv](const Vec3f& p) {
+    return CellKey(static_cast<int>(std::floor(p.x() * inv)),
+                   static_cast<int>(std::floor(p.y() * inv)),
+                   static_cast<int>(std::floor(p.z() * inv)));
+  };
+  std::unordered_map<CellKey, std::vector<std::uint32_t>, CellKeyHash> grid;
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    if (db.labels[k] != kNoise) grid[cell(points[k])].push_back(static_cast<std::uint32_t>(k));
+  }
+  const double eps2 = eps * eps;
+  std::vector<int> seen_by(static_cast<std::size_t>(db.clusters), -1);
+  for (std::size_t o = 0; o < outside.size(); ++o) {
+    const Vec3f& q = outside[o];
+    const CellKey c = cell(q);
+    for (int dz = -1; dz <= 1; ++dz) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          const auto it = grid.find(c + CellKey(dx, dy, dz));
+          if (it == grid.end()) continue;
+          for (std::uint32_t j : it->second) {
+            const int l = db.labels[j];
+            if (seen_by[l] == static_cast<int>(o)) continue;
+            if ((points[j] - q).cast<double>().squaredNorm() <= eps2) {
+              seen_by[l] = static_cast<int>(o);
+              ++n[l];
+            }
+          }
+        }
+      }
+    }
+  }
+  return n;
+}
+
 }  // namespace
 
 std::vector<bool> linkedClusters(const std::vector<Vec3f>& points, const DbscanResult& db, int seed,
@@ -216,6 +265,7 @@ FusionResult fuse(std::span<const RegisteredScan* const> scans, const CameraFram
     const Detection* det;
     DepthGrid depth;
     std::vector<Vec3f> gathered;
+    std::vector<Vec3f> outside;  // returns near the box but outside the mask (mask-share test)
   };
   std::vector<Active> active;
   for (const Detection& d : detections.detections) {
@@ -231,6 +281,7 @@ FusionResult fuse(std::span<const RegisteredScan* const> scans, const CameraFram
     active.push_back(
         {&d,
          DepthGrid::around(d.box, cam.width, cam.height, config.depth_cell_px, config.depth_margin),
+         {},
          {}});
   }
   res.detections_used = static_cast<int>(active.size());
@@ -244,9 +295,15 @@ FusionResult fuse(std::span<const RegisteredScan* const> scans, const CameraFram
     float x0, width;
   };
   std::vector<Span> spans;
+  const bool support = config.min_mask_share > 0.0;
+  const int margin = std::max(0, config.support_margin_px);
   for (const Active& a : active) {
     spans.push_back(
         {static_cast<float>(a.depth.x0), static_cast<float>(a.depth.cols * a.depth.cell_px)});
+    if (support) {
+      spans.push_back({static_cast<float>(wrapX(a.det->box.x - margin, cam.width)),
+                       static_cast<float>(a.det->box.width + 2 * margin)});
+    }
   }
   const float W = static_cast<float>(cam.width);
   for (const RegisteredScan* sweep : scans) {
@@ -268,7 +325,11 @@ FusionResult fuse(std::span<const RegisteredScan* const> scans, const CameraFram
       const float range = C_p.norm();
       for (Active& a : active) {
         a.depth.add(ix, iy, range);
-        if (maskContains(a.det->box, a.det->mask, cam.width, ix, iy)) a.gathered.push_back(W_p);
+        if (maskContains(a.det->box, a.det->mask, cam.width, ix, iy)) {
+          a.gathered.push_back(W_p);
+        } else if (support && nearBox(a.det->box, margin, cam.width, ix, iy)) {
+          a.outside.push_back(W_p);
+        }
       }
     }
   }
@@ -293,11 +354,29 @@ FusionResult fuse(std::span<const RegisteredScan* const> scans, const CameraFram
       ++count[l];
       sum[l] += above[k].cast<double>();
     }
-    const int largest = *std::max_element(count.begin(), count.end());
+    // The mask-share test: a cluster whose surface goes on outside the mask is an occluder's
+    // sliver (or the background), not the object.
+    std::vector<bool> supported(db.clusters, true);
+    if (support) {
+      std::vector<Vec3f> outside;
+      outside.reserve(a.outside.size());
+      for (const Vec3f& p : a.outside) {
+        if (p.z() >= ground_z) outside.push_back(p);
+      }
+      const std::vector<int> touching = touchingCounts(above, db, outside, config.dbscan.eps_m);
+      for (int l = 0; l < db.clusters; ++l) {
+        supported[l] = count[l] >= config.min_mask_share * (count[l] + touching[l]);
+        if (!supported[l]) ++z.unsupported_clusters;
+      }
+    }
+    int largest = 0;
+    for (int l = 0; l < db.clusters; ++l) {
+      if (supported[l]) largest = std::max(largest, count[l]);
+    }
     int best = -1;
     double best_dist = std::numeric_limits<double>::max();
     for (int l = 0; l < db.clusters; ++l) {
-      if (count[l] < config.min_cluster_share * largest) continue;
+      if (!supported[l] || count[l] < config.min_cluster_share * largest) continue;
       const double dist = (sum[l] / count[l] - W_cam).norm();
       if (dist < best_dist) {
         best_dist = dist;
@@ -307,7 +386,8 @@ FusionResult fuse(std::span<const RegisteredScan* const> scans, const CameraFram
     if (best < 0 || count[best] < config.min_points) continue;
     const std::vector<bool> keep = linkedClusters(above, db, best, config.link_per_m * best_dist);
     for (std::size_t k = 0; k < above.size(); ++k) {
-      if (db.labels[k] != kNoise && keep[db.labels[k]]) z.W_points.push_back(above[k]);
+      const int l = db.labels[k];
+      if (l != kNoise && keep[l] && supported[l]) z.W_points.push_back(above[k]);
     }
     const Detection& d = *a.det;
     z.stamp = frame.stamp;

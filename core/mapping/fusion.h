@@ -37,6 +37,15 @@ struct FusionConfig {
   // gap small against the range is such a sampling gap, not a depth discontinuity. 0 = the
   // nearest cluster only.
   double link_per_m = 0.06;
+  // A cluster is a candidate only when at least this share of its surface lies under the mask:
+  // its points over its points plus the returns outside the mask (within support_margin_px of
+  // the box) that lie within DBSCAN's ε of them. An occluder in front of the object — a stud of
+  // a stud wall, a table edge — leaves a sliver of returns under the mask's edge (a return
+  // falls in the pixel whose centre ray hits the object just past the occluder's edge; a real
+  // detector's mask edge is worse), and that sliver is the nearest cluster: the rest of the
+  // occluder's surface, just outside the mask, tells it from the object. 0 = no test.
+  double min_mask_share = 0.4;
+  int support_margin_px = 8;
   int depth_cell_px = 4;            // cell of the occlusion depth grid kept with a measurement
   double depth_margin = 0.5;        // depth grid: box grown by this share of its size per side
   std::vector<std::string> labels;  // target labels; empty = every label
@@ -62,6 +71,13 @@ struct FusionConfig {
             "clusters closer to the nearest one than this times its range are kept with it "
             "(0 = the nearest cluster only)",
             cfg::Range{0, 1}, "m/m");
+    v.field("min_mask_share", min_mask_share,
+            "least share of a cluster's surface under the mask for it to be the object "
+            "(0 = no test)",
+            cfg::Range{0, 1}, "");
+    v.field("support_margin_px", support_margin_px,
+            "margin around the box in which returns outside the mask count against a cluster",
+            cfg::Range{0, 200}, "px");
     v.field("depth_cell_px", depth_cell_px, "cell of the occlusion depth grid", cfg::Range{1, 64},
             "px");
     v.field("depth_margin", depth_margin, "depth grid margin around the box, share of its size",
@@ -137,6 +153,7 @@ struct Measurement {
   double ground_z_m = 0.0;          // world z below which points were taken as ground
   std::vector<Vec3f> W_points;      // the instance's points (nearest cluster, ground removed)
   int gathered_points = 0;          // points under the mask before ground removal/clustering
+  int unsupported_clusters = 0;     // clusters rejected by the mask-share test (occluder slivers)
   DepthGrid depth;
 
   Vec3 W_from() const { return T_W_C.translation(); }

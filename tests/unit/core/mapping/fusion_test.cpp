@@ -189,6 +189,112 @@ TEST(Fusion, LinksClustersTransitivelyAndLeavesNoiseOut) {
   EXPECT_EQ(linkedClusters(pts, db, 0, 0.0), (std::vector<bool>{true, false, false, false}));
 }
 
+// Pixel columns whose centre ray passes between camera-frame lateral offsets y0 < y1 at depth
+// x (the columns a thin upright at that depth covers in the camera's picture).
+std::vector<int> columnsCovered(const PanoramaModel& cam, double x, double y0, double y1) {
+  std::vector<int> cols;
+  for (int c = 0; c < cam.width; ++c) {
+    const double az = kPi - 2.0 * kPi * (c + 0.5) / cam.width;  // Eq. 1 inverted, centre ray
+    if (std::cos(az) <= 0) continue;
+    const double y = x * std::tan(az);
+    if (y >= y0 && y <= y1) cols.push_back(c);
+  }
+  return cols;
+}
+
+// A vertical plane of points (normal x) at depth x over y0..y1, z0..z1, spaced `step`.
+std::vector<Vec3f> upright(double x, double y0, double y1, double z0, double z1, double step) {
+  std::vector<Vec3f> out;
+  for (double y = y0; y <= y1 + 1e-9; y += step) {
+    for (double z = z0; z <= z1 + 1e-9; z += step) out.emplace_back(x, y, z);
+  }
+  return out;
+}
+
+// A stud in front of the object: the camera sees the object on both sides of it, and the
+// stud's returns that fall in the edge pixels (whose centre rays pass just beside the stud)
+// land in the mask — the nearest cluster, which the paper's rule alone would take for the
+// object. The rest of the stud, just outside the mask, gives the sliver away.
+TEST(Fusion, TakesTheObjectNotTheSliverOfAnOccluderInFrontOfIt) {
+  Rig rig;
+  const Vec3 cam = rig.T_B_C.translation();
+  // Object: a 0.8 × 0.6 m board 3 m ahead; stud: 6 cm wide, 1.95 m ahead of the camera.
+  const double x_obj = 3.0, x_stud = 2.0, half_stud = 0.03;
+  std::vector<Vec3f> object;
+  for (const Vec3f& p : upright(x_obj, -0.4, 0.4, 0.2, 0.8, 0.02)) {
+    // What the stud hides from the LiDAR is not measured.
+    const Vec3 s(0, 0, 0.6);
+    const double y_at_stud = s.y() + (p.y() - s.y()) * (x_stud - s.x()) / (p.x() - s.x());
+    if (std::abs(y_at_stud) > half_stud) object.push_back(p);
+  }
+  const auto stud = upright(x_stud, -half_stud, half_stud, 0.0, 1.2, 0.004);
+  auto all = object;
+  all.insert(all.end(), stud.begin(), stud.end());
+  const auto still = [](TimeNs) { return Pose3::Identity(); };
+  const PoseHistory poses = synth::staticPoses(Pose3::Identity(), 0, 2 * kNsPerSec);
+  const RegisteredScan scan =
+      registerScan(scanOf(all, spreadOverSweep(all.size()), still, rig.T_B_S), poses, rig.T_B_S);
+  const TimeNs t = kT0;
+  Detection det = synth::boxDetection(object, rig.T_B_C, rig.cam, "window_frame");
+  // The mask: the board's box less the columns the stud covers in the picture.
+  const auto covered =
+      columnsCovered(rig.cam, x_stud - cam.x(), -half_stud - cam.y(), half_stud - cam.y());
+  ASSERT_GE(covered.size(), 3u);
+  for (int c : covered) {
+    const int lx = c - det.box.x;
+    if (lx >= 0 && lx < det.mask.cols) det.mask.col(lx).setTo(0);
+  }
+  DetectionFrame dets{t, {det}};
+  const FusionResult r = fuse(scan, frameAt(t, rig), dets, poses, rig.config);
+  ASSERT_EQ(r.measurements.size(), 1u);
+  const Measurement& z = r.measurements[0];
+  EXPECT_GE(z.unsupported_clusters, 1);
+  ASSERT_GE(z.W_points.size(), object.size() / 2);
+  for (const Vec3f& p : z.W_points) EXPECT_NEAR(p.x(), x_obj, 1e-4);
+  // The sliver is there: without the test, the nearest cluster is the stud's.
+  rig.config.min_mask_share = 0.0;
+  const FusionResult r0 = fuse(scan, frameAt(t, rig), dets, poses, rig.config);
+  ASSERT_EQ(r0.measurements.size(), 1u);
+  ASSERT_FALSE(r0.measurements[0].W_points.empty());
+  EXPECT_NEAR(r0.measurements[0].W_points.front().x(), x_stud, 1e-4);
+}
+
+// A bar three pixels wide in front of a wall: its own returns just outside the mask (the
+// half-pixel band on each side) do not make it fail the mask-share test.
+TEST(Fusion, KeepsAThinBarWhoseMaskIsAFewPixelsWide) {
+  Rig rig;
+  const Vec3 cam = rig.T_B_C.translation();
+  const double x_bar = 2.5;
+  // Three columns of the picture at the bar's depth.
+  const double px_m = 2.0 * kPi * (x_bar - cam.x()) / rig.cam.width;
+  const auto bar = upright(x_bar, -1.5 * px_m, 1.5 * px_m, 0.2, 1.2, 0.004);
+  const auto wall = upright(3.5, -0.6, 0.6, 0.1, 1.4, 0.02);
+  auto all = bar;
+  all.insert(all.end(), wall.begin(), wall.end());
+  const auto still = [](TimeNs) { return Pose3::Identity(); };
+  const PoseHistory poses = synth::staticPoses(Pose3::Identity(), 0, 2 * kNsPerSec);
+  const RegisteredScan scan =
+      registerScan(scanOf(all, spreadOverSweep(all.size()), still, rig.T_B_S), poses, rig.T_B_S);
+  const TimeNs t = kT0;
+  Detection det = synth::boxDetection(bar, rig.T_B_C, rig.cam, "window_frame", 4);
+  // The mask: the columns whose centre ray hits the bar.
+  det.mask.setTo(0);
+  const auto hit =
+      columnsCovered(rig.cam, x_bar - cam.x(), -1.5 * px_m - cam.y(), 1.5 * px_m - cam.y());
+  ASSERT_GE(hit.size(), 2u);
+  for (int c : hit) {
+    const int lx = c - det.box.x;
+    if (lx >= 0 && lx < det.mask.cols) det.mask.col(lx).setTo(255);
+  }
+  DetectionFrame dets{t, {det}};
+  const FusionResult r = fuse(scan, frameAt(t, rig), dets, poses, rig.config);
+  ASSERT_EQ(r.measurements.size(), 1u);
+  const Measurement& z = r.measurements[0];
+  // (The wall behind, seen around the bar, fails the test; the bar does not.)
+  EXPECT_GE(z.W_points.size(), bar.size() / 2);
+  for (const Vec3f& p : z.W_points) EXPECT_NEAR(p.x(), x_bar, 1e-4);
+}
+
 TEST(Fusion, RespectsTheTimeTolerance) {
   Rig rig;
   rig.config.time_tolerance_ms = 50;
