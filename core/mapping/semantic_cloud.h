@@ -16,11 +16,16 @@ struct SceneCloudOptions {
   // Points of an object's voxels below the model's ground height (the floor under the robot plus
   // the fusion's ground_height_m) are floor: they stay in the background.
   bool drop_object_ground = true;
-  // ...except where the object reaches down through the cut: a point below it within this of
-  // one of the voxel's object points above the cut stays with the object (a leg's foot; the
-  // floor lies at least the cut's height, 5 cm, below what stands above it, as under a chair's
-  // base). Not transitive, so it cannot spread over the floor. 0 = the flat cut.
+  // ...except where the object reaches down through the cut (a leg's foot, down to the floor it
+  // stands on): a point below the cut stays with the object when it lies within ground_reach_m
+  // horizontally of one of the voxel's object points above the cut (range noise scatters a
+  // thin leg's returns about σ across, so the test is on a vertical cylinder, not a ball) and
+  // hangs from them: a point above it within ground_reach_m horizontally, at most
+  // ground_reach_step_m higher, is above the cut or kept the same way. The floor under a
+  // chair's base lies a gap below it (the cut's height at least): it stays in the background.
+  // ground_reach_m 0 = the flat cut.
   double ground_reach_m = 0.03;
+  double ground_reach_step_m = 0.025;
 };
 
 // Every extracted point labelled: instance = owning model id (kBackgroundInstance for the

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "tests/unit/core/mapping/synthetic_scene.h"
@@ -60,9 +61,10 @@ TEST(SemanticCloud, SplitsTheDenseCloudIntoBackgroundAndObjectsByVoxelOwner) {
   EXPECT_GT(raw.subset(0).size(), chair.size());
 }
 
-// A leg standing on the floor: its foot below the ground cut stays with the chair, as far as
-// ground_reach_m below the leg's points above the cut; the floor around it, 5 cm below those,
-// stays in the background.
+// A leg standing on the floor: its foot below the ground cut stays with the chair, all the way
+// down (it hangs from the leg above the cut in small steps); of the floor, only the ring the foot
+// stands on, under the leg's reach, goes with it. The floor under a chair's base, a gap below
+// it, stays in the background (SplitsTheDenseCloudIntoBackgroundAndObjectsByVoxelOwner).
 TEST(SemanticCloud, KeepsALegsFootBelowTheGroundCutAndLeavesTheFloor) {
   std::vector<Vec3f> leg, floor;
   for (int k = 0; k <= 60; ++k) {  // a 2 cm thick post from z = 0.012 m to 0.492 m, 8 mm rings
@@ -97,12 +99,20 @@ TEST(SemanticCloud, KeepsALegsFootBelowTheGroundCutAndLeavesTheFloor) {
   };
   const LabelledCloud cloud = extractSceneCloud(dense, objects, {.planarity = 0.0});
   const LabelledCloud obj = cloud.subset(0);
-  // The foot within 3 cm of the lowest ring above the cut (z = 0.052): z = 0.028, 0.036,
-  // 0.044; the rings at 0.012 and 0.020 are farther, and the floor 5.2 cm below.
-  EXPECT_EQ(count(obj, -1.0f, 0.024f), 0);
-  EXPECT_EQ(count(obj, 0.024f, 0.05f), 3 * 8);
-  EXPECT_EQ(obj.size(), leg.size() - 2 * 8);
-  EXPECT_EQ(cloud.subset(kBackgroundInstance).size(), floor.size() + 2 * 8);
+  // The whole foot (rings at z = 0.044 … 0.012), and the floor within 3 cm of it across (1.2 cm
+  // below its lowest ring); the rest of the floor is background.
+  const auto under_foot = [&](const Vec3f& f) {
+    return std::any_of(leg.begin(), leg.end(), [&](const Vec3f& p) {
+      return p.z() < 0.02f && (p - f).head<2>().norm() <= 0.03f;
+    });
+  };
+  const auto ring = static_cast<std::size_t>(std::count_if(floor.begin(), floor.end(), under_foot));
+  EXPECT_GT(ring, 0u);
+  EXPECT_LT(ring, floor.size() / 10);
+  EXPECT_EQ(count(obj, 0.005f, 0.05f), 5 * 8);
+  EXPECT_EQ(obj.size(), leg.size() + ring);
+  EXPECT_EQ(cloud.subset(kBackgroundInstance).size(), floor.size() - ring);
+  for (const Vec3f& p : obj.points) EXPECT_LE((p - Vec3f(0.25f, 0.25f, p.z())).norm(), 0.045f);
   // The flat cut leaves the foot in the background.
   const LabelledCloud flat =
       extractSceneCloud(dense, objects, {.planarity = 0.0, .ground_reach_m = 0.0});
