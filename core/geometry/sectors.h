@@ -55,6 +55,16 @@ inline int observationSector(const Aabb3& box, const Vec2& p, const SectorConfig
 }
 
 // Centre direction (unit, world x/y) of sector m.
+// The observation spaces narrowed by `margin` at both radii: what a model (whose box may stand a
+// voxel beyond the object's surface) and the planner's viewpoints use, so that a view counted
+// from inside the model's space is inside the object's too.
+inline SectorConfig innerSectors(const SectorConfig& s, double margin) {
+  SectorConfig out = s;
+  out.min_radius_m = s.min_radius_m + margin;
+  out.radius_m = std::max(out.min_radius_m, s.radius_m - margin);
+  return out;
+}
+
 inline Vec2 sectorDirection(int m, int M) {
   const double a = (m + 0.5) * 2.0 * kPi / M;
   return Vec2(std::cos(a), std::sin(a));

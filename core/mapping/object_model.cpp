@@ -288,6 +288,7 @@ ObjectModel::Update ObjectModel::addObservation(const Measurement& z) {
   }
   ++accepted_;
   ground_z_m_ += (z.ground_z_m - ground_z_m_) / accepted_;
+  noteObservedFrom({from, z.mask_area_px, z.stamp});
   if (observationSector(m_box, Vec2(from.x(), from.y()), sectors_) == u.sector) {
     set.observed = true;
     if (z.mask_area_px > set.best_area_px) {
@@ -387,6 +388,7 @@ void ObjectModel::absorb(const ObjectModel& other) {
       }
     }
   }
+  for (const ObservedFrom& o : other.observed_from_) noteObservedFrom(o);
   const int total = accepted_ + other.accepted_;
   if (total > 0) {
     ground_z_m_ = (ground_z_m_ * accepted_ + other.ground_z_m_ * other.accepted_) / total;
@@ -417,19 +419,49 @@ ObjectSummary ObjectModel::summary() const {
   });
   s.W_voxels.reserve(keys.size());
   for (const CellKey& k : keys) s.W_voxels.push_back(centerOf(k).cast<float>());
+  // A sector is observed when an accepted observation was taken from inside its observation
+  // space around the model as it is now, and the sector's Bernoulli test, where its set holds
+  // observations, keeps its keyframe; its best one is the largest mask from there. The space is
+  // narrowed by a voxel at both radii: the model's box (whole voxels) can stand up to a voxel
+  // beyond the object's surface, and a view from just outside the object's observation space
+  // must not pass for one from inside.
   s.sectors.resize(sets_.size());
+  const Aabb3 b = box();
+  const SectorConfig inner = innerSectors(sectors_, config_.resolution_m);
+  for (const ObservedFrom& o : observed_from_) {
+    s.W_observed_from.push_back(o.W_from);
+    if (b.empty()) continue;
+    const int m = observationSector(b, Vec2(o.W_from.x(), o.W_from.y()), inner);
+    if (m < 0 || m >= static_cast<int>(s.sectors.size())) continue;
+    if (sets_[static_cast<std::size_t>(m)].total > 0 && !keyframeKept(m)) continue;
+    SectorObservation& so = s.sectors[static_cast<std::size_t>(m)];
+    if (so.observed && o.area_px <= so.best_score) continue;
+    so.observed = true;
+    so.best_score = o.area_px;
+    so.stamp = o.stamp;
+    so.W_from = o.W_from;
+  }
   for (std::size_t m = 0; m < sets_.size(); ++m) {
-    const ObservationSet& set = sets_[m];
-    SectorObservation& o = s.sectors[m];
-    o.observed = set.observed && keyframeKept(static_cast<int>(m));
-    o.best_score = set.best_area_px;
-    o.stamp = set.best_stamp;
-    o.W_from = set.best_from;
-    o.keyframe = keyframeKept(static_cast<int>(m)) ? static_cast<int>(m) : -1;
+    s.sectors[m].keyframe = keyframeKept(static_cast<int>(m)) ? static_cast<int>(m) : -1;
   }
   s.observations = accepted_;
   s.confirmed = confirmed();
   return s;
+}
+
+void ObjectModel::noteObservedFrom(const ObservedFrom& o) {
+  const CellKey k(static_cast<int>(std::floor(o.W_from.x() / kFromCell_m)),
+                  static_cast<int>(std::floor(o.W_from.y() / kFromCell_m)),
+                  static_cast<int>(std::floor(o.W_from.z() / kFromCell_m)));
+  const auto it = observed_from_cells_.find(k);
+  if (it != observed_from_cells_.end()) {
+    ObservedFrom& kept = observed_from_[it->second];
+    if (o.area_px > kept.area_px) kept = o;
+    return;
+  }
+  if (observed_from_.size() >= kMaxFrom) return;
+  observed_from_cells_.emplace(k, observed_from_.size());
+  observed_from_.push_back(o);
 }
 
 }  // namespace vantage::mapping

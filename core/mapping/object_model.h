@@ -192,6 +192,19 @@ class ObjectModel {
   VoxelMap voxels_;
   std::vector<ObservationSet> sets_;
   int accepted_ = 0;
+  // Positions of the accepted observations, one per cell of kFromCell_m (ObjectSummary). Which
+  // sector each lies in is decided against the model's box when a summary is made: observed
+  // while the model was a part of the object, a position may lie in another sector of the whole.
+  static constexpr double kFromCell_m = 0.1;
+  static constexpr std::size_t kMaxFrom = 4096;
+  struct ObservedFrom {
+    Vec3 W_from;
+    int area_px;  // largest mask among the accepted observations from this cell
+    TimeNs stamp;
+  };
+  std::vector<ObservedFrom> observed_from_;
+  std::unordered_map<CellKey, std::size_t, CellKeyHash> observed_from_cells_;
+  void noteObservedFrom(const ObservedFrom& o);
   double ground_z_m_ = 0.0;
 };
 

@@ -28,8 +28,12 @@ struct ObjectSummary {
   Vec3 W_center = Vec3::Zero();            // centre of mass of those voxels
   std::vector<Vec3f> W_voxels;             // centres of the model's voxels with p > 0.5
   std::vector<SectorObservation> sectors;  // one per sector, M entries
-  int observations = 0;                    // accepted measurements integrated
-  bool confirmed = false;                  // enough valid observations to be reported as an object
+  // Where the accepted observations were taken from (sensor positions, one per 0.1 m cell, in
+  // the order first seen): which sectors of a ground-truth object a valid detection was taken
+  // from is measured on these (metrics::vpCompleteness), not on the model's own sectors.
+  std::vector<Vec3> W_observed_from;
+  int observations = 0;    // accepted measurements integrated
+  bool confirmed = false;  // enough valid observations to be reported as an object
 };
 
 }  // namespace vantage::mapping

@@ -88,11 +88,16 @@ VpCompleteness vpCompleteness(std::span<const GtObject> gt,
     if (matching.gt_to_mapped[i] >= 0) models.push_back(matching.gt_to_mapped[i]);
     std::set<int> observed;
     for (int j : models) {
-      for (const mapping::SectorObservation& s : mapped[j].sectors) {
-        if (!s.observed) continue;
-        const int m = observationSector(gt[i].W_box, Vec2(s.W_from.x(), s.W_from.y()), sectors);
+      const auto credit = [&](const Vec3& from) {
+        const int m = observationSector(gt[i].W_box, Vec2(from.x(), from.y()), sectors);
         if (m >= 0 && expected.count(m)) observed.insert(m);
+      };
+      for (const mapping::SectorObservation& s : mapped[j].sectors) {
+        if (s.observed) credit(s.W_from);
       }
+      // Every accepted observation: the model's sectors (around its own box) need not match
+      // the ground truth's, and a sector holds one best observation only.
+      for (const Vec3& from : mapped[j].W_observed_from) credit(from);
     }
     vp.observed_per_object[i] = observed.size();
     vp.observed += observed.size();

@@ -423,7 +423,7 @@ int Planner::linkNode(const Vec2& p, const PrmTree& tree, double radius_m) const
   return -1;
 }
 
-bool Planner::exitPlan(const PlanInput& in, Plan& plan) {
+bool Planner::exitPlan(const PlanInput& in, Plan& plan, const Vec2* avoid_dir) {
   const Vec2 robot(in.robot.x, in.robot.y);
   // Pressed close to something, the robot leaves keeping the clearance it has (as the PRM's
   // start links do).
@@ -433,9 +433,11 @@ bool Planner::exitPlan(const PlanInput& in, Plan& plan) {
   double best = kInf;
   Vec2 best_q = robot;
   bool best_reverse = false;
+  bool best_avoided = true;
   // The exit ends at least exit_min_m away (a shorter path would count as reached before the
   // robot moved), on the first stretch where the robot can turn, 0.45 m into it (the SAESM
-  // counts it reached 0.3 m short).
+  // counts it reached 0.3 m short). The shorter way out wins, except that a way to avoid (one
+  // that led into a dead end) is taken only when it is the only one.
   const double min_m = config_.global.exit_min_m;
   for (const bool reverse : {false, true}) {
     const double yaw = in.robot.yaw + (reverse ? kPi : 0.0);
@@ -451,10 +453,14 @@ bool Planner::exitPlan(const PlanInput& in, Plan& plan) {
       last = s;
       if (s >= std::max(min_m, first + 0.45) - 1e-9) break;
     }
-    if (last < min_m - 1e-9 || last >= best) continue;
+    if (last < min_m - 1e-9) continue;
+    const bool avoided = avoid_dir && dir.dot(*avoid_dir) > 0.7;
+    if (!best_avoided && avoided) continue;
+    if (best_avoided == avoided && last >= best) continue;
     best = last;
     best_q = robot + last * dir;
     best_reverse = reverse;
+    best_avoided = avoided;
   }
   if (!std::isfinite(best)) return false;
   plan.status = PlanStatus::Path;
@@ -763,6 +769,19 @@ Plan Planner::plan(const PlanInput& in) {
       abandon(*t, in.stamp, plan);
     }
   }
+  if (reachable.empty() && boxed_in_since_ < 0) boxed_in_since_ = in.stamp;
+  if (!reachable.empty()) boxed_in_since_ = -1;
+  if (reachable.empty() && config_.global.stuck_abandon_s > 0.0 &&
+      in.stamp - boxed_in_since_ >= fromSec(config_.global.stuck_abandon_s)) {
+    // Recovering has not mended it: what the robot cannot reach from here is given up.
+    for (const Target* t : unreachable) {
+      unreachable_.erase(keyOf(t->vp.p));
+      abandon(*t, in.stamp, plan,
+              format("no viewpoint reachable for %.0f s of recoveries",
+                     config_.global.stuck_abandon_s));
+    }
+    boxed_in_since_ = -1;
+  }
   if (reachable.empty()) {
     plan.status = PlanStatus::NoPath;
     plan.events.push_back(
@@ -880,11 +899,21 @@ void Planner::maybeExit(const PlanInput& in, Plan& plan) {
     exiting_ = false;
     return;
   }
+  // With no path anywhere, an exit is a guess at the way out: needed again from where the last
+  // such exit started, the robot found a dead end that way and tries the other.
+  const bool dead_end_again = plan.status == PlanStatus::NoPath && has_dead_end_exit_ &&
+                              (robot - dead_end_start_).norm() < 0.6;
+  const bool no_path = plan.status == PlanStatus::NoPath;
   Plan exit = plan;
-  if (exitPlan(in, exit)) {
+  if (exitPlan(in, exit, dead_end_again ? &dead_end_dir_ : nullptr)) {
     plan = std::move(exit);
     exit_end_ = plan.path.back().p;
     has_exit_end_ = true;
+    if (no_path && !dead_end_again) {
+      has_dead_end_exit_ = true;
+      dead_end_start_ = robot;
+      dead_end_dir_ = (exit_end_ - robot).normalized();
+    }
   }
 }
 

@@ -110,6 +110,10 @@ struct GlobalConfig {
   int unreachable_cycles = 20;   // a viewpoint unreachable this many cycles is abandoned …
   int min_component_nodes = 30;  // … while the robot reaches at least this many PRM nodes
   double pocket_m = 3.0;  // ... and it lies this close to a node the robot reaches (a pocket)
+  // Boxed in (no viewpoint reachable) this long in all, through the SAESM's recoveries and
+  // exits, the robot abandons the viewpoints it cannot reach: where recovering does not mend
+  // the roadmap, the mission ends rather than loop until its time limit. 0 = never.
+  double stuck_abandon_s = 60.0;
   AtspConfig atsp = plannerAtsp();  // re-solved every cycle: a smaller kick budget suffices
 
   static AtspConfig plannerAtsp() {
@@ -147,6 +151,9 @@ struct GlobalConfig {
     v.field("pocket_m", pocket_m,
             "an unreachable viewpoint is abandoned only this close to a reachable node",
             cfg::Range{0.1, 100}, "m");
+    v.field("stuck_abandon_s", stuck_abandon_s,
+            "boxed in this long without a path, unreachable viewpoints are abandoned (0 = never)",
+            cfg::Range{0, 1e6}, "s");
     v.section("atsp", atsp);
   }
 };
@@ -285,7 +292,7 @@ class Planner {
   bool viewpointValid(const Vec2& p) const;
   // Where the robot cannot turn on the spot: the straight drive along its heading (forwards or
   // backwards, the shorter) to the nearest place where it can. False when there is none.
-  bool exitPlan(const PlanInput& in, Plan& plan);
+  bool exitPlan(const PlanInput& in, Plan& plan, const Vec2* avoid_dir = nullptr);
   void maybeExit(const PlanInput& in, Plan& plan);
   // plan.path from a polyline, split where it enters or leaves verified free space.
   void setPath(Plan& plan, const std::vector<Vec2>& raw) const;
@@ -306,6 +313,12 @@ class Planner {
   bool exiting_ = false;  // the previous plan was an exit (its event is said once)
   bool has_exit_end_ = false;
   Vec2 exit_end_ = Vec2::Zero();  // where the last exit ended
+  // The last exit taken with no path anywhere: where it started and its direction. Needed
+  // again from there, the next one goes the other way (the first led into a dead end).
+  bool has_dead_end_exit_ = false;
+  Vec2 dead_end_start_ = Vec2::Zero(), dead_end_dir_ = Vec2::Zero();
+  // Boxed in: since when no viewpoint has been reachable (-1: a path was found last cycle).
+  TimeNs boxed_in_since_ = -1;
   std::uint64_t map_version_ = 0;
   std::uint64_t sequence_ = 0;
   TimeNs last_prune_ = 0;

@@ -91,6 +91,8 @@ std::optional<SemanticViewpoint> sampleSector(const mapping::ObjectSummary& obje
   const Vec3 c3 = object.W_box.center();
   const Vec2 c(c3.x(), c3.y());
   const Vec2 dir0 = sectorDirection(m, config.sectors.count);
+  // Inside the space the model counts a view in (see mapping::ObjectModel::summary).
+  const SectorConfig inner = innerSectors(config.sectors, grid.resolution());
   std::optional<SemanticViewpoint> best;
   // From the centre outwards: skip the part inside the footprint and the too-close ring.
   const double reach =
@@ -107,9 +109,9 @@ std::optional<SemanticViewpoint> sampleSector(const mapping::ObjectSummary& obje
     for (double t = 0.0; t <= reach; t += config.candidate_step_m) {
       const Vec2 p = c + t * dir;
       const double d = footprintDistance(object.W_box, p);
-      if (d < config.sectors.min_radius_m) continue;
-      if (d > config.sectors.radius_m) break;
-      if (observationSector(object.W_box, p, config.sectors) != m) continue;
+      if (d < inner.min_radius_m) continue;
+      if (d > inner.radius_m) break;
+      if (observationSector(object.W_box, p, inner) != m) continue;
       if (!usable(p)) continue;
       const ObservationScore s =
           observationScore(object, Vec3(p.x(), p.y(), camera_z_m), grid, pano, config);

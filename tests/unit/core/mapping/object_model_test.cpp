@@ -126,6 +126,38 @@ TEST(ObjectModel, SelectsTheKeyframeWithTheBestMaskScore) {
   EXPECT_TRUE(m.keyframeKept(2));
 }
 
+// A sector is observed from where the views were taken around the model as it is now: a view
+// that was in sector 0 of the part first seen is in sector 1 of the whole object.
+TEST(ObjectModel, CountsEachViewInTheSectorOfTheModelAsItIsNow) {
+  const ObjectModelConfig cfg;
+  const SectorConfig sectors;
+  ObjectModel m(0, "bench", cfg, sectors);
+  const double a = 30.0 * kPi / 180.0;
+  const Vec3 from(0.3 + 2.0 * std::cos(a), 0.3 + 2.0 * std::sin(a), 0.6);
+  ASSERT_TRUE(m.addObservation(measurement(surface(kChairLo, kChairHi), from, 1)).accepted);
+  ObjectSummary s = m.summary();
+  EXPECT_TRUE(s.sectors[0].observed);
+  EXPECT_FALSE(s.sectors[1].observed);
+  ASSERT_EQ(s.W_observed_from.size(), 1u);
+  // The rest of the bench comes into view (seen from its sector 4): it reaches to y = -1.8.
+  const Vec3 lo(0.05, -1.75, 0.05), hi(0.55, 0.55, 0.85);
+  const Vec3 centre(0.3, -0.6, 0.45);
+  for (int i = 0; i < 3; ++i)
+    m.addObservation(measurement(surface(lo, hi), inSector(4, centre), 2 + i));
+  ASSERT_LT(m.box().min.y(), -1.7);
+  s = m.summary();
+  EXPECT_FALSE(s.sectors[0].observed);
+  EXPECT_TRUE(s.sectors[1].observed);
+  EXPECT_TRUE((s.sectors[1].W_from - from).norm() < 1e-9);
+  EXPECT_TRUE(s.sectors[4].observed);
+  // A view from just outside the observation space (the model's box is whole voxels) does not
+  // count: 5 cm inside its outer radius counts as outside.
+  const Vec3 edge(0.6 + sectors.radius_m - 0.05, -0.6, 0.6);
+  m.addObservation(measurement(surface(lo, hi), edge, 10));
+  EXPECT_EQ(observationSector(m.box(), Vec2(edge.x(), edge.y()), sectors), 0);
+  EXPECT_FALSE(m.summary().sectors[0].observed);
+}
+
 TEST(ObjectModel, RejectsAFalsePositiveKeyframeByTheBernoulliTest) {
   ObjectModelConfig cfg;
   ASSERT_DOUBLE_EQ(cfg.t_p, 0.5);

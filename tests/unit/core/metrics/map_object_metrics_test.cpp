@@ -130,6 +130,15 @@ TEST(VpCompleteness, CountsExpectedSectorsObservedFromInside) {
   EXPECT_EQ(vp.observed, 3u);  // chair 0: sectors 0, 1, 5
   EXPECT_EQ(vp.observed_per_object, (std::vector<std::size_t>{3, 0}));
   EXPECT_DOUBLE_EQ(vp.ratio(), 3.0 / 9.0);
+  // Every accepted observation counts, not only each model sector's best one: chair 0 seen from
+  // its sector 7 and chair 1 from its sector 4 (the model's own sectors, around a box of its
+  // own, keep other positions).
+  mapped[0].W_observed_from = {Vec3(2.0 * std::cos(-0.35), 2.0 * std::sin(-0.35), 0.6),
+                               Vec3(0.2, 0.1, 0.6)};  // inside the box: in no sector
+  mapped[2].W_observed_from = {Vec3(10.0 + 2.0 * std::cos(3.5), 2.0 * std::sin(3.5), 0.6)};
+  const VpCompleteness all = vpCompleteness(gt, mapped, m, sectors);
+  EXPECT_EQ(all.observed, 5u);
+  EXPECT_EQ(all.observed_per_object, (std::vector<std::size_t>{4, 1}));
 }
 
 }  // namespace

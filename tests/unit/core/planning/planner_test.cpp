@@ -528,6 +528,75 @@ TEST_F(PlannerTest, ARobotThatCannotTurnWhereItStandsDrivesStraightOutOfTheGap) 
   EXPECT_FALSE(cycle(Pose2{-3.0, 0.0, 0.0}, 300 * kNsPerMs).exit);
 }
 
+// Boxed in, the robot leaves a corridor too narrow to turn in by the shorter way; brought
+// back to where it started (a retrace), it takes the other way out: the first led into a dead
+// end. (Without that, exit and retrace take turns until the mission's time runs out.)
+TEST_F(PlannerTest, AnExitThatLedIntoADeadEndIsNotTakenAgain) {
+  openRoom();
+  const auto wall = [&](Vec3 lo, Vec3 hi) {
+    planner_.applyChanges(box(lo, hi, Occupancy::Occupied));
+  };
+  // Corridor x 0..2, 1.3 m wide, between two closed chambers x -2.5..0 and 2..4.5.
+  wall(Vec3(0, 0.65, 0.1), Vec3(2, 0.75, 1.0));
+  wall(Vec3(0, -0.75, 0.1), Vec3(2, -0.65, 1.0));
+  wall(Vec3(-2.6, 1.5, 0.1), Vec3(4.6, 1.6, 1.0));
+  wall(Vec3(-2.6, -1.6, 0.1), Vec3(4.6, -1.5, 1.0));
+  wall(Vec3(-2.6, -1.5, 0.1), Vec3(-2.5, 1.5, 1.0));
+  wall(Vec3(4.5, -1.5, 0.1), Vec3(4.6, 1.5, 1.0));
+  wall(Vec3(-0.1, 0.75, 0.1), Vec3(0.0, 1.5, 1.0));
+  wall(Vec3(-0.1, -1.5, 0.1), Vec3(0.0, -0.75, 1.0));
+  wall(Vec3(2.0, 0.75, 0.1), Vec3(2.1, 1.5, 1.0));
+  wall(Vec3(2.0, -1.5, 0.1), Vec3(2.1, -0.75, 1.0));
+  const Pose2 start{1.3, 0.0, 0.0};
+  ASSERT_TRUE(planner_.grid().blockedAt(Vec2(start.x, start.y), Clearance::Turn));
+  Plan p = cycle(start, 0);
+  ASSERT_EQ(p.status, PlanStatus::Path);
+  ASSERT_TRUE(p.exit);
+  EXPECT_FALSE(p.reverse);  // forwards is shorter
+  EXPECT_GT(p.path.back().p.x(), 2.0);
+  // At its end it can turn: no exit.
+  p = cycle(Pose2{p.path.back().p.x(), 0.0, 0.0}, 500 * kNsPerMs);
+  EXPECT_FALSE(p.exit);
+  // Retraced to the start, boxed in again (no path from the corridor): out the other way.
+  p = cycle(start, 1000 * kNsPerMs);
+  ASSERT_TRUE(std::any_of(p.events.begin(), p.events.end(),
+                          [](const PlanEvent& e) { return e.what == "no_path"; }));
+  ASSERT_TRUE(p.exit);
+  EXPECT_TRUE(p.reverse);
+  EXPECT_LT(p.path.back().p.x(), 0.0);
+}
+
+// Boxed in for stuck_abandon_s, through recoveries that mend nothing, the robot gives up what
+// it cannot reach, and only then.
+TEST_F(PlannerTest, ARobotBoxedInForAMinuteAbandonsWhatItCannotReach) {
+  openRoom();
+  planner_.applyChanges(box(Vec3(-3.8, -0.8, 0.1), Vec3(-2.2, -0.7, 1.0), Occupancy::Occupied));
+  planner_.applyChanges(box(Vec3(-3.8, 0.7, 0.1), Vec3(-2.2, 0.8, 1.0), Occupancy::Occupied));
+  planner_.applyChanges(box(Vec3(-3.8, -0.8, 0.1), Vec3(-3.7, 0.8, 1.0), Occupancy::Occupied));
+  planner_.applyChanges(box(Vec3(-2.3, -0.8, 0.1), Vec3(-2.2, 0.8, 1.0), Occupancy::Occupied));
+  const double limit = planner_.config().global.stuck_abandon_s;
+  ASSERT_GT(limit, 0.0);
+  const auto abandoned = [](const Plan& p) {
+    return std::count_if(p.events.begin(), p.events.end(), [](const PlanEvent& e) {
+      return e.what == "viewpoint_abandoned" && e.reason.find("recoveries") != std::string::npos;
+    });
+  };
+  int before = 0, at = 0;
+  for (int i = 0;; ++i) {
+    const TimeNs t = i * 500 * kNsPerMs;
+    const Plan p = cycle(Pose2{-3, 0, 0}, t);
+    if (t < fromSec(limit)) {
+      before += static_cast<int>(abandoned(p));
+      EXPECT_EQ(p.status, PlanStatus::NoPath);
+    } else {
+      at = static_cast<int>(abandoned(p));
+      break;
+    }
+  }
+  EXPECT_EQ(before, 0);
+  EXPECT_GT(at, 0);
+}
+
 TEST_F(PlannerTest, IsDeterministicForTheSameSeedAndInput) {
   openRoom();
   Planner other(config(), husky());
@@ -634,8 +703,10 @@ TEST(SemanticViewpoints, DiscardsOccludedCandidatesAndKeepsTheBestOnTheCentrelin
   // Sector 0 points to +x; unobstructed, the nearest usable candidate sees the largest mask.
   const auto best = sampleSector(o, 0, 0.9, g, pano, sc, usable);
   ASSERT_TRUE(best);
-  EXPECT_GT(best->p.x(), 1.8 + sc.sectors.min_radius_m - 1e-9);
-  EXPECT_LT(best->p.x(), 1.8 + sc.sectors.min_radius_m + sc.candidate_step_m + 1e-9);
+  // (Within the space narrowed by a cell, where the model counts the view.)
+  const SectorConfig inner = innerSectors(sc.sectors, kRes);
+  EXPECT_GT(best->p.x(), 1.8 + inner.min_radius_m - 1e-9);
+  EXPECT_LT(best->p.x(), 1.8 + inner.min_radius_m + sc.candidate_step_m + 1e-9);
   // A wall between the crate and the first 2 m of the centreline: those views are occluded,
   // and the candidate kept is beyond the wall.
   g.apply(box(Vec3(2.0, -1.5, 0.0), Vec3(2.1, 1.5, 2.0), Occupancy::Occupied));
