@@ -769,10 +769,14 @@ Plan Planner::plan(const PlanInput& in) {
       abandon(*t, in.stamp, plan);
     }
   }
-  if (reachable.empty() && boxed_in_since_ < 0) boxed_in_since_ = in.stamp;
-  if (!reachable.empty()) boxed_in_since_ = -1;
+  // Time boxed in, leaking away at half the rate while viewpoints are reachable: a robot that
+  // finds a path now and then but keeps ending up boxed in again (driving back and forth
+  // between two spots) is stuck all the same.
+  const double dt = last_plan_stamp_ < 0 ? 0.0 : std::min(1.0, toSec(in.stamp - last_plan_stamp_));
+  last_plan_stamp_ = in.stamp;
+  boxed_s_ = reachable.empty() ? boxed_s_ + dt : std::max(0.0, boxed_s_ - 0.5 * dt);
   if (reachable.empty() && config_.global.stuck_abandon_s > 0.0 &&
-      in.stamp - boxed_in_since_ >= fromSec(config_.global.stuck_abandon_s)) {
+      boxed_s_ >= config_.global.stuck_abandon_s) {
     // Recovering has not mended it: what the robot cannot reach from here is given up.
     for (const Target* t : unreachable) {
       unreachable_.erase(keyOf(t->vp.p));
@@ -780,7 +784,7 @@ Plan Planner::plan(const PlanInput& in) {
               format("no viewpoint reachable for %.0f s of recoveries",
                      config_.global.stuck_abandon_s));
     }
-    boxed_in_since_ = -1;
+    boxed_s_ = 0.0;
   }
   if (reachable.empty()) {
     plan.status = PlanStatus::NoPath;
@@ -832,6 +836,8 @@ Plan Planner::plan(const PlanInput& in) {
     first = plan.order.front();
   }
   for (const Target& t : reachable) plan.viewpoints.push_back(t.vp);
+  chaseFirst(reachable[static_cast<std::size_t>(first)], paths[static_cast<std::size_t>(first)],
+             in.stamp, plan);
   previous_first_ = reachable[static_cast<std::size_t>(first)].vp.p;
   recent_first_.push_back({plan.sequence, previous_first_});
   while (recent_first_.size() > 16) recent_first_.pop_front();
@@ -872,6 +878,32 @@ Plan Planner::plan(const PlanInput& in) {
   setPath(plan, raw);
   maybeExit(in, plan);
   return plan;
+}
+
+void Planner::chaseFirst(const Target& t, const std::vector<Vec2>& path, TimeNs stamp, Plan& plan) {
+  if (!(config_.global.chase_timeout_s > 0.0)) return;
+  // Viewpoints that have not been first for a while start afresh when they are again.
+  for (auto it = chase_.begin(); it != chase_.end();) {
+    it = stamp - it->second.last_seen > fromSec(2.0 * config_.global.chase_timeout_s)
+             ? chase_.erase(it)
+             : std::next(it);
+  }
+  double length = 0.0;
+  for (std::size_t i = 1; i < path.size(); ++i) length += (path[i] - path[i - 1]).norm();
+  const std::int64_t key = keyOf(t.vp.p);
+  auto [it, fresh] = chase_.try_emplace(key, Chase{length, stamp, stamp});
+  Chase& c = it->second;
+  c.last_seen = stamp;
+  if (fresh) return;
+  if (length < c.best_m - 0.5) {
+    c.best_m = length;
+    c.since = stamp;
+    return;
+  }
+  if (stamp - c.since < fromSec(config_.global.chase_timeout_s)) return;
+  chase_.erase(it);
+  abandon(t, stamp, plan,
+          format("its path got no shorter in %.0f s", config_.global.chase_timeout_s));
 }
 
 void Planner::maybeExit(const PlanInput& in, Plan& plan) {

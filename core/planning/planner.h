@@ -111,9 +111,14 @@ struct GlobalConfig {
   int min_component_nodes = 30;  // … while the robot reaches at least this many PRM nodes
   double pocket_m = 3.0;  // ... and it lies this close to a node the robot reaches (a pocket)
   // Boxed in (no viewpoint reachable) this long in all, through the SAESM's recoveries and
-  // exits, the robot abandons the viewpoints it cannot reach: where recovering does not mend
+  // exits (time with a path counts back at half the rate), the robot abandons the viewpoints
+  // it cannot reach: where recovering does not mend
   // the roadmap, the mission ends rather than loop until its time limit. 0 = never.
   double stuck_abandon_s = 60.0;
+  // The first viewpoint of the tour whose path has not become 0.5 m shorter in this long is
+  // abandoned: the robot goes back and forth without getting there (exits in turns, a gap
+  // it enters and leaves). 0 = never.
+  double chase_timeout_s = 45.0;
   AtspConfig atsp = plannerAtsp();  // re-solved every cycle: a smaller kick budget suffices
 
   static AtspConfig plannerAtsp() {
@@ -151,6 +156,10 @@ struct GlobalConfig {
     v.field("pocket_m", pocket_m,
             "an unreachable viewpoint is abandoned only this close to a reachable node",
             cfg::Range{0.1, 100}, "m");
+    v.field(
+        "chase_timeout_s", chase_timeout_s,
+        "the first viewpoint is abandoned when its path got no shorter in this long (0 = never)",
+        cfg::Range{0, 1e6}, "s");
     v.field("stuck_abandon_s", stuck_abandon_s,
             "boxed in this long without a path, unreachable viewpoints are abandoned (0 = never)",
             cfg::Range{0, 1e6}, "s");
@@ -293,6 +302,8 @@ class Planner {
   // Where the robot cannot turn on the spot: the straight drive along its heading (forwards or
   // backwards, the shorter) to the nearest place where it can. False when there is none.
   bool exitPlan(const PlanInput& in, Plan& plan, const Vec2* avoid_dir = nullptr);
+  // Abandons the first viewpoint when its path stopped getting shorter (chase_timeout_s).
+  void chaseFirst(const Target& t, const std::vector<Vec2>& path, TimeNs stamp, Plan& plan);
   void maybeExit(const PlanInput& in, Plan& plan);
   // plan.path from a polyline, split where it enters or leaves verified free space.
   void setPath(Plan& plan, const std::vector<Vec2>& raw) const;
@@ -317,8 +328,9 @@ class Planner {
   // again from there, the next one goes the other way (the first led into a dead end).
   bool has_dead_end_exit_ = false;
   Vec2 dead_end_start_ = Vec2::Zero(), dead_end_dir_ = Vec2::Zero();
-  // Boxed in: since when no viewpoint has been reachable (-1: a path was found last cycle).
-  TimeNs boxed_in_since_ = -1;
+  // Boxed in: seconds without a reachable viewpoint, leaking while there is one (see plan()).
+  double boxed_s_ = 0.0;
+  TimeNs last_plan_stamp_ = -1;
   std::uint64_t map_version_ = 0;
   std::uint64_t sequence_ = 0;
   TimeNs last_prune_ = 0;
@@ -333,6 +345,12 @@ class Planner {
   Vec2 previous_first_ = Vec2::Constant(1e300);
   std::unordered_map<std::int64_t, int> unreachable_;  // viewpoint position → cycles unreachable
   std::unordered_map<std::int64_t, int> refused_;      // viewpoint position → plans refused
+  struct Chase {
+    double best_m;     // shortest path to it seen while it was the first viewpoint
+    TimeNs since;      // when that path got 0.5 m shorter last
+    TimeNs last_seen;  // when it was the first viewpoint last
+  };
+  std::unordered_map<std::int64_t, Chase> chase_;            // first viewpoints by position
   std::deque<std::pair<std::uint64_t, Vec2>> recent_first_;  // (plan sequence, first viewpoint)
   std::uint64_t refused_seen_ = 0;
 };

@@ -414,6 +414,14 @@ SaesmOutput Saesm::update(TimeNs now, const Pose2& robot, const mapping::Occupan
       // exit (the robot cannot turn where it stands) is for a robot that has no path.
       if (fresh && pending_.status == PlanStatus::Path && !pending_.exit)
         acceptPlan(pending_, map, robot, now, out);
+      // Nothing left to explore: the path leads to a viewpoint that no longer exists (driving
+      // it out cost the construction mission 100 s of going nowhere).
+      if (fresh && pending_.status == PlanStatus::Complete) {
+        transition(SaesmState::Exploring, now, "exploration complete: no active region remains",
+                   out);
+        complete_ = true;
+        corridor_.valid = false;
+      }
       break;
     }
     case SaesmState::Recovering: {

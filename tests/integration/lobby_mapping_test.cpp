@@ -274,17 +274,14 @@ TEST_F(LobbyMapping, ObjectCloudErrorMeetsThePapersLobbyFigure) {
   EXPECT_LE(result_.objects.mean_error_m, 0.0175);  // §V-C: 1.75 cm
 }
 
-// NOT the acceptance figure yet: issue 5 asks for ≥ 97 % (§V-C: 97.28 %); this drive measures
-// 96.8 % (90.1 % before each camera frame was fused with the earlier sweeps of its window, and
-// before the legs' feet below the ground cut were kept). What the objects' clouds still miss
-// (VANTAGE_LOBBY_DIAG=1 prints it by height):
-//  - above the ground cut, what the whole scene's dense cloud misses too (the objects' clouds
-//    cover as much as the scene does there: 95–99.5 % by height band);
-//  - the legs' feet below floor + 2 cm: 47 % of the samples under the 5 cm cut stay missed (the
-//    cut keeps only the points within 3 cm of the leg above it, so as not to take the floor).
-// A regression floor, not the target.
-TEST_F(LobbyMapping, ObjectCloudCompletenessStaysAboveItsFloor) {
-  EXPECT_GE(result_.objects.completeness, 0.965);
+// Issue 5's acceptance: ≥ 97 % (§V-C: 97.28 %). This drive measures 97.5 % (90.1 % before each
+// camera frame was fused with the earlier sweeps of its window, 96.8 % before a leg's foot below
+// the ground cut was kept down to the floor). What the objects' clouds still miss
+// (VANTAGE_LOBBY_DIAG=1 prints it by height): above the ground cut, what the whole scene's
+// dense cloud misses too (95–99.5 % by height band); below it, the lowest centimetres of the
+// legs' feet (79 % of the samples under the 5 cm cut covered).
+TEST_F(LobbyMapping, ObjectCloudCompletenessMeetsThePapersLobbyFigure) {
+  EXPECT_GE(result_.objects.completeness, 0.97);
 }
 
 TEST_F(LobbyMapping, BackgroundCloudIsComplete) {

@@ -24,6 +24,8 @@ def main() -> int:
     ap.add_argument("--work", required=True)
     ap.add_argument("--min-map", type=float, default=0.95)
     ap.add_argument("--min-vp", type=float, default=1.0)
+    ap.add_argument("--max-false-positives", type=int, default=-1,
+                    help="most object models matching no ground-truth object (-1: no check)")
     args = ap.parse_args()
 
     work = pathlib.Path(args.work)
@@ -63,6 +65,10 @@ def main() -> int:
         if s["vp_completeness"] < args.min_vp:
             failures.append(f"run {out.name}: vp_completeness {s['vp_completeness']:.3f} "
                             f"< {args.min_vp}")
+        fp = s["objects"]["false_positive"]
+        if args.max_false_positives >= 0 and fp > args.max_false_positives:
+            failures.append(f"run {out.name}: {fp} false-positive object models "
+                            f"> {args.max_false_positives}")
         for f in ("trajectory.csv", "events.log", "occupancy.bt", "background.ply",
                   "report.html", "topdown.png"):
             if not (out / f).exists() or (out / f).stat().st_size == 0:

@@ -303,6 +303,22 @@ TEST_F(SaesmTest, ReportsCompletionOnce) {
   EXPECT_TRUE(out.exploration_complete);
 }
 
+// The planner finds nothing left to explore while a path is being driven: the robot stops
+// there rather than drive to a viewpoint that no longer exists.
+TEST_F(SaesmTest, ACompletePlanWhileExecutingStopsTheRobot) {
+  saesm_.onPlan(pathPlan(1, 0, {Vec2(0, 0), Vec2(3, 0)}));
+  SaesmOutput out = saesm_.update(ms(10), Pose2{0, 0, 0}, map_);
+  ASSERT_EQ(out.state, SaesmState::Executing);
+  saesm_.onPlan(statusPlan(2, ms(500), PlanStatus::Complete));
+  out = saesm_.update(ms(510), Pose2{1, 0, 0}, map_);
+  EXPECT_EQ(out.state, SaesmState::Exploring);
+  EXPECT_TRUE(out.exploration_complete);
+  EXPECT_TRUE(out.hold);
+  EXPECT_TRUE(out.path.empty());
+  ASSERT_EQ(out.events.size(), 1u);
+  EXPECT_NE(out.events[0].reason.find("complete"), std::string::npos);
+}
+
 TEST(Footprint, BodyBoxHitsAnOccupiedCellOnlyWithinTheMargin) {
   OccupancyMap map{OccupancyConfig{}};
   rays(map, -2.0, 0.85, -0.1, 0.1, 0.3, 0.4, true);  // occupied cells at x ∈ [0.8, 0.9)
