@@ -192,18 +192,27 @@ CloudAccuracy accuracy(Distance& distance, std::span<const Vec3f> gt_points,
   for (const Vec3f& p : gt_points) a.gt_points += p.allFinite() ? 1 : 0;
   double sum = 0, sum2 = 0;
   std::size_t within = 0;
-  for (const Vec3f& p : reconstructed) {
+  const std::size_t stride =
+      std::max<std::size_t>(1, (reconstructed.size() + CloudAccuracy::kMaxErrorSamples - 1) /
+                                   CloudAccuracy::kMaxErrorSamples);
+  for (std::size_t i = 0; i < reconstructed.size(); ++i) {
+    const Vec3f& p = reconstructed[i];
     if (!p.allFinite()) continue;
+    if (i % stride != 0) {
+      ++a.reconstructed_points;
+      continue;
+    }
     const double d = distance(p);
     if (!std::isfinite(d)) continue;  // no surface at all
     ++a.reconstructed_points;
+    ++a.error_samples;
     sum += d;
     sum2 += d * d;
     a.max_error_m = std::max(a.max_error_m, d);
     within += d <= radius_m ? 1 : 0;
   }
-  if (a.reconstructed_points > 0) {
-    const double n = static_cast<double>(a.reconstructed_points);
+  if (a.error_samples > 0) {
+    const double n = static_cast<double>(a.error_samples);
     a.mean_error_m = sum / n;
     a.rms_error_m = std::sqrt(sum2 / n);
     a.within_radius = static_cast<double>(within) / n;

@@ -35,6 +35,11 @@ struct CloudAccuracy {
   double within_radius = 0.0;  // share of reconstructed points within radius of the surface
   std::size_t gt_points = 0;
   std::size_t reconstructed_points = 0;
+  // The error figures are over every reconstructed point up to kMaxErrorSamples, else over an
+  // even stride of them (an office's background holds ~90 M points: measuring each took ten
+  // minutes; 2 M evenly spread give the mean to well under 0.1 mm).
+  std::size_t error_samples = 0;
+  static constexpr std::size_t kMaxErrorSamples = 2'000'000;
 };
 
 // Share of `gt` points that have a point of `reconstructed` within radius_m (0 when gt is

@@ -46,6 +46,7 @@ Planner::Planner(const PlannerConfig& config, const RobotProfile& robot, const P
       rng_(config.seed),
       rays_(PlanningGrid::makeRays(config.sensor.ig_azimuths, config.sensor.ig_elevations,
                                    config.sensor.vfov_deg)) {
+  first_lock_ = FirstLock(config_.global.flip_lock_s);
   const BoundsConfig& b = config_.grid.bounds;
   vnx_ = std::max(
       1, static_cast<int>(std::ceil((b.max_x_m - b.min_x_m) / config_.geometric.spacing_m)));
@@ -834,6 +835,26 @@ Plan Planner::plan(const PlanInput& in) {
     const AtspResult tour = solveOpenPath(c, ac, 0);
     for (std::size_t i = 1; i < tour.tour.size(); ++i) plan.order.push_back(tour.tour[i] - 1);
     first = plan.order.front();
+  }
+  // Two viewpoints taking turns as the first: the one first now stays first for a while.
+  {
+    std::vector<std::int64_t> keys;
+    for (const Target& t : reachable) keys.push_back(keyOf(t.vp.p));
+    bool locked_now = false;
+    const int kept = first_lock_.choose(in.stamp, keys, first, &locked_now);
+    if (locked_now) {
+      plan.events.push_back(
+          {in.stamp, "first_locked",
+           format("viewpoint (%.1f, %.1f) and another take turns as the first: it stays first "
+                  "for %.0f s",
+                  reachable[static_cast<std::size_t>(kept)].vp.p.x(),
+                  reachable[static_cast<std::size_t>(kept)].vp.p.y(), config_.global.flip_lock_s)});
+    }
+    if (kept != first) {
+      plan.order.erase(std::remove(plan.order.begin(), plan.order.end(), kept), plan.order.end());
+      plan.order.insert(plan.order.begin(), kept);
+      first = kept;
+    }
   }
   for (const Target& t : reachable) plan.viewpoints.push_back(t.vp);
   chaseFirst(reachable[static_cast<std::size_t>(first)], paths[static_cast<std::size_t>(first)],

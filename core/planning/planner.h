@@ -26,6 +26,7 @@
 #include "core/mapping/object_summary.h"
 #include "core/mapping/occupancy_map.h"
 #include "core/planning/atsp.h"
+#include "core/planning/first_lock.h"
 #include "core/planning/pdls.h"
 #include "core/planning/plan.h"
 #include "core/planning/planning_grid.h"
@@ -119,6 +120,9 @@ struct GlobalConfig {
   // abandoned: the robot goes back and forth without getting there (exits in turns, a gap
   // it enters and leaves). 0 = never.
   double chase_timeout_s = 45.0;
+  // A viewpoint that becomes the first again soon after it was replaced (two viewpoints taking
+  // turns) is kept first this long. 0 = never.
+  double flip_lock_s = 30.0;
   AtspConfig atsp = plannerAtsp();  // re-solved every cycle: a smaller kick budget suffices
 
   static AtspConfig plannerAtsp() {
@@ -351,6 +355,7 @@ class Planner {
     TimeNs last_seen;  // when it was the first viewpoint last
   };
   std::unordered_map<std::int64_t, Chase> chase_;            // first viewpoints by position
+  FirstLock first_lock_{0.0};                                // flip_lock_s (set in the constructor)
   std::deque<std::pair<std::uint64_t, Vec2>> recent_first_;  // (plan sequence, first viewpoint)
   std::uint64_t refused_seen_ = 0;
 };
