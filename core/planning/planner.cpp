@@ -368,6 +368,20 @@ std::int64_t Planner::keyOf(const Vec2& p) const {
 }
 
 void Planner::abandon(const Target& t, TimeNs stamp, Plan& plan, const std::string& why) {
+  if (t.geo_cell < 0 && t.vp.object_ids.empty() && t.vp.region >= 0 &&
+      t.vp.region < static_cast<int>(regions_.size())) {
+    // A region's stand-in (the roadmap node nearest its frontier, the region not sampled yet):
+    // the frontier it stood for is given up, or the region would put it back next cycle.
+    std::vector<FrontierBin> frontier;
+    liveFrontier(t.vp.region, frontier);
+    for (const FrontierBin& f : frontier) {
+      bin_attempts_[static_cast<std::size_t>(f.bin)] = static_cast<std::uint8_t>(
+          std::min(255, config_.geometric.frontier_max_attempts));
+    }
+    Region& r = regions_[static_cast<std::size_t>(t.vp.region)];
+    r.selection.clear();
+    r.sampled = false;
+  }
   if (t.geo_cell >= 0) {
     auto it = geo_.find(t.geo_cell);
     if (it != geo_.end()) {

@@ -5,13 +5,13 @@ add_test(NAME mission_construction
          COMMAND python3 ${CMAKE_CURRENT_LIST_DIR}/mission_test.py --vantage $<TARGET_FILE:vantage>
                  --config ${PROJECT_SOURCE_DIR}/config/missions/construction.yaml
                  --work ${CMAKE_BINARY_DIR}/mission_construction
-                 # Issue 7 asks for vp_completeness = 1.0; today's planner observes 28 of the 40
-                 # expected sectors (33 before the stud wall's false-positive models went: the
-                 # viewpoints of those drew the robot through the narrow gaps where it then saw
-                 # real objects' sectors too). The rest lie between objects and walls in bands
-                 # 0.5–0.7 m wide that Spot can only enter straight for more than a link's
-                 # length. A regression floor, not the target; no false positive.
-                 --min-vp 0.65 --max-false-positives 0)
+                 # Issue 7 asks for vp_completeness = 1.0; today's planner observes 31 of the 40
+                 # expected sectors. The others lie between objects and walls in bands 0.5–0.7 m
+                 # wide that Spot can only enter straight for longer than a viewpoint's link
+                 # (the south wall's strip, the gap east of the third window frame). A
+                 # regression floor, not the target; no false-positive object model (the stud
+                 # wall's studs made 9 before fusion's mask-share test).
+                 --min-vp 0.75 --max-false-positives 0)
 set_tests_properties(mission_construction PROPERTIES TIMEOUT 1200 LABELS mission COST 10000)
 
 # Stopped from outside: SIGTERM aborts with every output written, kill -9 leaves whole files.
