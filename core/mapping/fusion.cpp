@@ -26,6 +26,13 @@ bool nearBox(const cv::Rect& box, int margin, int image_width, double ix, double
   return lx < box.width + 2 * margin;
 }
 
+// The cell of edge 1 / inv holding p.
+CellKey cellOf(const Vec3f& p, double inv) {
+  return CellKey(static_cast<int>(std::floor(p.x() * inv)),
+                 static_cast<int>(std::floor(p.y() * inv)),
+                 static_cast<int>(std::floor(p.z() * inv)));
+}
+
 // For each cluster of `db` over `points`, how many of `outside` lie within `eps` of one of its
 // points (each outside point counts once per cluster it touches).
 std::vector<int> touchingCounts(const std::vector<Vec3f>& points, const DbscanResult& db,
@@ -33,11 +40,7 @@ std::vector<int> touchingCounts(const std::vector<Vec3f>& points, const DbscanRe
   std::vector<int> n(static_cast<std::size_t>(db.clusters), 0);
   if (outside.empty() || db.clusters == 0 || !(eps > 0.0)) return n;
   const double inv = 1.0 / eps;
-  const auto cell = [inv](const Vec3f& p) {
-    return CellKey(static_cast<int>(std::floor(p.x() * inv)),
-                   static_cast<int>(std::floor(p.y() * inv)),
-                   static_cast<int>(std::floor(p.z() * inv)));
-  };
+  const auto cell = [inv](const Vec3f& p) { return cellOf(p, inv); };
   std::unordered_map<CellKey, std::vector<std::uint32_t>, CellKeyHash> grid;
   for (std::size_t k = 0; k < points.size(); ++k) {
     if (db.labels[k] != kNoise) grid[cell(points[k])].push_back(static_cast<std::uint32_t>(k));
@@ -78,11 +81,7 @@ std::vector<bool> linkedClusters(const std::vector<Vec3f>& points, const DbscanR
   // Kept points bucketed in cells of link_m: a point is within link_m of a kept point only if
   // one lies in its 27 neighbouring cells.
   const double inv = 1.0 / link_m;
-  const auto cell = [inv](const Vec3f& p) {
-    return CellKey(static_cast<int>(std::floor(p.x() * inv)),
-                   static_cast<int>(std::floor(p.y() * inv)),
-                   static_cast<int>(std::floor(p.z() * inv)));
-  };
+  const auto cell = [inv](const Vec3f& p) { return cellOf(p, inv); };
   std::unordered_map<CellKey, std::vector<std::uint32_t>, CellKeyHash> kept;
   const auto add = [&](int cluster) {
     for (std::size_t k = 0; k < points.size(); ++k) {
