@@ -289,14 +289,6 @@ ObjectModel::Update ObjectModel::addObservation(const Measurement& z) {
   ++accepted_;
   ground_z_m_ += (z.ground_z_m - ground_z_m_) / accepted_;
   noteObservedFrom({from, z.mask_area_px, z.stamp});
-  if (observationSector(m_box, Vec2(from.x(), from.y()), sectors_) == u.sector) {
-    set.observed = true;
-    if (z.mask_area_px > set.best_area_px) {
-      set.best_area_px = z.mask_area_px;
-      set.best_stamp = z.stamp;
-      set.best_from = from;
-    }
-  }
   return u;
 }
 
@@ -378,14 +370,6 @@ void ObjectModel::absorb(const ObjectModel& other) {
     if (b.keyframe &&
         (!a.keyframe || betterKeyframe(b.keyframe->score, b.keyframe->mask_area_px, *a.keyframe))) {
       a.keyframe = b.keyframe;
-    }
-    if (b.observed) {
-      a.observed = true;
-      if (b.best_area_px > a.best_area_px) {
-        a.best_area_px = b.best_area_px;
-        a.best_stamp = b.best_stamp;
-        a.best_from = b.best_from;
-      }
     }
   }
   for (const ObservedFrom& o : other.observed_from_) noteObservedFrom(o);

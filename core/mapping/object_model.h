@@ -109,11 +109,8 @@ struct ObservationSet {
   int total = 0;                     // observations that fell in this sector
   int valid = 0;                     // of those, with mask score > T_score
   std::optional<Keyframe> keyframe;  // best mask score so far
-  // The best accepted observation taken from inside the observation space (for the planner).
-  bool observed = false;
-  int best_area_px = 0;
-  TimeNs best_stamp = 0;
-  Vec3 best_from = Vec3::Zero();
+  // (Whether the sector was observed, and its best view, come from the accepted observations'
+  // positions against the model as it is now: ObjectModel::summary.)
 
   // Bernoulli estimate of the keyframe being a true positive: valid / all observations.
   double truePositive() const { return total > 0 ? static_cast<double>(valid) / total : 0.0; }

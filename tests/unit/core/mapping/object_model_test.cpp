@@ -409,7 +409,7 @@ TEST(ObjectModel, ObservationFromTooCloseIsFiledButDoesNotObserveTheSector) {
   EXPECT_TRUE(u.accepted);
   EXPECT_EQ(u.sector, 0);
   EXPECT_EQ(m.sets()[0].total, 2);
-  EXPECT_EQ(m.sets()[0].best_stamp, 0);
+  EXPECT_EQ(m.summary().sectors[0].stamp, 0);  // the best view is still the first one
 }
 
 }  // namespace
