@@ -33,6 +33,7 @@ enum class PlanStatus {
   Path,      // a path to the first viewpoint of the ATSP order
   NoPath,    // viewpoints remain but none is reachable: a pseudo-collision
   Complete,  // no active region remains
+  Wait,      // no viewpoint this cycle, but some are being sampled (again): hold, not complete
 };
 const char* toString(PlanStatus s);
 

@@ -256,7 +256,7 @@ void Planner::updateGeometric(const Vec2& robot, const Vec2& lo, const Vec2& hi,
 }
 
 void Planner::updateSemantic(std::span<const mapping::ObjectSummary> objects, const Vec2& robot,
-                             TimeNs stamp, Plan& plan) {
+                             TimeNs stamp, const PrmTree& tree, Plan& plan) {
   if (config_.planner == "frontier") return;  // the geometric baselines know no semantics
   const SemanticConfig& sc = config_.semantic;
   const int M = sc.sectors.count;
@@ -310,6 +310,20 @@ void Planner::updateSemantic(std::span<const mapping::ObjectSummary> objects, co
       const bool missing = !s.vp && s.attempts >= 0;
       if (!job.all && !was_blocked && !missing) continue;
       if (!sectorPending(o, m, sc)) continue;
+      s.vp.reset();
+      if (s.revived > 0) {
+        // Tried again after being abandoned: only where the roadmap reaches now. (A viewpoint
+        // it does not reach would leave the robot boxed in, recovering, until abandoned again.)
+        auto reached = [&](const Vec2& p) {
+          std::optional<Vec2> approach;
+          return usable(p) && linkSemantic(p, tree, &approach) >= 0;
+        };
+        if (s.attempts >= 0) {
+          s.vp = sampleSector(o, m, camera_z_, grid_, pano_, sc, reached);
+          if (!s.vp) s.attempts = -1000000;
+        }
+        continue;
+      }
       s.vp = sampleSector(o, m, camera_z_, grid_, pano_, sc, usable);
       if (was_blocked) {
         plan.events.push_back(
@@ -337,6 +351,14 @@ void Planner::updateSemantic(std::span<const mapping::ObjectSummary> objects, co
                                  format("object %.0f sector %.0f observed above T_obs", o.id, m)});
           s.announced = true;
         }
+      } else if (s.revived > 0 && revived_at_ >= 0 &&
+                 toSec(stamp - revived_at_) > config_.global.revive_timeout_s) {
+        s.vp.reset();
+        plan.events.push_back(
+            {stamp, "semantic_given_up",
+             format("object %.0f sector %.0f: not observed %.0f s after it was tried again", o.id,
+                    m, config_.global.revive_timeout_s)});
+        s.attempts = -1000000;
       } else if (s.attempts >= sc.max_attempts && !s.inside) {
         s.vp.reset();
         plan.events.push_back({stamp, "semantic_given_up",
@@ -351,6 +373,40 @@ void Planner::updateSemantic(std::span<const mapping::ObjectSummary> objects, co
   }
 }
 
+bool Planner::servesRevived(const PlanViewpoint& vp) const {
+  for (std::size_t i = 0; i < vp.object_ids.size() && i < vp.sectors.size(); ++i) {
+    const auto it = objects_.find(vp.object_ids[i]);
+    const auto m = static_cast<std::size_t>(vp.sectors[i]);
+    if (it != objects_.end() && m < it->second.sectors.size() && it->second.sectors[m].revived)
+      return true;
+  }
+  return false;
+}
+
+bool Planner::reviveAbandoned(TimeNs stamp, Plan& plan) {
+  bool any = false;
+  for (auto& [id, obj] : objects_) {
+    for (std::size_t m = 0; m < obj.sectors.size(); ++m) {
+      SectorState& s = obj.sectors[m];
+      if (s.attempts >= 0 || s.abandoned <= s.revived) continue;
+      if (s.revived >= config_.global.revive_abandoned) continue;
+      ++s.revived;
+      revived_at_ = stamp;
+      s.attempts = 0;
+      s.vp.reset();
+      obj.observations = -1;  // sampled again next cycle
+      any = true;
+      plan.events.push_back(
+          {stamp, "semantic_revived",
+           format("object %.0f sector %.0f: abandoned viewpoint tried again (%.0f)", id,
+                  static_cast<double>(m), s.revived)});
+    }
+  }
+  // Objects waiting for their first sampling (the per-cycle budget) are not done either.
+  for (const auto& [id, obj] : objects_) any = any || obj.observations < 0;
+  return any;
+}
+
 std::vector<SemanticTarget> Planner::semanticTargets() const {
   std::vector<SemanticViewpoint> vps;
   for (const auto& [id, obj] : objects_) {
@@ -358,7 +414,20 @@ std::vector<SemanticTarget> Planner::semanticTargets() const {
       if (s.vp && s.attempts >= 0) vps.push_back(*s.vp);
     }
   }
-  auto usable = [&](const Vec2& p) { return viewpointValid(p); };
+  // The cell centre stands in for its members; for a sector tried again only where it is in
+  // that sector: a robot sent to a centre over the sector's edge looks from the next sector
+  // and fails there (what had it abandoned in the first place, often).
+  const SectorConfig inner = innerSectors(config_.semantic.sectors, grid_.resolution());
+  auto usable = [&](const Vec2& c, const std::vector<SemanticViewpoint>& members) {
+    if (!viewpointValid(c)) return false;
+    return std::all_of(members.begin(), members.end(), [&](const SemanticViewpoint& v) {
+      const auto it = objects_.find(v.object_id);
+      if (it == objects_.end()) return false;
+      const auto m = static_cast<std::size_t>(v.sector);
+      if (m >= it->second.sectors.size() || !it->second.sectors[m].revived) return true;
+      return observationSector(it->second.box, c, inner) == v.sector;
+    });
+  };
   return registerOnGrid(vps, config_.semantic.grid_m, usable);
 }
 
@@ -375,8 +444,8 @@ void Planner::abandon(const Target& t, TimeNs stamp, Plan& plan, const std::stri
     std::vector<FrontierBin> frontier;
     liveFrontier(t.vp.region, frontier);
     for (const FrontierBin& f : frontier) {
-      bin_attempts_[static_cast<std::size_t>(f.bin)] = static_cast<std::uint8_t>(
-          std::min(255, config_.geometric.frontier_max_attempts));
+      bin_attempts_[static_cast<std::size_t>(f.bin)] =
+          static_cast<std::uint8_t>(std::min(255, config_.geometric.frontier_max_attempts));
     }
     Region& r = regions_[static_cast<std::size_t>(t.vp.region)];
     r.selection.clear();
@@ -396,6 +465,7 @@ void Planner::abandon(const Target& t, TimeNs stamp, Plan& plan, const std::stri
     if (m < it->second.sectors.size()) {
       it->second.sectors[m].vp.reset();
       it->second.sectors[m].attempts = -1000000;
+      ++it->second.sectors[m].abandoned;
     }
   }
   plan.events.push_back(
@@ -436,6 +506,51 @@ int Planner::linkNode(const Vec2& p, const PrmTree& tree, double radius_m) const
     return id;
   }
   return -1;
+}
+
+int Planner::linkSemantic(const Vec2& p, const PrmTree& tree, std::optional<Vec2>* approach) const {
+  approach->reset();
+  const int direct = linkNode(p, tree, config_.global.semantic_link_m);
+  if (direct >= 0 || !config_.global.narrow_viewpoints) return direct;
+  if (!grid_.blockedAt(p, Clearance::Turn) || grid_.blockedAt(p, Clearance::Body)) return -1;
+  // The robot drives in along the line from the approach point q: the body's front reaches
+  // beyond p by the overhang, and from q it must reach the roadmap.
+  const GridFootprint& f = grid_.footprint();
+  const double overhang = std::max(0.0, f.turn_radius_m - f.body_radius_m);
+  const double res = grid_.resolution();
+  const bool known = !config_.aggressive;
+  constexpr int kDirections = 32;
+  double best = kInf;
+  int best_node = -1;
+  std::vector<int> near;
+  for (int k = 0; k < kDirections; ++k) {
+    const double a = 2.0 * kPi * k / kDirections;
+    const Vec2 d(std::cos(a), std::sin(a));
+    if (!grid_.segmentClear(p, p - overhang * d, Clearance::Body, known)) continue;
+    std::optional<Vec2> q;
+    // No longer than an exit: the robot leaves the way it came.
+    for (double s = res; s <= config_.global.exit_max_m + 1e-9; s += res) {
+      const Vec2 x = p + s * d;
+      if (grid_.blockedAt(x, Clearance::Body) || (known && !grid_.knownFreeAt(x))) break;
+      if (!grid_.blockedAt(x, Clearance::Turn)) {
+        q = x;
+        break;
+      }
+    }
+    if (!q || !grid_.segmentClear(p, *q, Clearance::Body, known)) continue;
+    prm_.nodesNear(*q, prm_.config().connect_radius_m, near);
+    for (int id : near) {
+      if (!tree.reachable(id)) continue;
+      const Vec2 n = prm_.node(id).p;
+      const double cost =
+          tree.dist_m[static_cast<std::size_t>(id)] + (*q - n).norm() + (p - *q).norm();
+      if (cost >= best || !prm_.edgeValid(grid_, n, *q)) continue;
+      best = cost;
+      best_node = id;
+      *approach = *q;
+    }
+  }
+  return best_node;
 }
 
 bool Planner::exitPlan(const PlanInput& in, Plan& plan, const Vec2* avoid_dir) {
@@ -524,6 +639,7 @@ void Planner::setPath(Plan& plan, const std::vector<Vec2>& raw) const {
 
 std::vector<Vec2> Planner::pathToTarget(const Target& t, const PrmTree& tree) const {
   std::vector<Vec2> path = prm_.pathTo(tree, t.node);
+  if (!path.empty() && t.approach) path.push_back(*t.approach);
   if (!path.empty() && (path.back() - t.vp.p).norm() > 1e-6) path.push_back(t.vp.p);
   return path;
 }
@@ -572,11 +688,10 @@ Plan Planner::plan(const PlanInput& in) {
 
   // 3. Viewpoints: geometric IG where stale, semantic sector viewpoints.
   updateGeometric(robot, lph_lo, lph_hi, plan);
-  updateSemantic(in.objects, robot, in.stamp, plan);
-  const std::vector<SemanticTarget> sem = semanticTargets();
-
   // 4. Shortest paths from the robot (single source: A* to every goal at once).
   const PrmTree tree = prm_.shortestFrom(grid_, robot);
+  updateSemantic(in.objects, robot, in.stamp, tree, plan);
+  const std::vector<SemanticTarget> sem = semanticTargets();
 
   // 5. Regions: PDLS (or the baseline's selection) in the active regions that meet the LPH.
   std::vector<std::vector<int>> sem_of_region(regions_.size());
@@ -656,7 +771,8 @@ Plan Planner::plan(const PlanInput& in) {
         t.vp.sectors.push_back(m.sector);
       }
       t.vp.ig = computeIg(st.p, &t.bins);
-      t.node = linkNode(st.p, tree, config_.global.semantic_link_m);
+      t.node = servesRevived(t.vp) ? linkSemantic(st.p, tree, &t.approach)
+                                   : linkNode(st.p, tree, config_.global.semantic_link_m);
       sem_c.push_back({static_cast<int>(sem_t.size()), 0.0, t.bins});
       sem_t.push_back(std::move(t));
     }
@@ -730,6 +846,10 @@ Plan Planner::plan(const PlanInput& in) {
   int active = 0;
   for (const Region& region : regions_) active += !region.selection.empty();
   plan.stats.active_regions = active;
+  if (targets.empty() && reviveAbandoned(in.stamp, plan)) {
+    plan.status = PlanStatus::Wait;
+    return plan;
+  }
   if (targets.empty()) {
     plan.status = PlanStatus::Complete;
     plan.exploration_complete = true;
@@ -741,9 +861,10 @@ Plan Planner::plan(const PlanInput& in) {
   std::vector<const Target*> unreachable;
   for (Target& t : targets) {
     if (t.node < 0 || !tree.reachable(t.node) || !prm_.node(t.node).alive) {
-      t.node =
-          linkNode(t.vp.p, tree,
-                   t.vp.kind == ViewpointKind::Semantic ? config_.global.semantic_link_m : 0.0);
+      t.approach.reset();
+      t.node = t.vp.kind != ViewpointKind::Semantic ? linkNode(t.vp.p, tree)
+               : servesRevived(t.vp)                ? linkSemantic(t.vp.p, tree, &t.approach)
+                                     : linkNode(t.vp.p, tree, config_.global.semantic_link_m);
     }
     const auto refused = refused_.find(keyOf(t.vp.p));
     if (refused != refused_.end() && refused->second >= config_.global.refused_plans) {

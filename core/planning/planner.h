@@ -123,6 +123,14 @@ struct GlobalConfig {
   // A viewpoint that becomes the first again soon after it was replaced (two viewpoints taking
   // turns) is kept first this long. 0 = never.
   double flip_lock_s = 30.0;
+  // Before exploration is declared complete, a sector whose viewpoint was abandoned (not
+  // reachable, not getting closer, refused) is tried again this many times, from a candidate
+  // the roadmap reaches now: it was often abandoned early, on a map that showed the way to it
+  // half seen. 0 = never.
+  int revive_abandoned = 1;
+  // … for at most this long after they were tried again: then what is still not observed is
+  // given up and exploration is complete.
+  double revive_timeout_s = 120.0;
   AtspConfig atsp = plannerAtsp();  // re-solved every cycle: a smaller kick budget suffices
 
   static AtspConfig plannerAtsp() {
@@ -164,6 +172,12 @@ struct GlobalConfig {
         "chase_timeout_s", chase_timeout_s,
         "the first viewpoint is abandoned when its path got no shorter in this long (0 = never)",
         cfg::Range{0, 1e6}, "s");
+    v.field("revive_abandoned", revive_abandoned,
+            "times an abandoned sector is tried again before exploration is complete",
+            cfg::Range{0, 100}, "");
+    v.field("revive_timeout_s", revive_timeout_s,
+            "sectors tried again and still not observed after this long are given up",
+            cfg::Range{0, 1e6}, "s");
     v.field("stuck_abandon_s", stuck_abandon_s,
             "boxed in this long without a path, unreachable viewpoints are abandoned (0 = never)",
             cfg::Range{0, 1e6}, "s");
@@ -270,6 +284,8 @@ class Planner {
     bool inside = false;  // robot currently within reach (attempts count on entry)
     TimeNs inside_since = 0;
     bool announced = false;  // removal reported
+    int abandoned = 0;       // times its viewpoint was abandoned
+    int revived = 0;         // times it was tried again since (global.revive_abandoned)
   };
   struct ObjectState {
     int observations = -1;
@@ -279,7 +295,10 @@ class Planner {
   };
   struct Target {
     PlanViewpoint vp;
-    int node = -1;      // PRM node the path goes through
+    int node = -1;  // PRM node the path goes through
+    // A narrow semantic viewpoint far from every node: where the robot can turn on the way in
+    // straight from it (node → approach → viewpoint).
+    std::optional<Vec2> approach;
     int geo_cell = -1;  // geometric viewpoint cell, or -1
     std::vector<int> bins;
   };
@@ -292,7 +311,9 @@ class Planner {
   void bookkeepVisits(const Vec2& robot, TimeNs stamp, Plan& plan);
   void updateGeometric(const Vec2& robot, const Vec2& lo, const Vec2& hi, Plan& plan);
   void updateSemantic(std::span<const mapping::ObjectSummary> objects, const Vec2& robot,
-                      TimeNs stamp, Plan& plan);
+                      TimeNs stamp, const PrmTree& tree, Plan& plan);
+  // Gives abandoned sectors their next try (global.revive_abandoned); true when any.
+  bool reviveAbandoned(TimeNs stamp, Plan& plan);
   std::vector<SemanticTarget> semanticTargets() const;
   std::uint64_t knownSumAround(const Vec2& p) const;
   double computeIg(const Vec2& p, std::vector<int>* bins) const;
@@ -302,6 +323,13 @@ class Planner {
   void liveFrontier(int region, std::vector<FrontierBin>& out) const;
   // The reachable PRM node within radius_m (0: global.link_m) linked to p by a valid edge.
   int linkNode(const Vec2& p, const PrmTree& tree, double radius_m = 0.0) const;
+  // A semantic viewpoint's node: linkNode, else (a viewpoint in a gap narrower than the turning
+  // circle, no node near its mouth) the first place along one of the straight lines out of it
+  // (at most global.exit_max_m long, so that the exit leaves the same way) where the robot can
+  // turn, linked to a reachable node, as *approach.
+  int linkSemantic(const Vec2& p, const PrmTree& tree, std::optional<Vec2>* approach) const;
+  // Whether a semantic viewpoint serves a sector that is being tried again.
+  bool servesRevived(const PlanViewpoint& vp) const;
   bool viewpointValid(const Vec2& p) const;
   // Where the robot cannot turn on the spot: the straight drive along its heading (forwards or
   // backwards, the shorter) to the nearest place where it can. False when there is none.
@@ -334,6 +362,7 @@ class Planner {
   Vec2 dead_end_start_ = Vec2::Zero(), dead_end_dir_ = Vec2::Zero();
   // Boxed in: seconds without a reachable viewpoint, leaking while there is one (see plan()).
   double boxed_s_ = 0.0;
+  TimeNs revived_at_ = -1;  // when abandoned sectors were last tried again (-1: never)
   TimeNs last_plan_stamp_ = -1;
   std::uint64_t map_version_ = 0;
   std::uint64_t sequence_ = 0;

@@ -28,6 +28,8 @@ const char* toString(PlanStatus s) {
       return "no_path";
     case PlanStatus::Complete:
       return "complete";
+    case PlanStatus::Wait:
+      return "wait";
   }
   return "?";
 }
@@ -388,6 +390,7 @@ SaesmOutput Saesm::update(TimeNs now, const Pose2& robot, const mapping::Occupan
         break;
       }
       complete_ = false;
+      if (plan.status == PlanStatus::Wait) break;  // viewpoints are being sampled: stand by
       if (plan.status == PlanStatus::NoPath) {
         transition(SaesmState::Recovering, now,
                    "no path to any viewpoint: pseudo-collision, retracing the last valid path",

@@ -133,7 +133,8 @@ inline bool sectorPending(const mapping::ObjectSummary& object, int m,
 
 // A registration cell of the 2D grid g and the sector viewpoints that fell into it.
 struct SemanticTarget {
-  Vec2 p = Vec2::Zero();  // the cell centre when usable, else its best member's position
+  Vec2 p = Vec2::Zero();  // the cell centre when usable (and in its members' sectors), else its
+                          // best member's position
   std::vector<SemanticViewpoint> members;
 };
 
@@ -160,7 +161,7 @@ std::vector<SemanticTarget> registerOnGrid(const std::vector<SemanticViewpoint>&
                                        [](const SemanticViewpoint& a, const SemanticViewpoint& b) {
                                          return a.score_px < b.score_px;
                                        });
-    t.p = usable(centre) ? centre : best->p;
+    t.p = usable(centre, t.members) ? centre : best->p;
     out.push_back(std::move(t));
     i = j;
   }

@@ -469,6 +469,65 @@ TEST_F(PlannerTest, AViewpointWhoseCellBecomesOccupiedIsReselected) {
   }
 }
 
+TEST_F(PlannerTest, AnAbandonedSectorIsTriedAgainOnceBeforeExplorationIsComplete) {
+  openRoom();
+  closeRoom();
+  std::vector<mapping::ObjectSummary> objs = {object(4)};
+  planner_.applyChanges(box(Vec3(1.0, -0.4, 0.1), Vec3(1.8, 0.4, 0.8), Occupancy::Occupied));
+  ASSERT_EQ(planner_.config().global.revive_abandoned, 1);
+  TimeNs t = 0;
+  const auto next = [&](std::uint64_t refused) {
+    PlanInput in;
+    in.robot = Pose2{-3, 0, 0};
+    in.stamp = (t += 100 * kNsPerMs);
+    in.objects = objs;
+    in.refused_plan = refused;
+    return planner_.plan(in);
+  };
+  const auto count = [](const Plan& p, const char* what) {
+    return std::count_if(p.events.begin(), p.events.end(),
+                         [&](const PlanEvent& e) { return e.what == what; });
+  };
+  // The sectors the path's viewpoint serves.
+  const auto sectorsOf = [](const Plan& p) {
+    std::vector<int> out;
+    for (const auto& vp : p.viewpoints) {
+      if (vp.kind == ViewpointKind::Semantic && (vp.p - p.path.back().p).norm() < 0.3)
+        out.insert(out.end(), vp.sectors.begin(), vp.sectors.end());
+    }
+    return out;
+  };
+  // The safety task refuses every path until its viewpoint is abandoned.
+  const auto refuseUntilAbandoned = [&](Plan p) {
+    for (int i = 0; i < 12 && !count(p, "viewpoint_abandoned"); ++i) p = next(p.sequence);
+    return count(p, "viewpoint_abandoned") > 0;
+  };
+  Plan p = next(0);
+  ASSERT_EQ(p.status, PlanStatus::Path);
+  const std::vector<int> first = sectorsOf(p);
+  ASSERT_FALSE(first.empty());
+  ASSERT_TRUE(refuseUntilAbandoned(p));
+  // Every other sector is observed: nothing is left but the abandoned ones.
+  for (int m = 0; m < 8; ++m) {
+    if (std::find(first.begin(), first.end(), m) != first.end()) continue;
+    objs[0].sectors[static_cast<std::size_t>(m)].observed = true;
+    objs[0].sectors[static_cast<std::size_t>(m)].best_score = 5000;
+  }
+  // Instead of completing, the planner tries the abandoned sectors again …
+  p = next(0);
+  EXPECT_EQ(p.status, PlanStatus::Wait);
+  EXPECT_EQ(count(p, "semantic_revived"), static_cast<long>(first.size()));
+  EXPECT_FALSE(p.exploration_complete);
+  p = next(0);
+  ASSERT_EQ(p.status, PlanStatus::Path);
+  EXPECT_EQ(sectorsOf(p), first);
+  // … once: abandoned again, they stay abandoned and exploration is complete.
+  ASSERT_TRUE(refuseUntilAbandoned(p));
+  p = next(0);
+  EXPECT_EQ(count(p, "semantic_revived"), 0);
+  EXPECT_EQ(p.status, PlanStatus::Complete);
+}
+
 TEST_F(PlannerTest, NoPathWhenTheRobotIsWalledIn) {
   openRoom();
   // A tight box of walls around the robot's position, viewpoints outside.
@@ -526,6 +585,66 @@ TEST_F(PlannerTest, ARobotThatCannotTurnWhereItStandsDrivesStraightOutOfTheGap) 
   EXPECT_FALSE(planner_.plan(in).exit);
   // Where it can turn, there is no exit either.
   EXPECT_FALSE(cycle(Pose2{-3.0, 0.0, 0.0}, 300 * kNsPerMs).exit);
+}
+
+// A sector seen only from inside a dead-end gap narrower than the turning circle, between a
+// long crate and a wall, deeper than a viewpoint's link to any node: abandoned as unreachable,
+// then tried again before completion, the robot drives to the gap's mouth, where it can turn,
+// and straight in from there.
+TEST_F(PlannerTest, ARevivedNarrowViewpointIsApproachedStraightFromWhereTheRobotCanTurn) {
+  openRoom();
+  closeRoom();
+  mapping::ObjectSummary crate = object(4);
+  crate.W_box = Aabb3::fromMinMax(Vec3(1.0, 0.65, 0.0), Vec3(3.5, 1.45, 0.8));
+  crate.W_voxels.clear();
+  for (double x = 1.05; x < 3.5; x += 0.1) {
+    for (double y = 0.7; y < 1.45; y += 0.1) {
+      for (double z = 0.05; z < 0.8; z += 0.1) crate.W_voxels.emplace_back(x, y, z);
+    }
+  }
+  planner_.applyChanges(box(Vec3(1.0, 0.65, 0.1), Vec3(3.5, 1.45, 0.8), Occupancy::Occupied));
+  planner_.applyChanges(box(Vec3(-0.5, 0.65, 0.1), Vec3(1.0, 0.75, 1.0), Occupancy::Occupied));
+  planner_.applyChanges(box(Vec3(-0.5, -0.75, 0.1), Vec3(3.6, -0.65, 1.0), Occupancy::Occupied));
+  planner_.applyChanges(box(Vec3(3.5, -0.75, 0.1), Vec3(3.6, 0.65, 1.0), Occupancy::Occupied));
+  // Only sector 5 (225°–270°, inside the gap) is left.
+  for (int m = 0; m < 8; ++m) {
+    if (m == 5) continue;
+    crate.sectors[static_cast<std::size_t>(m)].observed = true;
+    crate.sectors[static_cast<std::size_t>(m)].best_score = 5000;
+  }
+  const std::vector<mapping::ObjectSummary> objs = {crate};
+  const auto has = [](const Plan& p, const char* what) {
+    return std::any_of(p.events.begin(), p.events.end(),
+                       [&](const PlanEvent& e) { return e.what == what; });
+  };
+  Plan p;
+  int i = 0;
+  for (; i < 60 && !has(p, "viewpoint_abandoned"); ++i) {
+    p = cycle(Pose2{-3, 0, 0}, i * 100 * kNsPerMs, objs);
+    ASSERT_NE(p.status, PlanStatus::Complete);
+  }
+  ASSERT_TRUE(has(p, "viewpoint_abandoned"));
+  for (int k = 0; k < 4 && p.status != PlanStatus::Path; ++k, ++i) {
+    p = cycle(Pose2{-3, 0, 0}, i * 100 * kNsPerMs, objs);
+  }
+  ASSERT_EQ(p.status, PlanStatus::Path);
+  ASSERT_GE(p.path.size(), 3u);
+  const Vec2 vp = p.path.back().p;
+  const Vec2 mouth = p.path[p.path.size() - 2].p;
+  const PlanningGrid& g = planner_.grid();
+  EXPECT_EQ(observationSector(crate.W_box, vp, planner_.config().semantic.sectors), 5);
+  EXPECT_TRUE(g.blockedAt(vp, Clearance::Turn));  // in the gap
+  EXPECT_FALSE(g.blockedAt(mouth, Clearance::Turn));
+  EXPECT_LT(mouth.x(), -0.5);            // outside it
+  EXPECT_NEAR(mouth.y(), vp.y(), 0.35);  // … and in line with the viewpoint
+  EXPECT_TRUE(g.segmentClear(mouth, vp, Clearance::Body, false));
+  EXPECT_LE((vp - mouth).norm(), planner_.config().global.exit_max_m + 1e-9);
+  // No roadmap node is close enough to link the viewpoint directly.
+  std::vector<int> near;
+  planner_.prm().nodesNear(vp, planner_.config().global.semantic_link_m, near);
+  EXPECT_TRUE(std::none_of(near.begin(), near.end(), [&](int id) {
+    return g.segmentClear(planner_.prm().node(id).p, vp, Clearance::Body, false);
+  }));
 }
 
 // Boxed in, the robot leaves a corridor too narrow to turn in by the shorter way; brought
@@ -719,13 +838,14 @@ TEST(SemanticViewpoints, DiscardsOccludedCandidatesAndKeepsTheBestOnTheCentrelin
 TEST(SemanticViewpoints, RegistersViewpointsOnTheGridCentres) {
   std::vector<SemanticViewpoint> vps = {
       {1, 0, Vec2(0.12, 0.13), 5.0}, {2, 4, Vec2(0.31, 0.41), 9.0}, {1, 2, Vec2(1.2, 0.1), 1.0}};
-  const auto targets = registerOnGrid(vps, 0.5, [](const Vec2&) { return true; });
+  const auto targets = registerOnGrid(vps, 0.5, [](const Vec2&, const auto&) { return true; });
   ASSERT_EQ(targets.size(), 2u);
   EXPECT_EQ(targets[0].p, Vec2(0.25, 0.25));
   EXPECT_EQ(targets[0].members.size(), 2u);
   EXPECT_EQ(targets[1].p, Vec2(1.25, 0.25));
   // An unusable centre falls back to the best member's own position.
-  const auto fallback = registerOnGrid(vps, 0.5, [](const Vec2& p) { return p.x() > 1.0; });
+  const auto fallback =
+      registerOnGrid(vps, 0.5, [](const Vec2& p, const auto&) { return p.x() > 1.0; });
   EXPECT_EQ(fallback[0].p, Vec2(0.31, 0.41));
 }
 

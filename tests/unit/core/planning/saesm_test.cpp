@@ -303,6 +303,23 @@ TEST_F(SaesmTest, ReportsCompletionOnce) {
   EXPECT_TRUE(out.exploration_complete);
 }
 
+// The planner is sampling viewpoints again (abandoned sectors tried once more): the robot
+// stands by, neither recovering nor complete.
+TEST_F(SaesmTest, AWaitPlanHoldsTheRobotWithoutRecoveringOrCompleting) {
+  saesm_.onPlan(statusPlan(1, 0, PlanStatus::Complete));
+  SaesmOutput out = saesm_.update(ms(10), Pose2{0, 0, 0}, map_);
+  ASSERT_TRUE(out.exploration_complete);
+  saesm_.onPlan(statusPlan(2, ms(500), PlanStatus::Wait));
+  out = saesm_.update(ms(510), Pose2{0, 0, 0}, map_);
+  EXPECT_EQ(out.state, SaesmState::Exploring);
+  EXPECT_FALSE(out.exploration_complete);
+  EXPECT_TRUE(out.hold);
+  EXPECT_TRUE(out.events.empty());
+  saesm_.onPlan(pathPlan(3, ms(1000), {Vec2(0, 0), Vec2(3, 0)}));
+  out = saesm_.update(ms(1010), Pose2{0, 0, 0}, map_);
+  EXPECT_EQ(out.state, SaesmState::Executing);
+}
+
 // The planner finds nothing left to explore while a path is being driven: the robot stops
 // there rather than drive to a viewpoint that no longer exists.
 TEST_F(SaesmTest, ACompletePlanWhileExecutingStopsTheRobot) {
