@@ -320,7 +320,13 @@ void Planner::updateSemantic(std::span<const mapping::ObjectSummary> objects, co
         };
         if (s.attempts >= 0) {
           s.vp = sampleSector(o, m, camera_z_, grid_, pano_, sc, reached);
-          if (!s.vp) s.attempts = -1000000;
+          if (!s.vp) {
+            s.attempts = -1000000;
+            plan.events.push_back(
+                {stamp, "semantic_given_up",
+                 format("object %.0f sector %.0f: tried again, no viewpoint the roadmap reaches",
+                        o.id, m)});
+          }
         }
         continue;
       }
