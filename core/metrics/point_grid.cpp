@@ -28,7 +28,10 @@ CellIndex::CellIndex(std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed,
   for (std::uint32_t ci = 0; ci < cells_.size(); ++ci) {
     const int x = floorDiv(cells_[ci].x()), y = floorDiv(cells_[ci].y()),
               z = floorDiv(cells_[ci].z());
-    if (!VoxelBlockTable::packable(x, y, z)) continue;
+    if (!VoxelBlockTable::packable(x, y, z)) {
+      uncoarse_.push_back(ci);
+      continue;
+    }
     coarse.emplace_back(VoxelBlockTable::pack(x, y, z), ci);
   }
   std::sort(coarse.begin(), coarse.end());
@@ -37,6 +40,9 @@ CellIndex::CellIndex(std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed,
     if (i == 0 || coarse[i].first != coarse[i - 1].first) {
       coarse_table_.insert(coarse[i].first, static_cast<std::uint32_t>(coarse_begin_.size()));
       coarse_begin_.push_back(static_cast<std::uint32_t>(i));
+      int x, y, z;
+      VoxelBlockTable::unpack(coarse[i].first, x, y, z);
+      coarse_coords_.emplace_back(x, y, z);
     }
     coarse_cells_.push_back(coarse[i].second);
   }

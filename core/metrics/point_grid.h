@@ -74,8 +74,45 @@ class CellIndex {
       }
       if (best() <= k * coarse) return;
     }
-    for (std::uint32_t ci = 0; ci < cells_.size(); ++ci) {
+    // Farther still (a query metres from every item): the super-cells by the distance to their
+    // boxes, nearest first, until the next cannot hold anything closer. The farthest corner of
+    // the nearest box bounds the answer, so only the boxes within a box's span of it are visited.
+    // (Visiting every item instead made a factory run's figures take hours: its false-positive
+    // models lie metres from every ground-truth object.)
+    for (std::uint32_t ci : uncoarse_) {
       for (std::uint32_t i = begin_[ci]; i < begin_[ci + 1]; ++i) visit(items_[i]);
+    }
+    double bound = std::numeric_limits<double>::infinity();
+    std::vector<std::pair<double, std::uint32_t>> near;
+    const auto boxDistances = [&](std::uint32_t s, double& lo, double& hi) {
+      double lo2 = 0.0, hi2 = 0.0;
+      for (int a = 0; a < 3; ++a) {
+        const double b0 = coarse_coords_[s][a] * coarse, b1 = b0 + coarse;
+        const double out = std::max({b0 - p[a], 0.0, p[a] - b1});
+        const double far = std::max(std::abs(p[a] - b0), std::abs(p[a] - b1));
+        lo2 += out * out;
+        hi2 += far * far;
+      }
+      lo = std::sqrt(lo2);
+      hi = std::sqrt(hi2);
+    };
+    for (std::uint32_t s = 0; s < coarse_coords_.size(); ++s) {
+      double lo, hi;
+      boxDistances(s, lo, hi);
+      bound = std::min(bound, hi);
+    }
+    for (std::uint32_t s = 0; s < coarse_coords_.size(); ++s) {
+      double lo, hi;
+      boxDistances(s, lo, hi);
+      if (lo <= bound) near.emplace_back(lo, s);
+    }
+    std::sort(near.begin(), near.end());
+    for (const auto& [lo, s] : near) {
+      if (lo > best()) break;
+      for (std::uint32_t k = coarse_begin_[s]; k < coarse_begin_[s + 1]; ++k) {
+        const std::uint32_t ci = coarse_cells_[k];
+        for (std::uint32_t i = begin_[ci]; i < begin_[ci + 1]; ++i) visit(items_[i]);
+      }
     }
   }
 
@@ -99,6 +136,8 @@ class CellIndex {
   }
   std::vector<std::uint32_t> coarse_cells_;  // fine cell indices grouped by super-cell
   std::vector<std::uint32_t> coarse_begin_;
+  std::vector<Eigen::Vector3i> coarse_coords_;  // coordinates of super-cell s
+  std::vector<std::uint32_t> uncoarse_;         // cells too far out for a super-cell key
   mapping::VoxelBlockTable coarse_table_;
 };
 
