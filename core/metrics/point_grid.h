@@ -83,8 +83,9 @@ class CellIndex {
       for (std::uint32_t i = begin_[ci]; i < begin_[ci + 1]; ++i) visit(items_[i]);
     }
     double bound = std::numeric_limits<double>::infinity();
-    std::vector<std::pair<double, std::uint32_t>> near;
-    const auto boxDistances = [&](std::uint32_t s, double& lo, double& hi) {
+    std::vector<std::pair<double, std::uint32_t>> near;  // (distance to the box, super-cell)
+    near.reserve(coarse_coords_.size());
+    for (std::uint32_t s = 0; s < coarse_coords_.size(); ++s) {
       double lo2 = 0.0, hi2 = 0.0;
       for (int a = 0; a < 3; ++a) {
         const double b0 = coarse_coords_[s][a] * coarse, b1 = b0 + coarse;
@@ -93,19 +94,10 @@ class CellIndex {
         lo2 += out * out;
         hi2 += far * far;
       }
-      lo = std::sqrt(lo2);
-      hi = std::sqrt(hi2);
-    };
-    for (std::uint32_t s = 0; s < coarse_coords_.size(); ++s) {
-      double lo, hi;
-      boxDistances(s, lo, hi);
-      bound = std::min(bound, hi);
+      bound = std::min(bound, std::sqrt(hi2));
+      near.emplace_back(std::sqrt(lo2), s);
     }
-    for (std::uint32_t s = 0; s < coarse_coords_.size(); ++s) {
-      double lo, hi;
-      boxDistances(s, lo, hi);
-      if (lo <= bound) near.emplace_back(lo, s);
-    }
+    std::erase_if(near, [&](const auto& e) { return e.first > bound; });
     std::sort(near.begin(), near.end());
     for (const auto& [lo, s] : near) {
       if (lo > best()) break;

@@ -491,14 +491,18 @@ bool Planner::viewpointValid(const Vec2& p) const {
   return config_.aggressive || grid_.knownFreeAt(p);
 }
 
+double Planner::frontOverhang() const {
+  const GridFootprint& f = grid_.footprint();
+  return std::max(0.0, f.turn_radius_m - f.body_radius_m);
+}
+
 int Planner::linkNode(const Vec2& p, const PrmTree& tree, double radius_m) const {
   std::vector<int> near;
   prm_.nodesNear(p, radius_m > 0 ? radius_m : config_.global.link_m, near);
   // A viewpoint where the robot cannot turn is reached driving straight in from the node: the
   // body's front then reaches beyond the point by up to the turning radius less the body radius.
   const bool narrow = grid_.blockedAt(p, Clearance::Turn);
-  const GridFootprint& f = grid_.footprint();
-  const double overhang = std::max(0.0, f.turn_radius_m - f.body_radius_m);
+  const double overhang = frontOverhang();
   for (int id : near) {
     const Vec2 q = prm_.node(id).p;
     if (!tree.reachable(id) || !prm_.edgeValid(grid_, q, p)) continue;
@@ -521,8 +525,7 @@ int Planner::linkSemantic(const Vec2& p, const PrmTree& tree, std::optional<Vec2
   if (!grid_.blockedAt(p, Clearance::Turn) || grid_.blockedAt(p, Clearance::Body)) return -1;
   // The robot drives in along the line from the approach point q: the body's front reaches
   // beyond p by the overhang, and from q it must reach the roadmap.
-  const GridFootprint& f = grid_.footprint();
-  const double overhang = std::max(0.0, f.turn_radius_m - f.body_radius_m);
+  const double overhang = frontOverhang();
   const double res = grid_.resolution();
   const bool known = !config_.aggressive;
   constexpr int kDirections = 32;

@@ -323,6 +323,9 @@ class Planner {
   void liveFrontier(int region, std::vector<FrontierBin>& out) const;
   // The reachable PRM node within radius_m (0: global.link_m) linked to p by a valid edge.
   int linkNode(const Vec2& p, const PrmTree& tree, double radius_m = 0.0) const;
+  // How far the body's front reaches beyond a point it drives to straight, past the body
+  // clearance checked there (the turning radius less the body radius).
+  double frontOverhang() const;
   // A semantic viewpoint's node: linkNode, else (a viewpoint in a gap narrower than the turning
   // circle, no node near its mouth) the first place along one of the straight lines out of it
   // (at most global.exit_max_m long, so that the exit leaves the same way) where the robot can
