@@ -70,6 +70,66 @@ std::vector<int> touchingCounts(const std::vector<Vec3f>& points, const DbscanRe
   return n;
 }
 
+// The returns of a sweep that the LiDAR saw past on both sides: whose neighbours on the same
+// beam (the columns either side, same row of the scan, 360°/columns apart) both lie more than
+// `margin` farther, or returned nothing in a column that was measured. Such a return is on
+// something narrower than the LiDAR's column spacing — a wire of a mesh, a chain link — with
+// the rays beside it going on through. In the sensor's own image there is no parallax: a
+// surface seen from the camera as solid is solid for these rays too, up to its silhouette.
+// Indexed like the sweep's points; all false for a sweep without its image size.
+std::vector<std::uint8_t> thinReturns(const RegisteredScan& sweep, float margin) {
+  std::vector<std::uint8_t> thin(sweep.size(), 0);
+  const int rows = sweep.rows, cols = sweep.columns;
+  if (rows <= 0 || cols < 3) return thin;
+  constexpr float kUnknown = -1.0f;                            // column not measured (no evidence)
+  const float kNone = std::numeric_limits<float>::infinity();  // measured, no return
+  std::vector<std::uint8_t> measured(static_cast<std::size_t>(cols), 0);
+  for (std::uint32_t px : sweep.pixel) measured[px % cols] = 1;
+  std::vector<float> image(static_cast<std::size_t>(rows) * cols, kNone);
+  for (int c = 0; c < cols; ++c) {
+    if (measured[c]) continue;
+    for (int r = 0; r < rows; ++r) image[static_cast<std::size_t>(r) * cols + c] = kUnknown;
+  }
+  for (std::size_t i = 0; i < sweep.size(); ++i) {
+    if (sweep.pixel[i] < image.size()) image[sweep.pixel[i]] = sweep.range_m[i];
+  }
+  for (std::size_t i = 0; i < sweep.size(); ++i) {
+    const std::uint32_t px = sweep.pixel[i];
+    if (px >= image.size()) continue;
+    const int c = static_cast<int>(px % cols);
+    const std::size_t row0 = px - c;
+    const float left = image[row0 + (c + cols - 1) % cols];
+    const float right = image[row0 + (c + 1) % cols];
+    const float behind = sweep.range_m[i] + margin;
+    thin[i] = left != kUnknown && right != kUnknown && left > behind && right > behind;
+  }
+  return thin;
+}
+
+// For each cluster of `db` over the above-ground points (point k is gathered[above_of[k]]),
+// whether it is see-through (FusionConfig::see_through_share): the share of its returns from
+// the frame's own sweep that are thin (thinReturns). `thin` per gathered point: 0 = not from
+// that sweep, 1 = from it, 2 = from it and thin.
+std::vector<bool> seeThrough(const DbscanResult& db, const std::vector<std::uint32_t>& above_of,
+                             const std::vector<std::uint8_t>& thin, const FusionConfig& config) {
+  std::vector<bool> out(static_cast<std::size_t>(db.clusters), false);
+  if (!(config.see_through_share > 0.0) || db.clusters == 0) return out;
+  std::vector<int> own(static_cast<std::size_t>(db.clusters), 0);
+  std::vector<int> thin_own(static_cast<std::size_t>(db.clusters), 0);
+  for (std::size_t k = 0; k < above_of.size(); ++k) {
+    const int l = db.labels[k];
+    const std::uint8_t t = thin[above_of[k]];
+    if (l == kNoise || t == 0) continue;
+    ++own[l];
+    if (t == 2) ++thin_own[l];
+  }
+  for (int l = 0; l < db.clusters; ++l) {
+    out[l] =
+        own[l] >= config.see_through_min_points && thin_own[l] > config.see_through_share * own[l];
+  }
+  return out;
+}
+
 }  // namespace
 
 std::vector<bool> linkedClusters(const std::vector<Vec3f>& points, const DbscanResult& db, int seed,
@@ -264,7 +324,8 @@ FusionResult fuse(std::span<const RegisteredScan* const> scans, const CameraFram
     const Detection* det;
     DepthGrid depth;
     std::vector<Vec3f> gathered;
-    std::vector<Vec3f> outside;  // returns near the box but outside the mask (mask-share test)
+    std::vector<std::uint8_t> thin;  // per gathered point, see seeThrough (see-through test)
+    std::vector<Vec3f> outside;      // returns near the box but outside the mask (mask-share test)
   };
   std::vector<Active> active;
   for (const Detection& d : detections.detections) {
@@ -280,6 +341,7 @@ FusionResult fuse(std::span<const RegisteredScan* const> scans, const CameraFram
     active.push_back(
         {&d,
          DepthGrid::around(d.box, cam.width, cam.height, config.depth_cell_px, config.depth_margin),
+         {},
          {},
          {}});
   }
@@ -305,8 +367,13 @@ FusionResult fuse(std::span<const RegisteredScan* const> scans, const CameraFram
     }
   }
   const float W = static_cast<float>(cam.width);
+  const bool see_through = config.see_through_share > 0.0;
+  const std::vector<std::uint8_t> front_thin =
+      see_through ? thinReturns(scan, static_cast<float>(config.see_through_margin_m))
+                  : std::vector<std::uint8_t>{};
   for (const RegisteredScan* sweep : scans) {
     if (!sweep) continue;
+    const bool front = sweep == scans.front();
     for (std::size_t i = 0; i < sweep->size(); ++i) {
       if (sweep->range_m[i] > max_range) continue;
       const Vec3f& W_p = sweep->W_points[i];
@@ -326,6 +393,7 @@ FusionResult fuse(std::span<const RegisteredScan* const> scans, const CameraFram
         a.depth.add(ix, iy, range);
         if (maskContains(a.det->box, a.det->mask, cam.width, ix, iy)) {
           a.gathered.push_back(W_p);
+          if (see_through) a.thin.push_back(front ? 1 + front_thin[i] : 0);
         } else if (support && nearBox(a.det->box, margin, cam.width, ix, iy)) {
           a.outside.push_back(W_p);
         }
@@ -338,9 +406,12 @@ FusionResult fuse(std::span<const RegisteredScan* const> scans, const CameraFram
     z.gathered_points = static_cast<int>(a.gathered.size());
     // Ground first: the floor would otherwise join an object to its neighbours in DBSCAN.
     std::vector<Vec3f> above;
+    std::vector<std::uint32_t> above_of;  // index of above[k] in a.gathered
     above.reserve(a.gathered.size());
-    for (const Vec3f& p : a.gathered) {
-      if (p.z() >= ground_z) above.push_back(p);
+    for (std::size_t j = 0; j < a.gathered.size(); ++j) {
+      if (a.gathered[j].z() < ground_z) continue;
+      above.push_back(a.gathered[j]);
+      if (see_through) above_of.push_back(static_cast<std::uint32_t>(j));
     }
     if (static_cast<int>(above.size()) < config.min_points) continue;
     const DbscanResult db = dbscan(above, config.dbscan);
@@ -366,6 +437,14 @@ FusionResult fuse(std::span<const RegisteredScan* const> scans, const CameraFram
       for (int l = 0; l < db.clusters; ++l) {
         supported[l] = count[l] >= config.min_mask_share * (count[l] + touching[l]);
         if (!supported[l]) ++z.unsupported_clusters;
+      }
+    }
+    if (see_through) {
+      const std::vector<bool> porous = seeThrough(db, above_of, a.thin, config);
+      for (int l = 0; l < db.clusters; ++l) {
+        if (!porous[l] || !supported[l]) continue;
+        supported[l] = false;
+        ++z.see_through_clusters;
       }
     }
     int largest = 0;

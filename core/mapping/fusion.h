@@ -46,6 +46,18 @@ struct FusionConfig {
   // occluder's surface, just outside the mask, tells it from the object. 0 = no test.
   double min_mask_share = 0.4;
   int support_margin_px = 8;
+  // A cluster is not a candidate when it is see-through: more than this share of its returns
+  // from the frame's own sweep are thin — the LiDAR's rays on the same beam one column either
+  // side both went on over see_through_margin_m farther (or returned nothing). A wire-mesh
+  // fence, a grating or a chain-link panel in front of the object: the camera sees the object
+  // through it (the wires are thinner than a pixel) and the mask covers the wires too, the
+  // LiDAR hits a wire now and then and what lies behind with the rays between. The wires are
+  // the nearest cluster — with the object past the effective range, the only one — and a plane
+  // that fills the mask passes the mask-share test. Tested in the LiDAR's own image, where a
+  // solid surface has no parallax to leak through. 0 = no test.
+  double see_through_share = 0.5;
+  double see_through_margin_m = 0.3;
+  int see_through_min_points = 5;   // fewer own returns in the frame's sweep: no evidence, kept
   int depth_cell_px = 4;            // cell of the occlusion depth grid kept with a measurement
   double depth_margin = 0.5;        // depth grid: box grown by this share of its size per side
   std::vector<std::string> labels;  // target labels; empty = every label
@@ -78,6 +90,16 @@ struct FusionConfig {
     v.field("support_margin_px", support_margin_px,
             "margin around the box in which returns outside the mask count against a cluster",
             cfg::Range{0, 200}, "px");
+    v.field("see_through_share", see_through_share,
+            "a cluster with more than this share of returns the LiDAR saw past on both sides "
+            "is see-through (a mesh fence), not the object (0 = no test)",
+            cfg::Range{0, 1}, "");
+    v.field("see_through_margin_m", see_through_margin_m,
+            "how much farther both neighbouring returns must lie for a return to be thin",
+            cfg::Range{0, 10}, "m");
+    v.field("see_through_min_points", see_through_min_points,
+            "fewest returns of a cluster in the frame's own sweep for the see-through test",
+            cfg::Range{1, 1e6}, "points");
     v.field("depth_cell_px", depth_cell_px, "cell of the occlusion depth grid", cfg::Range{1, 64},
             "px");
     v.field("depth_margin", depth_margin, "depth grid margin around the box, share of its size",
@@ -154,6 +176,7 @@ struct Measurement {
   std::vector<Vec3f> W_points;      // the instance's points (nearest cluster, ground removed)
   int gathered_points = 0;          // points under the mask before ground removal/clustering
   int unsupported_clusters = 0;     // clusters rejected by the mask-share test (occluder slivers)
+  int see_through_clusters = 0;     // clusters rejected as see-through (mesh fences, gratings)
   DepthGrid depth;
 
   Vec3 W_from() const { return T_W_C.translation(); }

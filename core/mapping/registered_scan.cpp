@@ -13,6 +13,8 @@ RegisteredScan registerScan(const LidarScan& scan, const PoseHistory& poses, con
       scan.column_valid.size() < static_cast<std::size_t>(scan.columns)) {
     return out;  // malformed scan: nothing can be placed
   }
+  out.rows = scan.rows;
+  out.columns = scan.columns;
   const bool have_range = scan.range_m.size() >= n;
   out.W_points.reserve(n);
   out.W_origins.reserve(n);

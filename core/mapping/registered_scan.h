@@ -20,6 +20,7 @@ struct RegisteredScan {
   std::vector<Vec3f> W_origins;      // sensor origin at the return's own time (m)
   std::vector<float> range_m;        // range of the return (sensor frame)
   std::vector<std::uint32_t> pixel;  // index of the return in the LidarScan (row * cols + col)
+  int rows = 0, columns = 0;         // the LidarScan's image size (beams, columns per frame)
   int columns_without_pose = 0;      // valid columns dropped: no pose at their time
 
   std::size_t size() const { return W_points.size(); }

@@ -130,10 +130,29 @@ TEST(Fusion, DropsPointsBelowTheGround) {
   for (const Vec3f& p : z.W_points) EXPECT_GE(p.z(), 0.05f);
 }
 
+// The points of `pts` the LiDAR at `sensor` sees past a solid square patch of half size `half`
+// centred at c (normal x): what the patch hides is not measured.
+std::vector<Vec3f> notHiddenBy(const std::vector<Vec3f>& pts, const Vec3& sensor, const Vec3& c,
+                               double half) {
+  std::vector<Vec3f> out;
+  for (const Vec3f& pf : pts) {
+    const Vec3 p = pf.cast<double>();
+    const double t = (c.x() - sensor.x()) / (p.x() - sensor.x());
+    const Vec3 q = sensor + t * (p - sensor);
+    const bool hidden = t > 0 && t < 1 && std::abs(q.y() - c.y()) <= half + 1e-9 &&
+                        std::abs(q.z() - c.z()) <= half + 1e-9;
+    if (!hidden) out.push_back(pf);
+  }
+  return out;
+}
+
 TEST(Fusion, KeepsTheClusterNearestTheCamera) {
   Rig rig;
   const auto object = patch(Vec3(3.0, 0.0, 0.5), 10, 0.02);  // 441 points at 3 m
-  const auto wall = patch(Vec3(4.5, 0.0, 0.5), 15, 0.02);    // 961 points at 4.5 m, behind
+  // 961 points at 4.5 m, behind, less what the object hides from the LiDAR.
+  const auto wall = notHiddenBy(patch(Vec3(4.5, 0.0, 0.5), 15, 0.02), rig.T_B_S.translation(),
+                                Vec3(3.0, 0.0, 0.5), 0.2);
+  ASSERT_LT(wall.size(), 961u);
   auto all = object;
   all.insert(all.end(), wall.begin(), wall.end());
   const auto still = [](TimeNs) { return Pose3::Identity(); };
@@ -293,6 +312,152 @@ TEST(Fusion, KeepsAThinBarWhoseMaskIsAFewPixelsWide) {
   // (The wall behind, seen around the bar, fails the test; the bar does not.)
   EXPECT_GE(z.W_points.size(), bar.size() / 2);
   for (const Vec3f& p : z.W_points) EXPECT_NEAR(p.x(), x_bar, 1e-4);
+}
+
+// A sweep of `rows` × 1024 columns that measured each world point of `hits` at its (row,
+// column), from a sensor standing still at identity × T_B_S; every other pixel of the valid
+// columns returned nothing.
+struct Hit {
+  int row, col;
+  Vec3f W_p;
+};
+LidarScan imageScan(int rows, const std::vector<Hit>& hits, const Pose3& T_B_S) {
+  constexpr int kCols = 1024;
+  LidarScan scan;
+  scan.resize(rows, kCols);
+  for (int c = 0; c < kCols; ++c) {
+    scan.column_valid[c] = 1;
+    scan.column_time_ns[c] = kT0 + kSweep * c / kCols;
+  }
+  const Pose3 T_S_W = T_B_S.inverse();
+  for (const Hit& h : hits) {
+    const std::size_t i = scan.index(h.row, h.col);
+    scan.S_points[i] = (T_S_W * h.W_p.cast<double>()).cast<float>();
+    scan.range_m[i] = scan.S_points[i].norm();
+  }
+  return scan;
+}
+
+// The returns of a LiDAR at `s` looking along +x (1024 columns, rings as far apart; rays cast
+// one by one, first hit wins) at a wire-mesh fence at x_fence — vertical wires of 8 mm every
+// 0.1 m, held by a 5 cm rail at 1 m — with a board 0.3 m wide, 1 m tall at x_board behind it
+// (an arm's link in its fenced cell). `board` gets the returns on the board.
+std::vector<Hit> fenceAndBoard(const Vec3& s, double x_fence, double x_board, int& rows,
+                               std::vector<Vec3f>& board) {
+  const double wire_half = 0.004, pitch = 0.1;
+  std::vector<Hit> hits;
+  const double step = 2.0 * kPi / 1024;
+  const int half_rows = 40;
+  rows = 2 * half_rows + 1;
+  for (int c = -80; c <= 80; ++c) {
+    for (int r = 0; r < rows; ++r) {
+      const double az = c * step, el = (half_rows - r) * step;
+      const Vec3 d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+      const int col = (c + 1024) % 1024;
+      const Vec3 at_fence = s + (x_fence - s.x()) / d.x() * d;
+      const double u = at_fence.y() / pitch - std::floor(at_fence.y() / pitch);  // in [0, 1)
+      const bool wire = std::min(u, 1.0 - u) * pitch <= wire_half;
+      const bool rail = at_fence.z() >= 1.0 && at_fence.z() <= 1.05;
+      if ((wire || rail) && at_fence.z() > 0.0 && at_fence.z() < 2.0) {
+        hits.push_back({r, col, at_fence.cast<float>()});
+        continue;
+      }
+      const Vec3 at_board = s + (x_board - s.x()) / d.x() * d;
+      if (std::abs(at_board.y()) <= 0.15 && at_board.z() >= 0.1 && at_board.z() <= 1.1) {
+        hits.push_back({r, col, at_board.cast<float>()});
+        board.push_back(at_board.cast<float>());
+        continue;
+      }
+      hits.push_back({r, col, (s + (12.0 - s.x()) / d.x() * d).cast<float>()});  // far wall
+    }
+  }
+  return hits;
+}
+
+// The camera sees the board through the fence (the wires are thinner than a pixel), so the
+// mask covers the board and the wires in front of it. With the board within the effective
+// range it is the object; with the board past it, the LiDAR's returns from the board are not
+// gathered and the wires are all that is left under the mask: the nearest cluster, a plane
+// filling the mask that passes the mask-share test. What gives them away is the returns the
+// rays bring back from behind them, in range or not.
+TEST(Fusion, TakesTheObjectBehindAWireMeshFenceNeverTheFence) {
+  Rig rig;
+  ASSERT_EQ(rig.config.max_range_m, 8.0);
+  const PoseHistory poses = synth::staticPoses(Pose3::Identity(), 0, 2 * kNsPerSec);
+  const TimeNs t = kT0;
+  const Vec3 s = rig.T_B_S.translation();
+  const double x_fence = 1.5;
+  {
+    std::vector<Vec3f> board;
+    int rows = 0;
+    const auto hits = fenceAndBoard(s, x_fence, 4.5, rows, board);
+    const RegisteredScan scan = registerScan(imageScan(rows, hits, rig.T_B_S), poses, rig.T_B_S);
+    DetectionFrame dets{t, {synth::boxDetection(board, rig.T_B_C, rig.cam, "robot_arm")}};
+    const FusionResult r = fuse(scan, frameAt(t, rig), dets, poses, rig.config);
+    ASSERT_EQ(r.measurements.size(), 1u);
+    const Measurement& z = r.measurements[0];
+    ASSERT_GE(z.W_points.size(), board.size() / 2);
+    for (const Vec3f& p : z.W_points) EXPECT_NEAR(p.x(), 4.5, 1e-3);
+  }
+  std::vector<Vec3f> board;
+  int rows = 0;
+  const auto hits = fenceAndBoard(s, x_fence, 9.0, rows, board);
+  const RegisteredScan scan = registerScan(imageScan(rows, hits, rig.T_B_S), poses, rig.T_B_S);
+  DetectionFrame dets{t, {synth::boxDetection(board, rig.T_B_C, rig.cam, "robot_arm")}};
+  const FusionResult r = fuse(scan, frameAt(t, rig), dets, poses, rig.config);
+  for (const Measurement& z : r.measurements) {
+    EXPECT_GE(z.see_through_clusters, 1);
+    for (const Vec3f& p : z.W_points) EXPECT_GT(p.x(), x_fence + 0.1);
+  }
+  // Without the test the fence is taken for the object.
+  rig.config.see_through_share = 0.0;
+  const FusionResult r0 = fuse(scan, frameAt(t, rig), dets, poses, rig.config);
+  ASSERT_EQ(r0.measurements.size(), 1u);
+  ASSERT_FALSE(r0.measurements[0].W_points.empty());
+  for (const Vec3f& p : r0.measurements[0].W_points) EXPECT_NEAR(p.x(), x_fence, 1e-3);
+}
+
+// A solid object close by, in front of a wall: the LiDAR, 0.15 m above the camera, sees the
+// wall past the object's top edge where the camera sees the object, and the wall's returns
+// fall in the mask. In the LiDAR's own image the object is solid: it is not see-through.
+TEST(Fusion, ASolidObjectCloseByIsNotSeeThrough) {
+  Rig rig;
+  const Vec3 s = rig.T_B_S.translation();
+  std::vector<Hit> hits;
+  std::vector<Vec3f> object;
+  const double step = 2.0 * kPi / 1024;
+  const int half_rows = 60, rows = 2 * half_rows + 1;
+  for (int c = -120; c <= 120; ++c) {
+    for (int r = 0; r < rows; ++r) {
+      const double az = c * step, el = (half_rows - r) * step;
+      const Vec3 d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+      const int col = (c + 1024) % 1024;
+      // A traffic cone's size, 0.9 m away: 0.3 m wide, 0.7 m tall.
+      const Vec3 at_obj = s + (0.9 - s.x()) / d.x() * d;
+      if (std::abs(at_obj.y()) <= 0.15 && at_obj.z() >= 0.05 && at_obj.z() <= 0.7) {
+        hits.push_back({r, col, at_obj.cast<float>()});
+        object.push_back(at_obj.cast<float>());
+        continue;
+      }
+      hits.push_back({r, col, (s + (4.0 - s.x()) / d.x() * d).cast<float>()});  // the wall
+    }
+  }
+  const PoseHistory poses = synth::staticPoses(Pose3::Identity(), 0, 2 * kNsPerSec);
+  const RegisteredScan scan = registerScan(imageScan(rows, hits, rig.T_B_S), poses, rig.T_B_S);
+  const TimeNs t = kT0;
+  // The mask: the object as the camera sees it (the same surface, from the camera).
+  std::vector<Vec3f> seen;
+  for (double y = -0.15; y <= 0.15 + 1e-9; y += 0.005) {
+    for (double z = 0.05; z <= 0.7 + 1e-9; z += 0.005) seen.emplace_back(0.9, y, z);
+  }
+  DetectionFrame dets{t, {synth::boxDetection(seen, rig.T_B_C, rig.cam, "traffic_cone", 0)}};
+  const FusionResult r = fuse(scan, frameAt(t, rig), dets, poses, rig.config);
+  ASSERT_EQ(r.measurements.size(), 1u);
+  const Measurement& z = r.measurements[0];
+  EXPECT_GT(z.gathered_points, static_cast<int>(object.size()) / 2);
+  EXPECT_EQ(z.see_through_clusters, 0);
+  ASSERT_GE(z.W_points.size(), object.size() / 2);
+  for (const Vec3f& p : z.W_points) EXPECT_NEAR(p.x(), 0.9, 1e-3);
 }
 
 TEST(Fusion, RespectsTheTimeTolerance) {
