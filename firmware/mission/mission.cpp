@@ -297,7 +297,13 @@ MissionResult Mission::run() {
   r.status = m.mission_state;
   r.failure = m.failure;
   r.out_dir = m.out_dir;
-  r.summary = writeOutputs(m.outputInputs(s, end, wall_s));
+  OutputInputs outputs = m.outputInputs(s, end, wall_s);
+  // A signal from now on (the first one since the start: the mission ran to its end) cuts the
+  // output phase short; after an abort by signal the handler is reset and a second one kills
+  // at once, leaving the last checkpoint.
+  if (g_stop_signal.load() == 0) outputs.interrupted = [] { return g_stop_signal.load() != 0; };
+  spdlog::info("writing the outputs to {}", m.out_dir);
+  r.summary = writeOutputs(outputs);
   return r;
 }
 

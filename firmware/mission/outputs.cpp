@@ -199,6 +199,14 @@ nlohmann::json writeOutputs(const OutputInputs& in) {
   fs::create_directories(dir / "objects");
   const MappingPipeline& pl = *in.pipeline;
   const auto& occ = pl.occupancy();
+  std::string interrupted;  // what was skipped, once a stop arrived
+  const auto stopAsked = [&](const char* skipping) {
+    if (!interrupted.empty()) return true;
+    if (!in.interrupted || !in.interrupted()) return false;
+    interrupted = std::string("a stop signal arrived while the outputs were written: ") + skipping;
+    spdlog::warn("{}", interrupted);
+    return true;
+  };
 
   // Logs and trajectory.
   const std::string csv = trajectoryCsv(*in.trajectory);
@@ -239,7 +247,7 @@ nlohmann::json writeOutputs(const OutputInputs& in) {
       }
       ro.sector_jpgs.push_back(rel);
     }
-    if (cfg.output.report) {
+    if (cfg.output.report && !stopAsked("the objects' cloud renders and the evaluation skipped")) {
       ro.cloud_png = "objects/" + name + ".png";
       writeImage((dir / ro.cloud_png).string(), out::renderCloud(cloud.points), ".png");
     }
@@ -266,7 +274,7 @@ nlohmann::json writeOutputs(const OutputInputs& in) {
       in.vp.expected > 0 ? double(in.vp.observedExpected()) / in.vp.expected : 1.0;
   s["map_completeness"] = nullptr;
   s["objects"] = {{"gt", 0}, {"mapped", 0}, {"false_positive", 0}};
-  if (in.gt) {
+  if (in.gt && !stopAsked("the evaluation against the ground truth skipped")) {
     std::vector<mapping::CellKey> keys;
     keys.reserve(in.gt->observable.size());
     in.gt->observable.forEach([&](const Vec3i& k) { keys.push_back(k); });
@@ -333,6 +341,7 @@ nlohmann::json writeOutputs(const OutputInputs& in) {
   s["wall_s"] = in.wall_s;
   s["realtime_factor"] = in.wall_s > 0 ? toSec(in.end) / in.wall_s : 0.0;
   s["trajectory_sha256"] = out::sha256Hex(csv);
+  if (!interrupted.empty()) s["output_interrupted"] = interrupted;
   out::writeFileAtomic((dir / "summary.json").string(), std::string_view(s.dump(2) + "\n"));
 
   // Top-down map and the report.

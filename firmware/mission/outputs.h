@@ -3,6 +3,7 @@
 // each written atomically. Also used for checkpoints during the run.
 #pragma once
 
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -38,6 +39,11 @@ struct OutputInputs {
   std::size_t recoveries = 0;
   std::size_t collisions = 0;
   planning::Plan last_plan;
+  // True once a stop was asked for while the outputs are being written (systemctl stop after
+  // the mission ended): the maps and the summary are still written, what only evaluates or
+  // illustrates them — the ground-truth figures, the objects' cloud renders — is skipped, so
+  // that the process is done within the stop timeout. Null = never.
+  std::function<bool()> interrupted;
 };
 
 // Writes everything and returns summary.json's content.

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """A mission survives being stopped: SIGTERM (systemctl stop) aborts cleanly with every output
-written; kill -9 leaves the last checkpoint — whole files that parse, never torn ones."""
+written; SIGTERM while the outputs are written still leaves the maps and the summary, without
+the evaluation; kill -9 leaves the last checkpoint — whole files that parse, never torn ones."""
 
 import argparse
 import json
@@ -64,6 +65,27 @@ def main() -> int:
     for f in ("report.html", "occupancy.bt", "background.ply", "trajectory.csv", "events.log"):
         if not (out / f).exists():
             failures.append(f"SIGTERM run: {f} missing")
+
+    # SIGTERM after the mission ended, while the outputs are written: the maps and the summary
+    # are written, the evaluation against the ground truth is skipped.
+    out = work / "term_output"
+    p = start(args, out, ["--duration-s", "6"])
+    log = pathlib.Path(str(out) + ".log")
+    if not wait_for(lambda: "writing the outputs" in log.read_text(), 300):
+        failures.append("SIGTERM in the output phase: the output phase did not start")
+    p.send_signal(signal.SIGTERM)
+    rc = p.wait(timeout=300)
+    s = json.loads((out / "summary.json").read_text())
+    print(f"SIGTERM in the output phase: exit {rc}, status {s['status']}, "
+          f"output_interrupted {s.get('output_interrupted')}")
+    if rc != 1 or s["status"] != "aborted" or "--duration-s" not in (s["failure"] or ""):
+        failures.append(f"SIGTERM in the output phase: exit {rc}, status {s['status']}, "
+                        f"failure {s['failure']}")
+    if "evaluation" not in (s.get("output_interrupted") or ""):
+        failures.append("SIGTERM in the output phase: summary.json does not say what was skipped")
+    for f in ("report.html", "occupancy.bt", "background.ply", "trajectory.csv", "events.log"):
+        if not (out / f).exists():
+            failures.append(f"SIGTERM in the output phase: {f} missing")
 
     # kill -9: the last checkpoint is whole.
     out = work / "kill"
