@@ -385,33 +385,35 @@ TEST(Fusion, TakesTheObjectBehindAWireMeshFenceNeverTheFence) {
   ASSERT_EQ(rig.config.max_range_m, 8.0);
   const PoseHistory poses = synth::staticPoses(Pose3::Identity(), 0, 2 * kNsPerSec);
   const TimeNs t = kT0;
-  const Vec3 s = rig.T_B_S.translation();
   const double x_fence = 1.5;
-  {
-    std::vector<Vec3f> board;
+  // The board at x_board behind the fence, fused with `config`; `board` gets its returns.
+  const auto fuseBehindFence = [&](double x_board, const FusionConfig& config,
+                                   std::vector<Vec3f>& board) {
     int rows = 0;
-    const auto hits = fenceAndBoard(s, x_fence, 4.5, rows, board);
+    const auto hits = fenceAndBoard(rig.T_B_S.translation(), x_fence, x_board, rows, board);
     const RegisteredScan scan = registerScan(imageScan(rows, hits, rig.T_B_S), poses, rig.T_B_S);
     DetectionFrame dets{t, {synth::boxDetection(board, rig.T_B_C, rig.cam, "robot_arm")}};
-    const FusionResult r = fuse(scan, frameAt(t, rig), dets, poses, rig.config);
+    return fuse(scan, frameAt(t, rig), dets, poses, config);
+  };
+  {
+    std::vector<Vec3f> board;
+    const FusionResult r = fuseBehindFence(4.5, rig.config, board);
     ASSERT_EQ(r.measurements.size(), 1u);
     const Measurement& z = r.measurements[0];
     ASSERT_GE(z.W_points.size(), board.size() / 2);
     for (const Vec3f& p : z.W_points) EXPECT_NEAR(p.x(), 4.5, 1e-3);
   }
   std::vector<Vec3f> board;
-  int rows = 0;
-  const auto hits = fenceAndBoard(s, x_fence, 9.0, rows, board);
-  const RegisteredScan scan = registerScan(imageScan(rows, hits, rig.T_B_S), poses, rig.T_B_S);
-  DetectionFrame dets{t, {synth::boxDetection(board, rig.T_B_C, rig.cam, "robot_arm")}};
-  const FusionResult r = fuse(scan, frameAt(t, rig), dets, poses, rig.config);
+  const FusionResult r = fuseBehindFence(9.0, rig.config, board);
   for (const Measurement& z : r.measurements) {
     EXPECT_GE(z.see_through_clusters, 1);
     for (const Vec3f& p : z.W_points) EXPECT_GT(p.x(), x_fence + 0.1);
   }
   // Without the test the fence is taken for the object.
-  rig.config.see_through_share = 0.0;
-  const FusionResult r0 = fuse(scan, frameAt(t, rig), dets, poses, rig.config);
+  FusionConfig without = rig.config;
+  without.see_through_share = 0.0;
+  std::vector<Vec3f> board0;
+  const FusionResult r0 = fuseBehindFence(9.0, without, board0);
   ASSERT_EQ(r0.measurements.size(), 1u);
   ASSERT_FALSE(r0.measurements[0].W_points.empty());
   for (const Vec3f& p : r0.measurements[0].W_points) EXPECT_NEAR(p.x(), x_fence, 1e-3);
