@@ -196,7 +196,14 @@ std::string trajectoryCsv(const std::vector<TrajectoryRow>& rows) {
 nlohmann::json writeOutputs(const OutputInputs& in) {
   const VantageConfig& cfg = *in.cfg;
   const fs::path dir(in.out_dir);
-  fs::create_directories(dir / "objects");
+  // The objects are written into objects.partial/ and swapped in whole at the end: the folder
+  // then holds this run's objects only (a previous run into the same --out leaves none behind)
+  // and never a half-written set. Leftovers of an interrupted swap go first.
+  const fs::path objects_dir = dir / "objects", partial_dir = dir / "objects.partial",
+                 old_dir = dir / "objects.old";
+  fs::remove_all(partial_dir);
+  fs::remove_all(old_dir);
+  fs::create_directories(partial_dir);
   const MappingPipeline& pl = *in.pipeline;
   const auto& occ = pl.occupancy();
   std::string interrupted;  // what was skipped, once a stop arrived
@@ -231,28 +238,32 @@ nlohmann::json writeOutputs(const OutputInputs& in) {
     if (!model.confirmed()) continue;
     const std::string name = std::to_string(model.id()) + "_" + safeName(model.label());
     const mapping::LabelledCloud cloud = scene.subset(model.id());
-    out::writeFileAtomic((dir / "objects" / (name + ".ply")).string(),
+    out::writeFileAtomic((partial_dir / (name + ".ply")).string(),
                          [&](std::ostream& o) { mapping::writePly(o, cloud); });
     out::ReportObject ro;
     ro.id = model.id();
     ro.label = model.label();
     ro.points = cloud.size();
-    fs::create_directories(dir / "objects" / name);
+    fs::create_directories(partial_dir / name);
     for (int m = 0; m < M; ++m) {
       const mapping::Keyframe* kf = model.keyframeKept(m) ? model.keyframe(m) : nullptr;
       std::string rel;
       if (kf && !kf->image.empty()) {
-        rel = "objects/" + name + "/sector_" + std::to_string(m) + ".jpg";
-        writeImage((dir / rel).string(), kf->image, ".jpg");
+        const std::string file = name + "/sector_" + std::to_string(m) + ".jpg";
+        rel = "objects/" + file;
+        writeImage((partial_dir / file).string(), kf->image, ".jpg");
       }
       ro.sector_jpgs.push_back(rel);
     }
     if (cfg.output.report && !stopAsked("the objects' cloud renders and the evaluation skipped")) {
       ro.cloud_png = "objects/" + name + ".png";
-      writeImage((dir / ro.cloud_png).string(), out::renderCloud(cloud.points), ".png");
+      writeImage((partial_dir / (name + ".png")).string(), out::renderCloud(cloud.points), ".png");
     }
     report_objects.push_back(std::move(ro));
   }
+  if (fs::exists(objects_dir)) fs::rename(objects_dir, old_dir);
+  fs::rename(partial_dir, objects_dir);
+  fs::remove_all(old_dir);
 
   // Figures.
   nlohmann::json s;

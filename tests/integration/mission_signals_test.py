@@ -51,8 +51,10 @@ def main() -> int:
     work.mkdir(parents=True)
     failures = []
 
-    # SIGTERM: a clean abort.
+    # SIGTERM: a clean abort. The folder holds a previous run's object, which must not linger.
     out = work / "term"
+    (out / "objects").mkdir(parents=True)
+    (out / "objects" / "999_chair.ply").write_text("a previous run's object\n")
     p = start(args, out, [])
     if not wait_for(lambda: checkpoint_ok(out), 300):
         failures.append("SIGTERM run: no checkpoint within 300 s")
@@ -65,6 +67,10 @@ def main() -> int:
     for f in ("report.html", "occupancy.bt", "background.ply", "trajectory.csv", "events.log"):
         if not (out / f).exists():
             failures.append(f"SIGTERM run: {f} missing")
+    if (out / "objects" / "999_chair.ply").exists():
+        failures.append("SIGTERM run: a previous run's object is still in objects/")
+    if not list((out / "objects").glob("*.ply")):
+        failures.append("SIGTERM run: no object written")
 
     # SIGTERM after the mission ended, while the outputs are written: the maps and the summary
     # are written, the evaluation against the ground truth is skipped.
