@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <unordered_map>
 
 #include <opencv2/core.hpp>
@@ -70,45 +71,52 @@ std::vector<int> touchingCounts(const std::vector<Vec3f>& points, const DbscanRe
   return n;
 }
 
-// The returns of a sweep that the LiDAR saw past on both sides: whose neighbours on the same
-// beam (the columns either side, same row of the scan, 360°/columns apart) both lie more than
-// `margin` farther, or returned nothing in a column that was measured. Such a return is on
-// something narrower than the LiDAR's column spacing — a wire of a mesh, a chain link — with
-// the rays beside it going on through. In the sensor's own image there is no parallax: a
-// surface seen from the camera as solid is solid for these rays too, up to its silhouette.
-// Indexed like the sweep's points; all false for a sweep without its image size.
-std::vector<std::uint8_t> thinReturns(const RegisteredScan& sweep, float margin) {
-  std::vector<std::uint8_t> thin(sweep.size(), 0);
-  const int rows = sweep.rows, cols = sweep.columns;
-  if (rows <= 0 || cols < 3) return thin;
-  constexpr float kUnknown = -1.0f;                            // column not measured (no evidence)
-  const float kNone = std::numeric_limits<float>::infinity();  // measured, no return
-  std::vector<std::uint8_t> measured(static_cast<std::size_t>(cols), 0);
-  for (std::uint32_t px : sweep.pixel) measured[px % cols] = 1;
-  std::vector<float> image(static_cast<std::size_t>(rows) * cols, kNone);
-  for (int c = 0; c < cols; ++c) {
-    if (measured[c]) continue;
-    for (int r = 0; r < rows; ++r) image[static_cast<std::size_t>(r) * cols + c] = kUnknown;
+// A sweep's ranges in its own image (row × column), to ask whether a return is thin: whether
+// the LiDAR saw past it on both sides — its neighbours on the same beam (the columns either
+// side, same row, 360°/columns apart) both lie more than `margin` farther, or returned nothing
+// in a column that was measured. Such a return is on something narrower than the LiDAR's
+// column spacing — a wire of a mesh, a chain link — with the rays beside it going on through.
+// In the sensor's own image there is no parallax: a surface seen from the camera as solid is
+// solid for these rays too, up to its silhouette. A sweep without its image size has no thin
+// returns.
+class BeamImage {
+ public:
+  explicit BeamImage(const RegisteredScan& sweep) : sweep_(sweep) {
+    if (sweep.rows <= 0 || sweep.columns < 3) return;
+    cols_ = sweep.columns;
+    measured_.assign(static_cast<std::size_t>(cols_), 0);
+    range_.assign(static_cast<std::size_t>(sweep.rows) * cols_,
+                  std::numeric_limits<float>::infinity());  // measured, no return
+    for (std::size_t i = 0; i < sweep.size(); ++i) {
+      const std::uint32_t px = sweep.pixel[i];
+      if (px >= range_.size()) continue;
+      range_[px] = sweep.range_m[i];
+      measured_[px % cols_] = 1;
+    }
   }
-  for (std::size_t i = 0; i < sweep.size(); ++i) {
-    if (sweep.pixel[i] < image.size()) image[sweep.pixel[i]] = sweep.range_m[i];
-  }
-  for (std::size_t i = 0; i < sweep.size(); ++i) {
-    const std::uint32_t px = sweep.pixel[i];
-    if (px >= image.size()) continue;
-    const int c = static_cast<int>(px % cols);
+  // Whether return i of the sweep is thin.
+  bool thin(std::size_t i, float margin) const {
+    if (range_.empty()) return false;
+    const std::uint32_t px = sweep_.pixel[i];
+    if (px >= range_.size()) return false;
+    const int c = static_cast<int>(px % cols_);
+    const int left = (c + cols_ - 1) % cols_, right = (c + 1) % cols_;
+    if (!measured_[left] || !measured_[right]) return false;  // no evidence
     const std::size_t row0 = px - c;
-    const float left = image[row0 + (c + cols - 1) % cols];
-    const float right = image[row0 + (c + 1) % cols];
-    const float behind = sweep.range_m[i] + margin;
-    thin[i] = left != kUnknown && right != kUnknown && left > behind && right > behind;
+    const float behind = sweep_.range_m[i] + margin;
+    return range_[row0 + left] > behind && range_[row0 + right] > behind;
   }
-  return thin;
-}
+
+ private:
+  const RegisteredScan& sweep_;
+  int cols_ = 0;
+  std::vector<std::uint8_t> measured_;  // [columns] any return in the column
+  std::vector<float> range_;            // [rows * columns]
+};
 
 // For each cluster of `db` over the above-ground points (point k is gathered[above_of[k]]),
 // whether it is see-through (FusionConfig::see_through_share): the share of its returns from
-// the frame's own sweep that are thin (thinReturns). `thin` per gathered point: 0 = not from
+// the frame's own sweep that are thin (BeamImage::thin). `thin` per gathered point: 0 = not from
 // that sweep, 1 = from it, 2 = from it and thin.
 std::vector<bool> seeThrough(const DbscanResult& db, const std::vector<std::uint32_t>& above_of,
                              const std::vector<std::uint8_t>& thin, const FusionConfig& config) {
@@ -368,9 +376,9 @@ FusionResult fuse(std::span<const RegisteredScan* const> scans, const CameraFram
   }
   const float W = static_cast<float>(cam.width);
   const bool see_through = config.see_through_share > 0.0;
-  const std::vector<std::uint8_t> front_thin =
-      see_through ? thinReturns(scan, static_cast<float>(config.see_through_margin_m))
-                  : std::vector<std::uint8_t>{};
+  const float thin_margin = static_cast<float>(config.see_through_margin_m);
+  const std::optional<BeamImage> beams =
+      see_through ? std::optional<BeamImage>(std::in_place, scan) : std::nullopt;
   for (const RegisteredScan* sweep : scans) {
     if (!sweep) continue;
     const bool front = sweep == scans.front();
@@ -393,7 +401,7 @@ FusionResult fuse(std::span<const RegisteredScan* const> scans, const CameraFram
         a.depth.add(ix, iy, range);
         if (maskContains(a.det->box, a.det->mask, cam.width, ix, iy)) {
           a.gathered.push_back(W_p);
-          if (see_through) a.thin.push_back(front ? 1 + front_thin[i] : 0);
+          if (see_through) a.thin.push_back(front ? 1 + beams->thin(i, thin_margin) : 0);
         } else if (support && nearBox(a.det->box, margin, cam.width, ix, iy)) {
           a.outside.push_back(W_p);
         }
