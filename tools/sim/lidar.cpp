@@ -80,15 +80,20 @@ void LidarSim::simulateColumn(std::int64_t frame, int measurement_id, const Pose
       hit_t[i] = 0.0f;
     }
     world_.intersect16(o, d, 0.0f, far, cnt, hit_t, inst, n, true);
+    // Range noise: one Box–Muller pair per two rows (r0 is even), drawn when either row hit.
+    int pair_row = -1;
+    double pair_noise[2] = {0.0, 0.0};
     for (int i = 0; i < cnt; ++i) {
       if (hit_t[i] < 0) continue;
       const int row = r0 + i;
+      if (config_.noise_sigma_m > 0 && row / 2 != pair_row) {
+        pair_row = row / 2;
+        gaussianPair(seed_, static_cast<std::uint64_t>(frame),
+                     static_cast<std::uint64_t>(measurement_id),
+                     static_cast<std::uint64_t>(pair_row), pair_noise[0], pair_noise[1]);
+      }
       const double noise =
-          config_.noise_sigma_m > 0
-              ? config_.noise_sigma_m * gaussian(seed_, static_cast<std::uint64_t>(frame),
-                                                 static_cast<std::uint64_t>(measurement_id),
-                                                 static_cast<std::uint64_t>(row))
-              : 0.0;
+          config_.noise_sigma_m > 0 ? config_.noise_sigma_m * pair_noise[row & 1] : 0.0;
       const double range = hit_t[i] + noise;
       if (range < near || range > config_.max_range_m) continue;
       SimReturn& ret = out[row];

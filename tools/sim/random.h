@@ -32,4 +32,16 @@ inline double gaussian(std::uint64_t seed, std::uint64_t a, std::uint64_t b = 0,
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
 }
 
+// Two independent standard normals from one hash of the keys (both Box–Muller outputs): half
+// the logarithms and one sincos for two values.
+inline void gaussianPair(std::uint64_t seed, std::uint64_t a, std::uint64_t b, std::uint64_t c,
+                         double& z0, double& z1) {
+  const std::uint64_t h = hashKeys(seed, a, b, c);
+  const double r = std::sqrt(-2.0 * std::log(uniform01(h)));
+  double s, co;
+  ::sincos(6.283185307179586 * uniform01(mix64(h)), &s, &co);
+  z0 = r * co;
+  z1 = r * s;
+}
+
 }  // namespace vantage::sim

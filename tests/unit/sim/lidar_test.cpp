@@ -109,6 +109,7 @@ TEST(SimLidar, BoxRoomRangesMatchAnalyticDistancesWithin4Sigma) {
     const int W = sim.columns();
     double sum = 0, sum2 = 0;
     int n = 0, outside = 0;
+    std::vector<double> err(ret.size());
     for (int r = 0; r < sim.rows(); ++r) {
       for (int m = 0; m < W; ++m) {
         const SimReturn& s = ret[static_cast<std::size_t>(r) * W + m];
@@ -116,6 +117,7 @@ TEST(SimLidar, BoxRoomRangesMatchAnalyticDistancesWithin4Sigma) {
         const Vec3 o = T_W_S * sim.lut().offset(r, m).cast<double>();
         const Vec3 dir = T_W_S.linear() * sim.lut().direction(r, m).cast<double>();
         const double e = s.range_m - analyticRange(o, dir.normalized());
+        err[static_cast<std::size_t>(r) * W + m] = e;
         sum += e;
         sum2 += e * e;
         ++n;
@@ -126,6 +128,19 @@ TEST(SimLidar, BoxRoomRangesMatchAnalyticDistancesWithin4Sigma) {
     EXPECT_LT(std::abs(mean), 0.0005);
     EXPECT_NEAR(sd, cfg.noise_sigma_m, 0.0005);
     EXPECT_LE(outside, n / 2000);  // P(|z| > 4) = 6e-5
+    // Neighbouring rows (one Box–Muller pair for two rows) and columns are uncorrelated.
+    for (const auto& [dr, dm] : {std::pair{1, 0}, std::pair{0, 1}}) {
+      double cov = 0;
+      int pairs = 0;
+      for (int r = 0; r + dr < sim.rows(); r += 1 + dr) {
+        for (int m = 0; m + dm < W; m += 1 + dm) {
+          cov += (err[static_cast<std::size_t>(r) * W + m] - mean) *
+                 (err[static_cast<std::size_t>(r + dr) * W + m + dm] - mean);
+          ++pairs;
+        }
+      }
+      EXPECT_LT(std::abs(cov / pairs / (sd * sd)), 0.02) << "rows +" << dr << ", columns +" << dm;
+    }
   }
 }
 
