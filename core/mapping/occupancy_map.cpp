@@ -297,6 +297,10 @@ struct ScanScratch {
   std::vector<PreparedRay> rays;
   VoxelBlockTable pending_table;
   std::vector<PendingBlock> pending;
+  // discretize: the cells a kept ray of this scan ends in (hits, rays cut at max range) →
+  // index of that ray in `rays`, and each kept ray's rank
+  VoxelBlockTable hit_ends, cut_ends;
+  std::vector<std::uint32_t> ranks;
 };
 
 }  // namespace
@@ -416,6 +420,11 @@ void OccupancyMap::Impl::prepareRays(std::span<const Vec3f> origins,
   const double min_range = config.min_range_m;
   const float max_range_f = static_cast<float>(max_range);
   const double limit = kMaxCellCoord * res;
+  const bool discretize = config.discretize;
+  if (discretize) {
+    scratch->hit_ends.clear();
+    scratch->cut_ends.clear();
+  }
   for (std::size_t i = 0; i < points.size(); ++i) {
     const Vec3f& o = origins[i];
     const Vec3f& p = points[i];
@@ -442,7 +451,34 @@ void OccupancyMap::Impl::prepareRays(std::span<const Vec3f> origins,
     for (int a = 0; a < 3; ++a) {
       inside = inside && std::abs(r.o[a]) < limit && std::abs(r.e[a]) < limit;
     }
-    if (inside) rays.push_back(r);
+    if (!inside) continue;
+    if (discretize) {
+      // One ray per end cell, hits and rays cut at max_range_m apart (a cut ray marks no end),
+      // so the kept hits are exactly the scan's. Which ray a cell keeps is drawn afresh each
+      // scan (the least hash of map version and ray index): a robot standing still still
+      // clears, over a few scans, what all of its rays cross. Cells beyond the packable ±2^20
+      // (±100 km at 0.1 m) are never merged.
+      const int kx = RayWalk::keyOf(r.e[0], inv_res), ky = RayWalk::keyOf(r.e[1], inv_res),
+                kz = RayWalk::keyOf(r.e[2], inv_res);
+      if (VoxelBlockTable::packable(kx, ky, kz)) {
+        const std::uint64_t key = VoxelBlockTable::pack(kx, ky, kz);
+        VoxelBlockTable& claimed = r.hit ? scratch->hit_ends : scratch->cut_ends;
+        const std::uint32_t rank = discretizeRank(version, i);
+        const std::uint32_t at = claimed.find(key);
+        if (at != VoxelBlockTable::kNone) {
+          ++stats.merged;
+          if (rank < scratch->ranks[at]) {
+            rays[at] = r;
+            scratch->ranks[at] = rank;
+          }
+          continue;
+        }
+        claimed.insert(key, static_cast<std::uint32_t>(rays.size()));
+        scratch->ranks.resize(rays.size() + 1);
+        scratch->ranks[rays.size()] = rank;
+      }
+    }
+    rays.push_back(r);
   }
 }
 
@@ -640,7 +676,7 @@ void OccupancyMap::Impl::insertScan(std::span<const Vec3f> origins, std::span<co
   stats.rays = points.size();
   if (!scratch) scratch = std::make_unique<ScanScratch>();
   prepareRays(origins, points);
-  stats.skipped = points.size() - scratch->rays.size();
+  stats.skipped = points.size() - scratch->rays.size() - stats.merged;
 
   // Split into windows within the cell budget; consecutive rays are close (one sweep), so a
   // normal scan is one window. Windowed rays are [begin, i), except those walked directly.
@@ -692,6 +728,13 @@ void OccupancyMap::Impl::insertScan(std::span<const Vec3f> origins, std::span<co
 
 // ---------------------------------------------------------------------------------------------
 // OccupancyMap
+
+std::uint32_t discretizeRank(std::uint64_t scan_version, std::size_t ray) {
+  std::uint64_t x = (scan_version << 32) ^ ray;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;  // splitmix64's finaliser
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return static_cast<std::uint32_t>((x ^ (x >> 31)) >> 32);
+}
 
 OccupancyMap::OccupancyMap(const OccupancyConfig& config) : impl_(std::make_shared<Impl>(config)) {}
 OccupancyMap::OccupancyMap(std::shared_ptr<Impl> impl) : impl_(std::move(impl)) {}

@@ -54,6 +54,14 @@ struct OccupancyConfig {
   // Walk four rays at once with AVX2 where the CPU has it (same cells as the portable walk;
   // off only to test or measure the portable walk).
   bool use_simd = true;
+  // One ray per end cell and scan: of the rays ending in one cell, the one of least
+  // discretizeRank() is kept (a fresh draw every scan, so a robot standing still clears, over a
+  // few scans, everything its rays cross). A dense sweep ends tens of returns in a close
+  // surface cell; the same cells end up occupied, and since the kept rays are a subset of the
+  // scan's, nothing is cleared that the full scan would not clear (octomap's
+  // insertPointCloud(discretize = true) casts to the cell centre instead, which can clear a
+  // thin obstacle no real ray crossed). Off = every ray.
+  bool discretize = false;
 
   template <class V>
   void visit(V& v) {
@@ -69,6 +77,7 @@ struct OccupancyConfig {
             "m");
     v.field("journal_capacity", journal_capacity, "cell changes kept for readers",
             cfg::Range{1024, 1e9}, "cells");
+    v.field("discretize", discretize, "one ray per end cell and scan");
     v.field("scan_window_cells", scan_window_cells, "scratch grid of one scan insertion",
             cfg::Range{512, 1e9}, "cells");
   }
@@ -79,10 +88,16 @@ struct OccupancyConfig {
   }
 };
 
+// discretize: the draw of ray `ray` (its index in the insertScan() call) for its end cell in
+// the scan that makes the map's version `scan_version`; of the rays ending in a cell (hits and
+// rays cut at max_range_m counted apart) the least draw is kept, the earlier on a tie.
+std::uint32_t discretizeRank(std::uint64_t scan_version, std::size_t ray);
+
 // What the last insertScan() did, for benchmarks and the mapping task's status.
 struct ScanStats {
   std::size_t rays = 0;           // rays given
   std::size_t skipped = 0;        // non-finite, shorter than min_range_m or off the grid
+  std::size_t merged = 0;         // discretize: rays dropped for ending in a cell already cast
   std::size_t truncated = 0;      // longer than max_range_m (cleared up to it)
   std::size_t windows = 0;        // scratch windows walked (1 for a normal scan)
   std::size_t direct_rays = 0;    // rays too long for any window, walked cell by cell

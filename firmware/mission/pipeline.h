@@ -25,7 +25,10 @@
 namespace vantage {
 
 struct MappingSettings {
-  mapping::OccupancyConfig occupancy;
+  // One ray per end cell and sweep (OccupancyConfig::discretize): walking the rays is most of
+  // the mapping task's time, and a 128-beam sweep ends several rays in most surface cells
+  // (office: 81 % of the rays merged, mapping 24 → 18 ms per sweep). Tight sites turn it off.
+  mapping::OccupancyConfig occupancy{.discretize = true};
   mapping::DenseCloudConfig dense;
   mapping::FusionConfig fusion;
   mapping::ObjectModelConfig objects;

@@ -45,21 +45,25 @@ octomap::point3d originOf(const SyntheticScan& s) {
 }
 
 // Steady state: the map already holds the other scans; each iteration inserts scan 0 again.
+// Argument 1: one ray per end cell (OccupancyConfig::discretize, as the missions map).
 void BM_OccupancyInsertScan(benchmark::State& state) {
-  OccupancyMap map;
+  OccupancyConfig config;
+  config.discretize = state.range(0) != 0;
+  OccupancyMap map(config);
   for (std::size_t i = 1; i < scans().size(); ++i)
     map.insertScan(scans()[i].origins, scans()[i].points);
   const SyntheticScan& s = scans()[0];
   for (auto _ : state) map.insertScan(s.origins, s.points);
   const ScanStats& st = map.lastScanStats();
   state.counters["rays"] = static_cast<double>(st.rays);
+  state.counters["merged"] = static_cast<double>(st.merged);
   state.counters["cells_walked"] = static_cast<double>(st.cells_walked);
   state.counters["cells_updated"] = static_cast<double>(st.cells_updated);
   state.counters["blocks"] = static_cast<double>(map.numBlocks());
   state.counters["rays_per_s"] = benchmark::Counter(static_cast<double>(st.rays),
                                                     benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(BM_OccupancyInsertScan)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+BENCHMARK(BM_OccupancyInsertScan)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 
 // Exploring new ground: every iteration inserts the scan 40 m further along x into the same
 // map, so every block it touches is new and every cell changes state (journal appends).
@@ -116,13 +120,17 @@ double threadCpuSeconds() {
 }
 
 // Both in one loop, alternating, so that machine load hits both alike; reports the ratio of
-// their thread CPU times.
+// their thread CPU times. Argument 1: both discretized (ours one ray per end cell, OctoMap's
+// insertPointCloud(discretize = true) one ray per end cell's centre).
 void BM_OccupancyVsOctomapRatio(benchmark::State& state) {
-  OccupancyMap map;
+  const bool discretize = state.range(0) != 0;
+  OccupancyConfig config;
+  config.discretize = discretize;
+  OccupancyMap map(config);
   octomap::OcTree tree(0.1);
   for (std::size_t i = 1; i < scans().size(); ++i) {
     map.insertScan(scans()[i].origins, scans()[i].points);
-    tree.insertPointCloud(toOctomap(scans()[i]), originOf(scans()[i]), 8.0);
+    tree.insertPointCloud(toOctomap(scans()[i]), originOf(scans()[i]), 8.0, false, discretize);
   }
   const SyntheticScan& s = scans()[0];
   const octomap::Pointcloud cloud = toOctomap(s);
@@ -133,7 +141,7 @@ void BM_OccupancyVsOctomapRatio(benchmark::State& state) {
     const double t0 = threadCpuSeconds();
     map.insertScan(s.origins, s.points);
     const double t1 = threadCpuSeconds();
-    tree.insertPointCloud(cloud, origin, 8.0);
+    tree.insertPointCloud(cloud, origin, 8.0, false, discretize);
     const double t2 = threadCpuSeconds();
     ours_s += t1 - t0;
     theirs_s += t2 - t1;
@@ -143,7 +151,7 @@ void BM_OccupancyVsOctomapRatio(benchmark::State& state) {
   state.counters["octomap_ms"] = 1e3 * theirs_s / n;
   state.counters["octomap_over_ours"] = theirs_s / ours_s;
 }
-BENCHMARK(BM_OccupancyVsOctomapRatio)->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK(BM_OccupancyVsOctomapRatio)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(5);
 
 // A map of all scans for the query benchmarks.
 const OccupancyMap& fullMap() {

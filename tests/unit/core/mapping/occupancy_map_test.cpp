@@ -161,21 +161,15 @@ TEST(OccupancyMap, RejectsInvalidConfig) {
   EXPECT_THROW(OccupancyMap{config}, std::invalid_argument);
 }
 
-// The reference: the same scans into octomap::OcTree::insertPointCloud at the same settings.
-TEST(OccupancyMap, AgreesWithOctomapOnSyntheticRoom) {
-  const synthetic::RoomScene scene;
-  OccupancyMap map;
-  octomap::OcTree tree(0.1);
-  const std::vector<Pose3> poses = synthetic::RoomScene::poses();
-  for (std::size_t i = 0; i < 3; ++i) {
-    const synthetic::SyntheticScan s = scene.scan(poses[i], 128, 1024, 0.015, Vec3::Zero(), 11 + i);
-    map.insertScan(s.origins, s.points);
-    octomap::Pointcloud cloud;
-    cloud.reserve(s.points.size());
-    for (const Vec3f& p : s.points) cloud.push_back(p.x(), p.y(), p.z());
-    const Vec3f& o = s.origins.front();
-    tree.insertPointCloud(cloud, octomap::point3d(o.x(), o.y(), o.z()), 8.0);
+struct EndLess {
+  bool operator()(const std::pair<bool, CellKey>& a, const std::pair<bool, CellKey>& b) const {
+    if (a.first != b.first) return a.first < b.first;
+    return KeyLess{}(a.second, b.second);
   }
+};
+
+// The fraction of the cells either map knows that both give the same state.
+double agreementWithOctomap(const OccupancyMap& map, const octomap::OcTree& tree) {
   // Union of the cells either map knows; OctoMap's pruned leaves stand for all their cells.
   std::map<CellKey, Occupancy, KeyLess> theirs;
   for (auto it = tree.begin_leafs(), end = tree.end_leafs(); it != end; ++it) {
@@ -200,12 +194,111 @@ TEST(OccupancyMap, AgreesWithOctomapOnSyntheticRoom) {
   const double agreement = static_cast<double>(same) / static_cast<double>(total);
   std::cout << "cells known to either map: " << total << ", same state: " << same << " ("
             << 100.0 * agreement << " %), only ours: " << ours_only << "\n";
-  ASSERT_GT(total, 100000u);
+  EXPECT_GT(total, 100000u);
+  return agreement;
+}
+
+// The reference: the same scans into octomap::OcTree::insertPointCloud at the same settings.
+// Discretized, the reference gets the rays we keep: per end cell, the one of least draw.
+void expectAgreementWithOctomap(bool discretize) {
+  const synthetic::RoomScene scene;
+  OccupancyConfig config;
+  config.discretize = discretize;
+  OccupancyMap map(config);
+  octomap::OcTree tree(0.1);
+  const std::vector<Pose3> poses = synthetic::RoomScene::poses();
+  std::size_t rays = 0, merged = 0;
+  for (std::size_t i = 0; i < 3; ++i) {
+    const synthetic::SyntheticScan s = scene.scan(poses[i], 128, 1024, 0.015, Vec3::Zero(), 11 + i);
+    map.insertScan(s.origins, s.points);
+    rays += map.lastScanStats().rays;
+    merged += map.lastScanStats().merged;
+    octomap::Pointcloud cloud;
+    cloud.reserve(s.points.size());
+    const Vec3f& o = s.origins.front();
+    // Discretized: per end cell (a ray cut at the range ends at its cut), the least draw.
+    std::map<std::pair<bool, CellKey>, std::pair<std::uint32_t, std::size_t>, EndLess> kept;
+    for (std::size_t j = 0; j < s.points.size(); ++j) {
+      const Vec3f& p = s.points[j];
+      if (!discretize) {
+        cloud.push_back(p.x(), p.y(), p.z());
+        continue;
+      }
+      const Vec3f d = p - o;
+      const float len = d.norm();
+      const Vec3f end = len > 8.0f ? Vec3f(o + d / len * 8.0f) : p;
+      const octomap::OcTreeKey k = tree.coordToKey(end.x(), end.y(), end.z());
+      const std::pair<bool, CellKey> cell{len > 8.0f, CellKey(k[0], k[1], k[2])};
+      const std::uint32_t rank = discretizeRank(map.version(), j);
+      auto [it, fresh] = kept.try_emplace(cell, rank, j);
+      if (!fresh && rank < it->second.first) it->second = {rank, j};
+    }
+    for (const auto& [cell, ray] : kept) {
+      const Vec3f& p = s.points[ray.second];
+      cloud.push_back(p.x(), p.y(), p.z());
+    }
+    tree.insertPointCloud(cloud, octomap::point3d(o.x(), o.y(), o.z()), 8.0);
+  }
+  std::cout << "rays " << rays << ", merged into another ray's end cell " << merged << "\n";
+  if (discretize) {
+    EXPECT_GT(merged, rays / 2);
+  } else {
+    EXPECT_EQ(merged, 0u);
+  }
   // Both walk the same cells with the same arithmetic and apply the same float updates; the
   // only intended difference is at ray ends where rounding makes OctoMap's walk step into a
   // corner-adjacent cell and stop by distance, while ours stops stepping along an axis once it
   // reached the end cell's index (see RayWalk in occupancy_map.cpp).
-  EXPECT_GE(agreement, 0.99);
+  EXPECT_GE(agreementWithOctomap(map, tree), 0.99);
+}
+
+TEST(OccupancyMap, AgreesWithOctomapOnSyntheticRoom) { expectAgreementWithOctomap(false); }
+
+TEST(OccupancyMap, DiscretizedScansAgreeWithOctomapOnTheKeptRays) {
+  expectAgreementWithOctomap(true);
+}
+
+// Dropping the later rays into a claimed cell keeps every occupied cell and clears only cells
+// the full scan clears too.
+TEST(OccupancyMap, DiscretizedScanKeepsTheHitsAndClearsASubset) {
+  const synthetic::RoomScene scene;
+  const synthetic::SyntheticScan s =
+      scene.scan(synthetic::RoomScene::poses()[1], 128, 1024, 0.01, Vec3(0.4, 0.1, 0.0));
+  OccupancyConfig config;
+  config.discretize = true;
+  OccupancyMap full, merged(config);
+  full.insertScan(s.origins, s.points);
+  merged.insertScan(s.origins, s.points);
+  std::set<CellKey, KeyLess> full_free, full_occupied;
+  full.forEachKnown([&](const CellKey& k, Occupancy o) {
+    (o == Occupancy::Free ? full_free : full_occupied).insert(k);
+  });
+  std::size_t free = 0, occupied = 0;
+  merged.forEachKnown([&](const CellKey& k, Occupancy o) {
+    if (o == Occupancy::Free) {
+      ++free;
+      EXPECT_TRUE(full_free.count(k)) << "cleared by the merged scan only: " << k.transpose();
+    } else {
+      ++occupied;
+      EXPECT_TRUE(full_occupied.count(k)) << "occupied in the merged scan only: " << k.transpose();
+    }
+  });
+  EXPECT_EQ(occupied, full_occupied.size());
+  EXPECT_GT(static_cast<double>(free), 0.97 * static_cast<double>(full_free.size()));
+  EXPECT_GT(merged.lastScanStats().merged, s.points.size() / 2);
+  EXPECT_LT(merged.lastScanStats().cells_walked, full.lastScanStats().cells_walked * 3 / 4);
+  std::cout << "free cells " << free << " of " << full_free.size() << ", cells walked "
+            << merged.lastScanStats().cells_walked << " of " << full.lastScanStats().cells_walked
+            << "\n";
+  // Standing still, the same sweep again and again: each scan keeps other rays, so the merged
+  // map comes to clear what the full one does.
+  for (int i = 0; i < 7; ++i) {
+    full.insertScan(s.origins, s.points);
+    merged.insertScan(s.origins, s.points);
+  }
+  std::cout << "after 8 sweeps from one place: free cells " << merged.numFree() << " of "
+            << full.numFree() << "\n";
+  EXPECT_GT(static_cast<double>(merged.numFree()), 0.998 * static_cast<double>(full.numFree()));
 }
 
 TEST(OccupancyMap, SplitWindowsGiveTheSameMapAsOneWindow) {
