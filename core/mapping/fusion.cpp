@@ -72,10 +72,13 @@ std::vector<int> touchingCounts(const std::vector<Vec3f>& points, const DbscanRe
 }
 
 // A sweep's ranges in its own image (row × column), to ask whether a return is thin: whether
-// the LiDAR saw past it on both sides — its neighbours on the same beam (the columns either
-// side, same row, 360°/columns apart) both lie more than `margin` farther, or returned nothing
-// in a column that was measured. Such a return is on something narrower than the LiDAR's
-// column spacing — a wire of a mesh, a chain link — with the rays beside it going on through.
+// the LiDAR saw past it on both sides along its beam (same row, 360°/columns apart). Its run —
+// the neighbouring columns whose returns lie within `margin` of its range — must end on both
+// sides at a return more than `margin` farther, or at no return in a column that was measured,
+// and span no more than `width` (metres at its range; a run of one column always qualifies).
+// Such a return is on something narrower than the LiDAR's column spacing, or close by a few
+// columns but still only a few centimetres wide — a wire of a mesh, a chain link — with the
+// rays beside it going on through. A closer return next to the run is no evidence either way.
 // In the sensor's own image there is no parallax: a surface seen from the camera as solid is
 // solid for these rays too, up to its silhouette. A sweep without its image size has no thin
 // returns.
@@ -95,16 +98,30 @@ class BeamImage {
     }
   }
   // Whether return i of the sweep is thin.
-  bool thin(std::size_t i, float margin) const {
+  bool thin(std::size_t i, float margin, float width) const {
     if (range_.empty()) return false;
     const std::uint32_t px = sweep_.pixel[i];
     if (px >= range_.size()) return false;
     const int c = static_cast<int>(px % cols_);
-    const int left = (c + cols_ - 1) % cols_, right = (c + 1) % cols_;
-    if (!measured_[left] || !measured_[right]) return false;  // no evidence
     const std::size_t row0 = px - c;
-    const float behind = sweep_.range_m[i] + margin;
-    return range_[row0 + left] > behind && range_[row0 + right] > behind;
+    const float r = sweep_.range_m[i];
+    // Columns a thing `width` wide spans at this range (at least one); never half the circle.
+    const float column_m = r * 6.2831853f / static_cast<float>(cols_);
+    const int max_run =
+        std::clamp(static_cast<int>(width / std::max(column_m, 1e-6f)), 1, cols_ / 2 - 1);
+    int run = 1;
+    // Walks from the return towards `dir` until the LiDAR saw past the run (true).
+    auto sawPast = [&](int dir) {
+      for (int k = 1;; ++k) {
+        const int cj = ((c + dir * k) % cols_ + cols_) % cols_;
+        if (!measured_[cj]) return false;  // no evidence
+        const float rj = range_[row0 + cj];
+        if (rj > r + margin) return true;
+        if (rj < r - margin) return false;  // something in front
+        if (++run > max_run) return false;  // too wide to be a wire
+      }
+    };
+    return sawPast(-1) && sawPast(+1);
   }
 
  private:
@@ -377,6 +394,7 @@ FusionResult fuse(std::span<const RegisteredScan* const> scans, const CameraFram
   const float W = static_cast<float>(cam.width);
   const bool see_through = config.see_through_share > 0.0;
   const float thin_margin = static_cast<float>(config.see_through_margin_m);
+  const float thin_width = static_cast<float>(config.see_through_width_m);
   const std::optional<BeamImage> beams =
       see_through ? std::optional<BeamImage>(std::in_place, scan) : std::nullopt;
   for (const RegisteredScan* sweep : scans) {
@@ -401,7 +419,8 @@ FusionResult fuse(std::span<const RegisteredScan* const> scans, const CameraFram
         a.depth.add(ix, iy, range);
         if (maskContains(a.det->box, a.det->mask, cam.width, ix, iy)) {
           a.gathered.push_back(W_p);
-          if (see_through) a.thin.push_back(front ? 1 + beams->thin(i, thin_margin) : 0);
+          if (see_through)
+            a.thin.push_back(front ? 1 + beams->thin(i, thin_margin, thin_width) : 0);
         } else if (support && nearBox(a.det->box, margin, cam.width, ix, iy)) {
           a.outside.push_back(W_p);
         }

@@ -47,8 +47,9 @@ struct FusionConfig {
   double min_mask_share = 0.4;
   int support_margin_px = 8;
   // A cluster is not a candidate when it is see-through: more than this share of its returns
-  // from the frame's own sweep are thin — the LiDAR's rays on the same beam one column either
-  // side both went on over see_through_margin_m farther (or returned nothing). A wire-mesh
+  // from the frame's own sweep are thin — the LiDAR's rays on the same beam either side of the
+  // return (or of its run, up to see_through_width_m wide) both went on over
+  // see_through_margin_m farther (or returned nothing). A wire-mesh
   // fence, a grating or a chain-link panel in front of the object: the camera sees the object
   // through it (the wires are thinner than a pixel) and the mask covers the wires too, the
   // LiDAR hits a wire now and then and what lies behind with the rays between. The wires are
@@ -57,6 +58,9 @@ struct FusionConfig {
   // solid surface has no parallax to leak through. 0 = no test.
   double see_through_share = 0.5;
   double see_through_margin_m = 0.3;
+  // Close by, a wire spans several columns: a run of returns up to this wide still counts as
+  // thin when the LiDAR saw past it on both sides (8 mm wires; a chair leg or a pole is wider).
+  double see_through_width_m = 0.02;
   int see_through_min_points = 5;   // fewer own returns in the frame's sweep: no evidence, kept
   int depth_cell_px = 4;            // cell of the occlusion depth grid kept with a measurement
   double depth_margin = 0.5;        // depth grid: box grown by this share of its size per side
@@ -97,6 +101,9 @@ struct FusionConfig {
     v.field("see_through_margin_m", see_through_margin_m,
             "how much farther both neighbouring returns must lie for a return to be thin",
             cfg::Range{0, 10}, "m");
+    v.field("see_through_width_m", see_through_width_m,
+            "widest run of returns along a beam that still counts as thin (a wire close by)",
+            cfg::Range{0, 1}, "m");
     v.field("see_through_min_points", see_through_min_points,
             "fewest returns of a cluster in the frame's own sweep for the see-through test",
             cfg::Range{1, 1e6}, "points");

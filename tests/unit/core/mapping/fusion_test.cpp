@@ -380,12 +380,11 @@ std::vector<Hit> fenceAndBoard(const Vec3& s, double x_fence, double x_board, in
 // gathered and the wires are all that is left under the mask: the nearest cluster, a plane
 // filling the mask that passes the mask-share test. What gives them away is the returns the
 // rays bring back from behind them, in range or not.
-TEST(Fusion, TakesTheObjectBehindAWireMeshFenceNeverTheFence) {
+void expectTheObjectBehindTheFence(double x_fence) {
   Rig rig;
   ASSERT_EQ(rig.config.max_range_m, 8.0);
   const PoseHistory poses = synth::staticPoses(Pose3::Identity(), 0, 2 * kNsPerSec);
   const TimeNs t = kT0;
-  const double x_fence = 1.5;
   // The board at x_board behind the fence, fused with `config`; `board` gets its returns.
   const auto fuseBehindFence = [&](double x_board, const FusionConfig& config,
                                    std::vector<Vec3f>& board) {
@@ -417,6 +416,33 @@ TEST(Fusion, TakesTheObjectBehindAWireMeshFenceNeverTheFence) {
   ASSERT_EQ(r0.measurements.size(), 1u);
   ASSERT_FALSE(r0.measurements[0].W_points.empty());
   for (const Vec3f& p : r0.measurements[0].W_points) EXPECT_NEAR(p.x(), x_fence, 1e-3);
+}
+
+// Close by (0.6 m), a wire spans two or three columns and is still thin.
+TEST(Fusion, TakesTheObjectBehindAWireMeshFenceNeverTheFence) {
+  for (const double x_fence : {1.5, 0.6}) {
+    SCOPED_TRACE("fence at x = " + std::to_string(x_fence));
+    expectTheObjectBehindTheFence(x_fence);
+  }
+}
+
+// A fence close by, where the wires span more than one column: a one-column test (width 0)
+// takes it for the object.
+TEST(Fusion, AWireCloseBySpansSeveralColumnsAndIsStillThin) {
+  Rig rig;
+  const PoseHistory poses = synth::staticPoses(Pose3::Identity(), 0, 2 * kNsPerSec);
+  const double x_fence = 0.6;
+  int rows = 0;
+  std::vector<Vec3f> board;
+  const auto hits = fenceAndBoard(rig.T_B_S.translation(), x_fence, 9.0, rows, board);
+  const RegisteredScan scan = registerScan(imageScan(rows, hits, rig.T_B_S), poses, rig.T_B_S);
+  DetectionFrame dets{kT0, {synth::boxDetection(board, rig.T_B_C, rig.cam, "robot_arm")}};
+  FusionConfig one_column = rig.config;
+  one_column.see_through_width_m = 0.0;
+  const FusionResult r = fuse(scan, frameAt(kT0, rig), dets, poses, one_column);
+  ASSERT_EQ(r.measurements.size(), 1u);
+  ASSERT_FALSE(r.measurements[0].W_points.empty());
+  for (const Vec3f& p : r.measurements[0].W_points) EXPECT_NEAR(p.x(), x_fence, 1e-3);
 }
 
 // A solid object close by, in front of a wall: the LiDAR, 0.15 m above the camera, sees the
