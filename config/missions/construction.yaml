@@ -25,10 +25,3 @@ sim:
   scene: construction
   camera:
     model: {width_px: 960, height_px: 440}
-mapping:
-  occupancy:
-    # Every ray, not one per end cell: the pockets here are barely wider than Spot, and the
-    # free slivers next to surfaces that only the dropped rays cross decide whether a path or a
-    # turn fits (one per cell: VP 33/40 and 5 recoveries; every ray: 36/40 and 1). The site is
-    # small, so the mapping task's extra time does not matter (4x real time either way).
-    discretize: false

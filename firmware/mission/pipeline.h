@@ -25,10 +25,9 @@
 namespace vantage {
 
 struct MappingSettings {
-  // One ray per end cell and sweep (OccupancyConfig::discretize): walking the rays is most of
-  // the mapping task's time, and a 128-beam sweep ends several rays in most surface cells
-  // (office: 81 % of the rays merged, mapping 24 → 18 ms per sweep). Tight sites turn it off.
-  mapping::OccupancyConfig occupancy{.discretize = true};
+  // Every ray of every sweep unless a mission asks for one per end cell
+  // (occupancy.discretize: the office and the lobby, where it was measured to help).
+  mapping::OccupancyConfig occupancy;
   mapping::DenseCloudConfig dense;
   mapping::FusionConfig fusion;
   mapping::ObjectModelConfig objects;
