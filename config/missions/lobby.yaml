@@ -30,9 +30,3 @@ sim:
   scene: lobby
   camera:
     model: {width_px: 960, height_px: 440}
-mapping:
-  occupancy:
-    # One ray per end cell and sweep, as in the office (see office.yaml). Measured here: the
-    # mission completes in 408.8 s (VP 73/79, 5 recoveries, 11 of 11 chairs, no false
-    # positive), against 642.3 s (VP 70/79, 12 recoveries) with every ray on the build before.
-    discretize: true

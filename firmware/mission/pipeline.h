@@ -26,7 +26,7 @@ namespace vantage {
 
 struct MappingSettings {
   // Every ray of every sweep unless a mission asks for one per end cell
-  // (occupancy.discretize: the office and the lobby, where it was measured to help).
+  // (occupancy.discretize: the office, for its real-time factor; see office.yaml).
   mapping::OccupancyConfig occupancy;
   mapping::DenseCloudConfig dense;
   mapping::FusionConfig fusion;
