@@ -93,6 +93,7 @@ struct Mission::Impl {
   TimeNs sim_prev_t = -1;
   std::vector<std::vector<std::uint8_t>> packet_buf;
   std::uint64_t map_version_seen = 0;
+  std::uint64_t offered_map_version = 0;  // newest snapshot handed to the platform (rt/vantage/map)
   std::size_t known_observable_count = 0;
   VpStatus vp_state;
 
@@ -584,6 +585,10 @@ void Mission::Impl::taskStatus(sched::TickContext& c, sched::Scheduler& s) {
   std::vector<std::string> commands;
   if (io) {
     io->publish(pr, st.get());
+    if (snap && snap->occupancy && snap->version != offered_map_version) {
+      io->offerMap(snap->occupancy, snap->stamp);
+      offered_map_version = snap->version;
+    }
     commands = io->takeCommands();
   }
 

@@ -6,6 +6,7 @@
 #include <memory>
 #include <string>
 
+#include "core/mapping/occupancy_map.h"
 #include "core/sensors/odometry.h"
 #include "firmware/mission/events.h"
 #include "firmware/mission/mission_state.h"
@@ -32,8 +33,11 @@ class PlatformIo {
   virtual void stop() = 0;
   // The safety task's command, 100 Hz (limits applied before it leaves).
   virtual void sendCommand(const VelocityCommand& cmd) = 0;
-  // The status task's report, 10 Hz (rt/vantage/status, path, rate-limited map).
+  // The status task's report, 10 Hz (rt/vantage/status, path).
   virtual void publish(const Progress& progress, const SafetyStatus* safety) = 0;
+  // The newest map snapshot (shared, immutable), handed over by the status task: its occupied
+  // cells leave as rt/vantage/map at dds.map_rate_hz, converted off the task's thread.
+  virtual void offerMap(std::shared_ptr<const mapping::OccupancyMap> map, TimeNs stamp) = 0;
   // Operator commands received since the last call ("abort", "pause", ...).
   virtual std::vector<std::string> takeCommands() = 0;
   // One line on what it is connected to, for the log.

@@ -7,6 +7,8 @@
 //   operator      DDS rt/vantage/command                                   → takeCommands()
 //   cmd_vel       sendCommand()  → DDS rt/cmd_vel (geometry_msgs/Twist)
 //   status        publish()      → DDS rt/vantage/status, rt/vantage/path
+//   map           offerMap()     → DDS rt/vantage/map (sensor_msgs/PointCloud2 of the occupied
+//                                  cell centres, dds.map_rate_hz, from the map thread)
 //
 // Clocks. Everything pushed into the channels is stamped in scheduler time,
 // t = CLOCK_MONOTONIC − epoch_monotonic_ns (the epoch start() is given).
@@ -36,6 +38,7 @@
 #include <atomic>
 #include <cerrno>
 #include <chrono>
+#include <condition_variable>
 #include <cstring>
 #include <deque>
 #include <filesystem>
@@ -46,6 +49,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <thread>
+#include <unordered_set>
 
 #include "drivers/camera/opencv_source.h"
 #include "drivers/ouster/metadata.h"
@@ -307,6 +311,7 @@ class RealtimeIo final : public PlatformIo {
     }
     if (channels_.packets) lidar_thread_ = std::thread([this] { lidarLoop(); });
     if (opencv_ && channels_.frames) camera_thread_ = std::thread([this] { cameraLoop(); });
+    map_thread_ = std::thread([this] { mapLoop(); });
   }
 
   void stop() override {
@@ -316,8 +321,11 @@ class RealtimeIo final : public PlatformIo {
       stopped_ = true;
       running_.store(false);
     }
+    { std::lock_guard<std::mutex> lk(map_mutex_); }  // the map thread is waiting or sees it
+    map_cv_.notify_all();
     if (lidar_thread_.joinable()) lidar_thread_.join();
     if (camera_thread_.joinable()) camera_thread_.join();
+    if (map_thread_.joinable()) map_thread_.join();
     std::lock_guard<std::mutex> lk(node_mutex_);
     if (node_ && started_) {
       // Leave the base with a zero command rather than the last one.
@@ -363,6 +371,16 @@ class RealtimeIo final : public PlatformIo {
         path.W_poses.push_back(poseFromXyzRpy(q.x(), q.y(), 0, 0, 0, 0));
       node_->publishPath(path);
     }
+  }
+
+  void offerMap(std::shared_ptr<const mapping::OccupancyMap> map, TimeNs stamp) override {
+    if (!map) return;
+    {
+      std::lock_guard<std::mutex> lk(map_mutex_);
+      offered_map_ = std::move(map);
+      offered_stamp_ = stamp;
+    }
+    map_cv_.notify_one();
   }
 
   std::vector<std::string> takeCommands() override {
@@ -413,6 +431,67 @@ class RealtimeIo final : public PlatformIo {
     }
   }
 
+  // rt/vantage/map: at most every 1 / dds.map_rate_hz, the newest offered snapshot's occupied
+  // cells. The set is kept from the snapshots' change journal (a full pass over the known cells
+  // only at first and when the journal no longer reaches back), so a large map costs the
+  // changes, not the map, per message.
+  void mapLoop() {
+    const auto period = std::chrono::nanoseconds(
+        static_cast<std::int64_t>(1e9 / std::max(1e-3, cfg_.dds.map_rate_hz)));
+    std::unordered_set<mapping::CellKey, mapping::CellKeyHash> occupied;
+    std::uint64_t version = 0;
+    bool have = false;
+    std::vector<mapping::CellChange> changes;
+    auto next = std::chrono::steady_clock::now();
+    while (running_.load()) {
+      std::shared_ptr<const mapping::OccupancyMap> map;
+      TimeNs stamp = 0;
+      {
+        std::unique_lock<std::mutex> lk(map_mutex_);
+        map_cv_.wait_until(lk, next, [this] { return !running_.load(); });
+        if (!running_.load()) return;
+        if (std::chrono::steady_clock::now() < next) continue;
+        map = std::move(offered_map_);
+        offered_map_.reset();
+        stamp = offered_stamp_;
+      }
+      if (!map) {
+        // Nothing new offered: wait for the next offer.
+        std::unique_lock<std::mutex> lk(map_mutex_);
+        map_cv_.wait(lk, [this] { return !running_.load() || offered_map_ != nullptr; });
+        continue;
+      }
+      if (have && map->version() == version) continue;
+      changes.clear();
+      if (!have || !map->changesSince(version, changes)) {
+        occupied.clear();
+        map->forEachKnown([&](const mapping::CellKey& k, mapping::Occupancy s) {
+          if (s == mapping::Occupancy::Occupied) occupied.insert(k);
+        });
+      } else {
+        for (const mapping::CellChange& c : changes) {
+          if (c.after == mapping::Occupancy::Occupied)
+            occupied.insert(c.key);
+          else
+            occupied.erase(c.key);
+        }
+      }
+      version = map->version();
+      have = true;
+      dds::StampedCloud cloud;
+      cloud.stamp = time().toWire(stamp);
+      cloud.points.reserve(occupied.size());
+      for (const mapping::CellKey& k : occupied)
+        cloud.points.push_back(map->centerOf(k).cast<float>());
+      {
+        std::lock_guard<std::mutex> lk(node_mutex_);
+        if (!node_ || stopped_) return;
+        node_->publishCloud(cloud);
+      }
+      next = std::chrono::steady_clock::now() + period;
+    }
+  }
+
   void cameraLoop() {
     while (running_.load()) {
       auto in = std::make_shared<FrameIn>();
@@ -460,6 +539,12 @@ class RealtimeIo final : public PlatformIo {
   std::mutex camera_mutex_;  // DDS image callbacks
   camera::FrameSourceCounters camera_counters_;
   std::atomic<std::uint64_t> frames_{0};
+
+  std::mutex map_mutex_;  // the offered snapshot
+  std::condition_variable map_cv_;
+  std::shared_ptr<const mapping::OccupancyMap> offered_map_;
+  TimeNs offered_stamp_ = 0;
+  std::thread map_thread_;
 
   mutable std::mutex node_mutex_;
   std::unique_ptr<dds::Node> node_;

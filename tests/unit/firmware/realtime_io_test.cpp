@@ -7,6 +7,8 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -14,6 +16,7 @@
 #include <mutex>
 #include <thread>
 
+#include "core/mapping/occupancy_map.h"
 #include "drivers/ouster/metadata.h"
 #include "drivers/ouster/packet.h"
 #include "drivers/ouster/scan_assembler.h"
@@ -297,6 +300,78 @@ TEST_F(RealtimeIoTest, OperatorAbortIsTakenAndStatusIsPublished) {
   EXPECT_EQ(statuses.front().saesm_state, "executing");
   EXPECT_DOUBLE_EQ(statuses.front().map_completeness, 0.25);
   EXPECT_EQ(statuses.front().recoveries, 2u);
+}
+
+// The occupied cell centres of `map`, sorted (the order on the wire is unspecified).
+std::vector<std::array<float, 3>> occupiedCentres(const mapping::OccupancyMap& map) {
+  std::vector<std::array<float, 3>> out;
+  map.forEachKnown([&](const mapping::CellKey& k, mapping::Occupancy s) {
+    if (s != mapping::Occupancy::Occupied) return;
+    const Vec3f c = map.centerOf(k).cast<float>();
+    out.push_back({c.x(), c.y(), c.z()});
+  });
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// rt/vantage/map carries the occupied cells of the newest snapshot offered, rate-limited; a
+// later snapshot's message follows its changes (a wall that appeared, a cell cleared).
+TEST_F(RealtimeIoTest, TheMapLeavesAsTheOccupiedCellCentres) {
+  VantageConfig cfg = config(208);
+  cfg.dds.map_rate_hz = 10.0;
+  auto io = makeRealtimeIo(cfg, events_);
+  io->start(channels(), monotonicNs());
+  dds::Node viewer(peer(cfg));
+  std::mutex m;
+  std::vector<std::array<float, 3>> received;
+  std::size_t messages = 0;
+  viewer.onCloud(
+      [&](const dds::StampedCloud& c) {
+        std::vector<std::array<float, 3>> pts;
+        for (const Vec3f& p : c.points) pts.push_back({p.x(), p.y(), p.z()});
+        std::sort(pts.begin(), pts.end());
+        std::lock_guard<std::mutex> lk(m);
+        received = std::move(pts);
+        ++messages;
+      },
+      dds::topics::kMap);
+  mapping::OccupancyConfig oc;
+  oc.max_range_m = 8.0;
+  mapping::OccupancyMap map(oc);
+  std::vector<Vec3f> origins, points;
+  for (int i = 0; i < 20; ++i) {  // a wall 2 m ahead, 2 m wide
+    origins.emplace_back(0.05f, 0.05f, 0.55f);
+    points.emplace_back(2.05f, -0.95f + 0.1f * static_cast<float>(i), 0.55f);
+  }
+  for (int k = 0; k < 3; ++k) map.insertScan(origins, points);
+  const auto first = occupiedCentres(map);
+  ASSERT_EQ(first.size(), 20u);
+  ASSERT_TRUE(waitFor([&] {
+    io->offerMap(map.snapshot(), 1 * kNsPerSec);
+    std::lock_guard<std::mutex> lk(m);
+    return received == first;
+  }));
+  // A second wall appears; rays through the first one's middle clear part of it.
+  origins.clear();
+  points.clear();
+  for (int i = 0; i < 20; ++i) {
+    origins.emplace_back(0.05f, 0.05f, 0.55f);
+    points.emplace_back(-2.95f, -0.95f + 0.1f * static_cast<float>(i), 0.55f);
+  }
+  for (int i = 8; i < 12; ++i) {
+    origins.emplace_back(0.05f, 0.05f, 0.55f);
+    points.emplace_back(4.05f, 2.0f * (-0.95f + 0.1f * static_cast<float>(i)), 0.55f);
+  }
+  for (int k = 0; k < 10; ++k) map.insertScan(origins, points);
+  const auto second = occupiedCentres(map);
+  ASSERT_FALSE(std::includes(second.begin(), second.end(), first.begin(), first.end()));
+  ASSERT_GT(second.size(), first.size());
+  ASSERT_TRUE(waitFor([&] {
+    io->offerMap(map.snapshot(), 2 * kNsPerSec);
+    std::lock_guard<std::mutex> lk(m);
+    return received == second;
+  }));
+  io->stop();
 }
 
 TEST_F(RealtimeIoTest, MissingMetadataFileIsNamed) {
