@@ -13,13 +13,19 @@ add_library(vantage_ros_msgs STATIC dds/ros_types_lib.c)
 target_link_libraries(vantage_ros_msgs PRIVATE vantage_ros_idl PUBLIC CycloneDDS::ddsc)
 target_include_directories(vantage_ros_msgs PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
 
-vantage_sources(firmware_srcs ${CMAKE_CURRENT_SOURCE_DIR} "/config/" "/main\\.cpp$" "/dds/ros_types_lib\\.c$")
+# The DDS node (ROS 2 names and types) on its own, so that vantage-sim's HIL bridge speaks it too.
+add_library(vantage_dds STATIC dds/dds_node.cpp)
+target_include_directories(vantage_dds PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(vantage_dds PUBLIC vantage_core vantage_ros_msgs PRIVATE opencv_imgcodecs)
+vantage_warnings(vantage_dds)
+
+vantage_sources(firmware_srcs ${CMAKE_CURRENT_SOURCE_DIR} "/config/" "/main\\.cpp$" "/dds/")
 add_library(vantage_firmware STATIC ${firmware_srcs})
 target_compile_definitions(vantage_firmware PUBLIC
   VANTAGE_VERSION="${PROJECT_VERSION}" VANTAGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(vantage_firmware PUBLIC vantage_config vantage_core vantage_scheduler
                       vantage_drivers CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json
-                      PkgConfig::SYSTEMD vantage_ros_msgs opencv_imgcodecs)
+                      PkgConfig::SYSTEMD vantage_dds opencv_imgcodecs)
 if(TARGET vantage_sim)
   target_link_libraries(vantage_firmware PUBLIC vantage_sim)
 endif()

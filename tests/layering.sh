@@ -21,6 +21,6 @@ check() {  # area, allowed-prefix regex
 check core '^core/'
 check scheduler '^scheduler/'
 check drivers '^(core|scheduler|drivers)/'
-check tools/sim '^(core|scheduler|drivers|tools/sim|firmware/config)/'
+check tools/sim '^(core|scheduler|drivers|tools/sim|firmware/config|firmware/dds)/'
 [ $status -eq 0 ] && echo "layering: ok"
 exit $status

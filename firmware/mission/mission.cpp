@@ -519,8 +519,10 @@ void Mission::Impl::taskStatus(sched::TickContext& c, sched::Scheduler& s) {
   auto snap = map.read();
   auto vps = vp.read();
   auto known = known_observable.read();
-  if (simst) {
-    const Vec3 p = simst->T_W_B.translation();
+  // The path driven: the simulator's ground truth, or on a realtime platform the odometry.
+  const bool realtime_platform = cfg.mission.platform != "sim";
+  if (simst || (realtime_platform && o)) {
+    const Vec3 p = simst ? simst->T_W_B.translation() : o->T_W_B.translation();
     if (have_prev_pose) path_length_m += (p - prev_pose).head<2>().norm();
     prev_pose = p;
     have_prev_pose = true;

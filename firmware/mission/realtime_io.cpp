@@ -403,7 +403,8 @@ class RealtimeIo final : public PlatformIo {
                     ": in rt/" + dds::topics::kOdom + ", rt/" + dds::topics::kCommand;
     s += camera_dds_ ? std::string(", rt/") + dds::topics::kImage : "; camera " + hw.camera_source;
     s += std::string("; out rt/") + dds::topics::kCmdVel + ", rt/" + dds::topics::kStatus +
-         ", rt/" + dds::topics::kPath + "; detections: none (no rt/" + dds::topics::kDetections +
+         ", rt/" + dds::topics::kPath + ", rt/" + dds::topics::kMap + "; detections: none (no rt/" +
+         dds::topics::kDetections +
          " subscription in the DDS node; frames carry empty detection sets)";
     return s;
   }

@@ -21,3 +21,14 @@ add_test(NAME mission_signals
                  --config ${PROJECT_SOURCE_DIR}/config/missions/construction.yaml
                  --work ${CMAKE_BINARY_DIR}/mission_signals)
 set_tests_properties(mission_signals PROPERTIES TIMEOUT 900 LABELS mission COST 5000)
+
+# Hardware in the loop on one machine: vantage-sim hil (Ouster UDP, odometry and camera over
+# DDS) against vantage with platform hil on the realtime clock, cmd_vel back over DDS.
+add_test(NAME mission_hil
+         COMMAND python3 ${CMAKE_CURRENT_LIST_DIR}/hil_test.py --vantage $<TARGET_FILE:vantage>
+                 --sim $<TARGET_FILE:vantage-sim>
+                 --config ${PROJECT_SOURCE_DIR}/config/missions/construction.yaml
+                 --dds-config ${PROJECT_SOURCE_DIR}/config/dds/loopback.xml
+                 --work ${CMAKE_BINARY_DIR}/mission_hil)
+# Real time: run alone, so that a lockstep mission on the other core does not starve it.
+set_tests_properties(mission_hil PROPERTIES TIMEOUT 300 LABELS mission COST 3000 RUN_SERIAL TRUE)

@@ -9,7 +9,7 @@ target_include_directories(vantage_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(vantage_sim PRIVATE
   VANTAGE_SIM_SCENE_DIR="${PROJECT_SOURCE_DIR}/config/scenes"
   VANTAGE_SIM_ROBOT_DIR="${PROJECT_SOURCE_DIR}/config/robots")
-target_link_libraries(vantage_sim PUBLIC vantage_core vantage_drivers vantage_config embree
+target_link_libraries(vantage_sim PUBLIC vantage_core vantage_drivers vantage_config vantage_dds embree
                       assimp::assimp ${OpenCV_LIBS} PkgConfig::CCD PkgConfig::LIBXML2
                       Threads::Threads)
 vantage_warnings(vantage_sim)

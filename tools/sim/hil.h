@@ -11,8 +11,8 @@
 
 namespace vantage::sim {
 
-// What the robot side exchanges besides LiDAR packets. The DDS implementation (rt/odom,
-// rt/spot_cam/image/compressed, rt/detections in; rt/cmd_vel out) comes with the [dds] issue.
+// What the robot side exchanges besides LiDAR packets. DdsBridge (tools/sim/dds_bridge.h) is
+// the DDS implementation: rt/odom and rt/spot_cam/image/compressed out, rt/cmd_vel in.
 class HilBridge {
  public:
   virtual ~HilBridge() = default;

@@ -9,8 +9,10 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 
+#include "tools/sim/dds_bridge.h"
 #include "tools/sim/hil.h"
 #include "tools/sim/render.h"
 #include "tools/sim/scene.h"
@@ -99,6 +101,19 @@ int main(int argc, char** argv) {
   hil->add_option("--dest", dest, "LiDAR packet destination (IPv4)");
   hil->add_option("--port", port, "LiDAR UDP port");
   hil->add_option("--duration", duration_s, "seconds to run (0 = until Ctrl-C)");
+  std::string bridge_kind = "dds", metadata_out;
+  DdsBridgeOptions bridge_opt;
+  hil->add_option("--bridge", bridge_kind,
+                  "dds: odometry, camera and cmd_vel over DDS (ROS 2 names); lidar: LiDAR only, "
+                  "the base holds still")
+      ->check(CLI::IsMember({"dds", "lidar"}));
+  hil->add_option("--domain", bridge_opt.dds.domain_id, "DDS domain (ROS_DOMAIN_ID)");
+  hil->add_option("--dds-config", bridge_opt.dds.config_file,
+                  "Cyclone DDS XML, e.g. config/dds/loopback.xml ('' = environment)");
+  hil->add_flag("!--no-camera", bridge_opt.camera, "send no camera frames");
+  hil->add_option("--metadata-out", metadata_out,
+                  "write the simulated sensor's metadata JSON here first (what vantage's "
+                  "hardware.ouster_metadata names)");
 
   CLI11_PARSE(app, argc, argv);
   try {
@@ -197,14 +212,36 @@ int main(int argc, char** argv) {
       opt.dest_host = dest;
       opt.lidar_port = port;
       opt.duration_s = duration_s;
-      LidarOnlyBridge bridge;  // camera, odometry and cmd_vel over DDS come with the [dds] issue
-      std::printf("hil: OS-1-128 %dx%d packets to %s:%d\n", cfg.lidar.columns, cfg.lidar.rate_hz,
-                  dest.c_str(), port);
-      const HilStats st = runHil(sim, opt, bridge, g_stop);
-      std::printf("hil: %.1f s, %llu packets sent, %llu send errors, %llu late ticks\n",
-                  st.sim_seconds, static_cast<unsigned long long>(st.packets_sent),
-                  static_cast<unsigned long long>(st.send_errors),
-                  static_cast<unsigned long long>(st.late_ticks));
+      if (!metadata_out.empty()) {
+        // Written whole under a temporary name, then renamed: a reader never sees half of it.
+        const std::string tmp = metadata_out + ".tmp";
+        std::ofstream(tmp) << sim.lidarMetadataJson();
+        std::filesystem::rename(tmp, metadata_out);
+        std::printf("hil: sensor metadata in %s\n", metadata_out.c_str());
+      }
+      std::unique_ptr<HilBridge> bridge;
+      if (bridge_kind == "dds") {
+        bridge = std::make_unique<DdsBridge>(bridge_opt, sim.time());
+      } else {
+        bridge = std::make_unique<LidarOnlyBridge>();
+      }
+      std::printf("hil: OS-1-128 %dx%d packets to %s:%d, %s\n", cfg.lidar.columns,
+                  cfg.lidar.rate_hz, dest.c_str(), port,
+                  bridge_kind == "dds" ? ("odometry, camera and cmd_vel on DDS domain " +
+                                          std::to_string(bridge_opt.dds.domain_id))
+                                             .c_str()
+                                       : "the base holds still");
+      std::fflush(stdout);
+      const HilStats st = runHil(sim, opt, *bridge, g_stop);
+      const auto* dds_bridge = dynamic_cast<const DdsBridge*>(bridge.get());
+      std::printf(
+          "hil: %.1f s, %llu packets sent, %llu send errors, %llu late ticks, %llu camera "
+          "frames, %llu velocity commands received\n",
+          st.sim_seconds, static_cast<unsigned long long>(st.packets_sent),
+          static_cast<unsigned long long>(st.send_errors),
+          static_cast<unsigned long long>(st.late_ticks),
+          static_cast<unsigned long long>(st.camera_frames),
+          static_cast<unsigned long long>(dds_bridge ? dds_bridge->commandsReceived() : 0));
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "vantage-sim: %s\n", e.what());
