@@ -16,7 +16,8 @@ target_include_directories(vantage_ros_msgs PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
 # The DDS node (ROS 2 names and types) on its own, so that vantage-sim's HIL bridge speaks it too.
 add_library(vantage_dds STATIC dds/dds_node.cpp)
 target_include_directories(vantage_dds PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(vantage_dds PUBLIC vantage_core vantage_ros_msgs PRIVATE opencv_imgcodecs)
+target_link_libraries(vantage_dds PUBLIC vantage_core vantage_drivers vantage_ros_msgs
+                      PRIVATE opencv_imgcodecs)
 vantage_warnings(vantage_dds)
 
 vantage_sources(firmware_srcs ${CMAKE_CURRENT_SOURCE_DIR} "/config/" "/main\\.cpp$" "/dds/")

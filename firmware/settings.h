@@ -22,6 +22,10 @@ struct MissionSettings {
   std::string name = "mission";
   std::string platform = "sim";  // sim (lockstep, in-process simulator) | hil | robot
   double max_mission_time_s = 1800;
+  // The planner's "no active region remains" ends the mission only once the map holds this many
+  // scans: a robot whose first scans come late (no pose yet, a loaded computer) has a map with
+  // no frontier at all, which is not a finished one.
+  int min_scans_to_complete = 20;
 
   template <class V>
   void visit(V& v) {
@@ -30,6 +34,8 @@ struct MissionSettings {
             cfg::Choices{"sim", "hil", "robot"});
     v.field("max_mission_time_s", max_mission_time_s, "the mission fails after this long",
             cfg::Range{1, 86400}, "s");
+    v.field("min_scans_to_complete", min_scans_to_complete,
+            "scans the map must hold before exploration can be complete", cfg::Range{0, 1e6}, "");
   }
 };
 
@@ -163,6 +169,11 @@ struct HardwareSettings {
   int ouster_lidar_port = 7502;
   int ouster_imu_port = 7503;
   std::string camera_source = "dds";  // dds | a video file, image sequence or stream URL
+  // dds: instance detections on rt/detections (vantage_msgs/Detections, e.g. from a YOLOv8-seg
+  // node), each paired with the camera frame of the same stamp; a frame whose detections have
+  // not come within detections_wait_s goes on without any. none: frames carry no detections.
+  std::string detections = "dds";
+  double detections_wait_s = 0.5;
 
   template <class V>
   void visit(V& v) {
@@ -171,6 +182,9 @@ struct HardwareSettings {
     v.field("ouster_lidar_port", ouster_lidar_port, "lidar UDP port", cfg::Range{1, 65535}, "");
     v.field("ouster_imu_port", ouster_imu_port, "IMU UDP port", cfg::Range{1, 65535}, "");
     v.field("camera_source", camera_source, "dds or an OpenCV VideoCapture source");
+    v.field("detections", detections, "dds (rt/detections, paired by stamp) or none");
+    v.field("detections_wait_s", detections_wait_s,
+            "longest a camera frame waits for its detections", cfg::Range{0, 10}, "s");
   }
 };
 

@@ -3,6 +3,7 @@
 #include <dds/dds.h>
 
 #include <atomic>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -11,6 +12,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <stdexcept>
 
+#include "drivers/detections/rle.h"
 #include "ros_types.h"
 
 namespace vantage::dds {
@@ -440,6 +442,80 @@ void Node::onImage(std::function<void(const CameraFrame&)> fn, const char* topic
                      f.model.height = f.bgr.rows;
                      fn(f);
                    });
+}
+
+bool Node::publishDetections(const DetectionFrame& frame, int image_width, int image_height,
+                             const char* topic) {
+  const auto w = impl_->writer(topic, &vantage_msgs_msg_dds__Detections__desc, Qos::Reliable, 4);
+  std::vector<vantage_msgs_msg_dds__Detection_> dets(frame.detections.size());
+  std::vector<detections::RleMask> runs(frame.detections.size());
+  for (std::size_t i = 0; i < frame.detections.size(); ++i) {
+    const Detection& d = frame.detections[i];
+    runs[i] = detections::encodeMask(d.mask);
+    vantage_msgs_msg_dds__Detection_& m = dets[i];
+    m.track_id = d.track_id;
+    m.label = cstr(d.label);
+    m.score = d.score;
+    m.x = d.box.x;
+    m.y = d.box.y;
+    m.width = d.box.width;
+    m.height = d.box.height;
+    m.mask_rle._buffer = runs[i].runs.data();
+    m.mask_rle._length = m.mask_rle._maximum = static_cast<std::uint32_t>(runs[i].runs.size());
+  }
+  vantage_msgs_msg_dds__Detections_ m{};
+  m.header = impl_->header(frame.stamp, "spot_cam");
+  m.image_width = static_cast<std::uint32_t>(image_width);
+  m.image_height = static_cast<std::uint32_t>(image_height);
+  m.detections._buffer = dets.data();
+  m.detections._length = m.detections._maximum = static_cast<std::uint32_t>(dets.size());
+  return impl_->write(w, &m);
+}
+
+void Node::onDetections(std::function<void(const DetectionFrame&, int, int)> fn,
+                        const char* topic) {
+  impl_->subscribe(
+      topic, &vantage_msgs_msg_dds__Detections__desc, Qos::Reliable, 4, [this, fn](const void* p) {
+        const auto& m = *static_cast<const vantage_msgs_msg_dds__Detections_*>(p);
+        const long iw = m.image_width, ih = m.image_height;
+        DetectionFrame f;
+        f.stamp = impl_->time.toInternal(fromTime(m.header.stamp));
+        if (iw <= 0 || ih <= 0 || m.detections._length > 4096) {
+          ++impl_->rejected;
+          return;
+        }
+        long long area = 0;
+        for (std::uint32_t i = 0; i < m.detections._length; ++i) {
+          const auto& d = m.detections._buffer[i];
+          const bool box_ok = d.width > 0 && d.height > 0 && d.x >= 0 && d.y >= 0 && d.x < iw &&
+                              d.y + static_cast<long>(d.height) <= ih &&
+                              d.x + static_cast<long>(d.width) <= 2 * iw && d.width <= iw;
+          const bool label_ok = d.label && std::strlen(d.label) <= 256;
+          area += static_cast<long long>(d.width) * d.height;
+          if (!box_ok || !label_ok || !std::isfinite(d.score) || d.score < 0.0f || d.score > 1.0f ||
+              area > 64ll * 1024 * 1024) {
+            ++impl_->rejected;
+            return;
+          }
+          Detection det;
+          det.track_id = d.track_id;
+          det.label = d.label;
+          det.score = d.score;
+          det.box = cv::Rect(d.x, d.y, d.width, d.height);
+          detections::RleMask rle;
+          rle.width = d.width;
+          rle.height = d.height;
+          rle.runs.assign(d.mask_rle._buffer, d.mask_rle._buffer + d.mask_rle._length);
+          try {
+            det.mask = detections::decodeMask(rle);
+          } catch (const std::invalid_argument&) {
+            ++impl_->rejected;
+            return;
+          }
+          f.detections.push_back(std::move(det));
+        }
+        fn(f, static_cast<int>(iw), static_cast<int>(ih));
+      });
 }
 
 }  // namespace vantage::dds

@@ -105,6 +105,10 @@ class Node {
   // JPEG-encodes the frame (sensor_msgs/CompressedImage, format "jpeg").
   bool publishImage(const CameraFrame& frame, int jpeg_quality = 85,
                     const char* topic = topics::kImage);
+  // vantage_msgs/Detections: the detections made on the image stamped frame.stamp, of
+  // image_width × image_height pixels; masks run-length encoded over their boxes.
+  bool publishDetections(const DetectionFrame& frame, int image_width, int image_height,
+                         const char* topic = topics::kDetections);
 
   // Subscriptions: the callback runs on a DDS receive thread; keep it short (push into a
   // channel). Malformed messages are counted in rejected() and not delivered.
@@ -116,6 +120,11 @@ class Node {
   void onCloud(std::function<void(const StampedCloud&)> fn, const char* topic = topics::kCloud);
   // Decodes JPEG/PNG into frame.bgr; the camera model is left at its defaults for the caller.
   void onImage(std::function<void(const CameraFrame&)> fn, const char* topic = topics::kImage);
+  // Delivers (frame, image_width, image_height). A message with a box outside its image, a
+  // score outside [0, 1], runs that do not cover the box, or more than 4096 detections is
+  // counted in rejected() and not delivered.
+  void onDetections(std::function<void(const DetectionFrame&, int, int)> fn,
+                    const char* topic = topics::kDetections);
 
   // Number of matched remote readers of a topic we publish (0 before first publish).
   int matchedReaders(const char* topic) const;

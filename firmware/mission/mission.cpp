@@ -616,7 +616,8 @@ void Mission::Impl::taskStatus(sched::TickContext& c, sched::Scheduler& s) {
   if (simst && simst->collisions > 0) {
     mission_state = "failed";
     failure = "collision: " + simst->last_collision;
-  } else if (st && st->exploration_complete) {
+  } else if (st && st->exploration_complete && snap &&
+             snap->scans >= static_cast<std::uint64_t>(cfg.mission.min_scans_to_complete)) {
     mission_state = "complete";
     complete_time = c.now;
   } else if (c.now > fromSec(cfg.mission.max_mission_time_s)) {

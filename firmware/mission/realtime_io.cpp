@@ -4,6 +4,8 @@
 //   Ouster lidar  UDP (hardware.ouster_bind : hardware.ouster_lidar_port) → channels.packets
 //   odometry      DDS rt/odom (nav_msgs/Odometry)                          → channels.odometry
 //   camera        DDS rt/spot_cam/image/compressed, or an OpenCV source    → channels.frames
+//   detections    DDS rt/detections (vantage_msgs/Detections), paired with the frame of the
+//                 same stamp and scaled to the camera model            → channels.frames
 //   operator      DDS rt/vantage/command                                   → takeCommands()
 //   cmd_vel       sendCommand()  → DDS rt/cmd_vel (geometry_msgs/Twist)
 //   status        publish()      → DDS rt/vantage/status, rt/vantage/path
@@ -50,6 +52,8 @@
 #include <stdexcept>
 #include <thread>
 #include <unordered_set>
+
+#include <opencv2/imgproc.hpp>
 
 #include "drivers/camera/opencv_source.h"
 #include "drivers/ouster/metadata.h"
@@ -249,6 +253,9 @@ class RealtimeIo final : public PlatformIo {
     camera_.model = cfg.sim.camera.model;  // the Eq. 1–2 model the planner uses as well
     camera_.mount = cfg.robot.camera;
     camera_dds_ = hw.camera_source == "dds";
+    if (hw.detections != "dds" && hw.detections != "none")
+      throw std::runtime_error("hardware.detections is '" + hw.detections + "': 'dds' or 'none'");
+    detections_dds_ = hw.detections == "dds";
     if (!camera_dds_) {
       if (hw.camera_source.empty())
         throw std::runtime_error("hardware.camera_source is empty: 'dds' or an OpenCV source");
@@ -306,7 +313,14 @@ class RealtimeIo final : public PlatformIo {
                                  camera_counters_))
             return;
         }
-        pushFrame(std::move(in));
+        frameArrived(std::move(in));
+      });
+    }
+    if (detections_dds_ && channels_.frames) {
+      node_->onDetections([this](const DetectionFrame& d, int image_width, int image_height) {
+        DetectionFrame scaled = scaleDetections(d, image_width, image_height);
+        scaled.stamp = time().toInternal(d.stamp);
+        detectionsArrived(std::move(scaled));
       });
     }
     if (channels_.packets) lidar_thread_ = std::thread([this] { lidarLoop(); });
@@ -402,10 +416,10 @@ class RealtimeIo final : public PlatformIo {
                     (cfg_.dds.config_file.empty() ? "" : " (" + cfg_.dds.config_file + ")") +
                     ": in rt/" + dds::topics::kOdom + ", rt/" + dds::topics::kCommand;
     s += camera_dds_ ? std::string(", rt/") + dds::topics::kImage : "; camera " + hw.camera_source;
+    if (detections_dds_) s += std::string(", rt/") + dds::topics::kDetections;
     s += std::string("; out rt/") + dds::topics::kCmdVel + ", rt/" + dds::topics::kStatus +
-         ", rt/" + dds::topics::kPath + ", rt/" + dds::topics::kMap + "; detections: none (no rt/" +
-         dds::topics::kDetections +
-         " subscription in the DDS node; frames carry empty detection sets)";
+         ", rt/" + dds::topics::kPath + ", rt/" + dds::topics::kMap;
+    if (!detections_dds_) s += "; no detections (hardware.detections: none)";
     return s;
   }
 
@@ -414,9 +428,85 @@ class RealtimeIo final : public PlatformIo {
   TimeNs now() const { return clockNs(CLOCK_MONOTONIC) - epoch_.load(); }
 
   void pushFrame(std::shared_ptr<FrameIn> in) {
-    in->detections.stamp = in->frame.stamp;  // no detector: an empty set for this frame
+    in->detections.stamp = in->frame.stamp;  // its own detections, or an empty set
     ++frames_;
     channels_.frames->push(std::move(in));
+  }
+
+  // Detections made on an image_width × image_height image, in the camera model's pixels.
+  DetectionFrame scaleDetections(const DetectionFrame& d, int image_width, int image_height) const {
+    const int W = camera_.model.width, H = camera_.model.height;
+    if (image_width == W && image_height == H) return d;
+    const double sx = static_cast<double>(W) / image_width;
+    const double sy = static_cast<double>(H) / image_height;
+    DetectionFrame out;
+    out.stamp = d.stamp;
+    for (const Detection& in : d.detections) {
+      Detection o = in;
+      const int x0 = static_cast<int>(std::lround(in.box.x * sx));
+      const int y0 = static_cast<int>(std::lround(in.box.y * sy));
+      const int x1 = static_cast<int>(std::lround((in.box.x + in.box.width) * sx));
+      const int y1 = std::min(H, static_cast<int>(std::lround((in.box.y + in.box.height) * sy)));
+      o.box = cv::Rect(x0 % W, y0, std::max(1, x1 - x0), std::max(1, y1 - y0));
+      cv::resize(in.mask, o.mask, o.box.size(), 0, 0, cv::INTER_NEAREST);
+      out.detections.push_back(std::move(o));
+    }
+    return out;
+  }
+
+  // Pairing by stamp: a frame waits (up to detections_wait_s) for the detections made on it,
+  // detections that come first wait for their frame; frames older than a paired one, or
+  // waiting too long, go on with none.
+  void frameArrived(std::shared_ptr<FrameIn> in) {
+    if (!detections_dds_) {
+      pushFrame(std::move(in));
+      return;
+    }
+    std::vector<std::shared_ptr<FrameIn>> ready;
+    {
+      std::lock_guard<std::mutex> lk(pairing_mutex_);
+      auto it = std::find_if(early_detections_.begin(), early_detections_.end(),
+                             [&](const DetectionFrame& d) { return d.stamp == in->frame.stamp; });
+      if (it != early_detections_.end()) {
+        in->detections = std::move(*it);
+        early_detections_.erase(early_detections_.begin(), it + 1);
+        ready.push_back(std::move(in));
+      } else {
+        waiting_frames_.push_back({std::move(in), now()});
+      }
+      expireWaiting(ready);
+    }
+    for (auto& f : ready) pushFrame(std::move(f));
+  }
+
+  void detectionsArrived(DetectionFrame d) {
+    std::vector<std::shared_ptr<FrameIn>> ready;
+    {
+      std::lock_guard<std::mutex> lk(pairing_mutex_);
+      auto it = std::find_if(waiting_frames_.begin(), waiting_frames_.end(),
+                             [&](const Waiting& w) { return w.in->frame.stamp == d.stamp; });
+      if (it != waiting_frames_.end()) {
+        for (auto o = waiting_frames_.begin(); o != it; ++o) ready.push_back(std::move(o->in));
+        it->in->detections = std::move(d);
+        ready.push_back(std::move(it->in));
+        waiting_frames_.erase(waiting_frames_.begin(), it + 1);
+      } else {
+        early_detections_.push_back(std::move(d));
+        while (early_detections_.size() > 8) early_detections_.pop_front();
+      }
+      expireWaiting(ready);
+    }
+    for (auto& f : ready) pushFrame(std::move(f));
+  }
+
+  void expireWaiting(std::vector<std::shared_ptr<FrameIn>>& ready) {
+    const TimeNs limit =
+        static_cast<TimeNs>(cfg_.hardware.detections_wait_s * static_cast<double>(kNsPerSec));
+    const TimeNs t = now();
+    while (!waiting_frames_.empty() && t - waiting_frames_.front().arrived > limit) {
+      ready.push_back(std::move(waiting_frames_.front().in));
+      waiting_frames_.pop_front();
+    }
   }
 
   void lidarLoop() {
@@ -523,6 +613,14 @@ class RealtimeIo final : public PlatformIo {
   std::size_t format_size_ = 0;
   camera::CameraConfig camera_;
   bool camera_dds_ = true;
+  bool detections_dds_ = true;
+  struct Waiting {
+    std::shared_ptr<FrameIn> in;
+    TimeNs arrived = 0;
+  };
+  std::mutex pairing_mutex_;
+  std::deque<Waiting> waiting_frames_;           // frames waiting for their detections
+  std::deque<DetectionFrame> early_detections_;  // detections waiting for their frame
 
   PlatformChannels channels_;
   std::atomic<TimeNs> epoch_{0};

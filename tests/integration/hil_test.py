@@ -1,10 +1,11 @@
 #!/usr/bin/env python3
 """Hardware in the loop, end to end on one machine: `vantage-sim hil` sends the simulated
-OS-1-128's UDP packets and publishes odometry and the panorama over DDS (ROS 2 names), and
+OS-1-128's UDP packets and publishes odometry, the panorama and its detector's masks over DDS
+(ROS 2 names), and
 `vantage` with platform hil runs its task table on the realtime clock against them — the real
 Ouster decoder on a real socket, the safety task's cmd_vel back over DDS to the simulated
-base. The robot must map and drive: scans and frames arrive, viewpoints are reached, it moves,
-and the occupied cells leave on rt/vantage/map's writer without stalling anything."""
+base. The robot must map and drive: scans, frames and their detections arrive, object models
+are built, viewpoints are reached and it moves."""
 
 import argparse
 import csv
@@ -92,6 +93,11 @@ def main():
         failures.append(f"only {m['scans']} scans in {args.seconds} s")
     if m["frames_fused"] < args.seconds:  # 2 Hz camera
         failures.append(f"only {m['frames_fused']} camera frames fused")
+    if m["measurements"] < 10:  # detections on rt/detections, paired with their frames
+        failures.append(f"only {m['measurements']} object measurements")
+    models = sorted(p.name for p in (out / "objects").glob("*.ply"))
+    if not models:
+        failures.append("no object model")
     if summary["memory"]["occupied_voxels"] < 1000:
         failures.append(f"only {summary['memory']['occupied_voxels']} occupied voxels")
     if summary["path_length_m"] < 1.0:
@@ -113,6 +119,7 @@ def main():
             print("FAIL:", f)
         sys.exit(1)
     print(f"hil: {m['scans']} scans, {m['frames_fused']} frames fused, "
+          f"{m['measurements']} measurements, {len(models)} object models ({', '.join(models)}), "
           f"{summary['path_length_m']:.1f} m driven, {cmds[0]} velocity commands")
 
 

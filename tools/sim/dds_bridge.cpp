@@ -48,6 +48,12 @@ void DdsBridge::publishOdometry(const Odometry& odom) { node_->publishOdometry(o
 
 void DdsBridge::publishCamera(const Simulator::CameraOutput& out) {
   node_->publishImage(out.frame, options_.jpeg_quality);
+  // The simulated detector's instance masks, as a segmentation node would send them.
+  if (options_.detections) {
+    DetectionFrame d = out.detections;
+    d.stamp = out.frame.stamp;
+    node_->publishDetections(d, out.frame.bgr.cols, out.frame.bgr.rows);
+  }
 }
 
 }  // namespace vantage::sim

@@ -1,6 +1,8 @@
 // The HIL bridge over DDS: what vantage's realtime platform I/O expects from a robot, with the
 // same ROS 2 names and types — odometry on rt/odom (nav_msgs/Odometry), the panorama on
-// rt/spot_cam/image/compressed (JPEG), velocity commands from rt/cmd_vel (geometry_msgs/Twist).
+// rt/spot_cam/image/compressed (JPEG) and the simulated detector's masks made on it on
+// rt/detections (vantage_msgs/Detections, same stamp), velocity commands from rt/cmd_vel
+// (geometry_msgs/Twist).
 // Stamps leave as ROS time (CLOCK_REALTIME), as a robot's drivers stamp them. A command older
 // than `command_timeout_s` is dropped and the base stops, as a Spot driver does on a lost link.
 #pragma once
@@ -18,7 +20,8 @@ struct DdsBridgeOptions {
   dds::DdsConfig dds;
   double command_timeout_s = 0.5;
   int jpeg_quality = 85;
-  bool camera = true;  // false: no frames rendered or sent
+  bool camera = true;      // false: no frames rendered or sent
+  bool detections = true;  // the simulated detector's masks on rt/detections
 };
 
 class DdsBridge final : public HilBridge {

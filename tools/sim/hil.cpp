@@ -7,9 +7,12 @@
 
 #include <cerrno>
 #include <cmath>
+#include <condition_variable>
 #include <cstring>
 #include <ctime>
+#include <mutex>
 #include <stdexcept>
+#include <thread>
 
 namespace vantage::sim {
 namespace {
@@ -70,6 +73,30 @@ HilStats runHil(Simulator& sim, const HilOptions& opt, HilBridge& bridge,
   const TimeNs wall0 = monotonicNs();
   TimeNs prev = sim0, next_cam = sim0, next_odom = sim0;
   std::vector<std::vector<std::uint8_t>> packets;
+  // The panorama is rendered (tens of ms) on a thread of its own, so that the LiDAR packets and
+  // odometry keep their rate; a frame due while the previous one is still rendering is skipped.
+  std::mutex cam_mutex;
+  std::condition_variable cam_cv;
+  bool cam_busy = false, cam_quit = false;
+  TimeNs cam_t = 0;
+  std::thread cam_thread;
+  if (bridge.wantsCamera()) {
+    cam_thread = std::thread([&] {
+      for (;;) {
+        TimeNs t = 0;
+        {
+          std::unique_lock<std::mutex> lk(cam_mutex);
+          cam_cv.wait(lk, [&] { return cam_quit || cam_busy; });
+          if (cam_quit) return;
+          t = cam_t;
+        }
+        bridge.publishCamera(sim.camera(t));
+        std::lock_guard<std::mutex> lk(cam_mutex);
+        cam_busy = false;
+        ++stats.camera_frames;
+      }
+    });
+  }
   for (std::int64_t k = 1; !stop.load(); ++k) {
     const TimeNs deadline = wall0 + k * tick;
     if (monotonicNs() > deadline + tick) ++stats.late_ticks;
@@ -90,13 +117,29 @@ HilStats runHil(Simulator& sim, const HilOptions& opt, HilBridge& bridge,
       next_odom += odom_period;
     }
     if (bridge.wantsCamera() && now >= next_cam) {
-      bridge.publishCamera(sim.camera(now));
-      ++stats.camera_frames;
+      {
+        std::lock_guard<std::mutex> lk(cam_mutex);
+        if (cam_busy) {
+          ++stats.camera_frames_skipped;
+        } else {
+          cam_t = now;
+          cam_busy = true;
+        }
+      }
+      cam_cv.notify_one();
       next_cam += cam_period;
     }
     prev = now;
     stats.sim_seconds = toSec(now - sim0);
     if (opt.duration_s > 0 && stats.sim_seconds >= opt.duration_s) break;
+  }
+  if (cam_thread.joinable()) {
+    {
+      std::lock_guard<std::mutex> lk(cam_mutex);
+      cam_quit = true;
+    }
+    cam_cv.notify_one();
+    cam_thread.join();
   }
   return stats;
 }

@@ -12,7 +12,8 @@
 namespace vantage::sim {
 
 // What the robot side exchanges besides LiDAR packets. DdsBridge (tools/sim/dds_bridge.h) is
-// the DDS implementation: rt/odom and rt/spot_cam/image/compressed out, rt/cmd_vel in.
+// the DDS implementation: rt/odom, rt/spot_cam/image/compressed and rt/detections out,
+// rt/cmd_vel in.
 class HilBridge {
  public:
   virtual ~HilBridge() = default;
@@ -43,8 +44,9 @@ struct HilOptions {
 struct HilStats {
   std::uint64_t packets_sent = 0;
   std::uint64_t send_errors = 0;
-  std::uint64_t camera_frames = 0;
-  std::uint64_t late_ticks = 0;  // ticks that started after their deadline
+  std::uint64_t camera_frames = 0;          // rendered and handed to the bridge
+  std::uint64_t camera_frames_skipped = 0;  // due while the previous one was still rendering
+  std::uint64_t late_ticks = 0;             // ticks that started after their deadline
   double sim_seconds = 0;
 };
 

@@ -103,14 +103,16 @@ int main(int argc, char** argv) {
   hil->add_option("--duration", duration_s, "seconds to run (0 = until Ctrl-C)");
   std::string bridge_kind = "dds", metadata_out;
   DdsBridgeOptions bridge_opt;
-  hil->add_option("--bridge", bridge_kind,
-                  "dds: odometry, camera and cmd_vel over DDS (ROS 2 names); lidar: LiDAR only, "
-                  "the base holds still")
+  hil->add_option(
+         "--bridge", bridge_kind,
+         "dds: odometry, camera, detections and cmd_vel over DDS (ROS 2 names); lidar: LiDAR only, "
+         "the base holds still")
       ->check(CLI::IsMember({"dds", "lidar"}));
   hil->add_option("--domain", bridge_opt.dds.domain_id, "DDS domain (ROS_DOMAIN_ID)");
   hil->add_option("--dds-config", bridge_opt.dds.config_file,
                   "Cyclone DDS XML, e.g. config/dds/loopback.xml ('' = environment)");
   hil->add_flag("!--no-camera", bridge_opt.camera, "send no camera frames");
+  hil->add_flag("!--no-detections", bridge_opt.detections, "send no detections");
   hil->add_option("--metadata-out", metadata_out,
                   "write the simulated sensor's metadata JSON here first (what vantage's "
                   "hardware.ouster_metadata names)");
@@ -227,10 +229,11 @@ int main(int argc, char** argv) {
       }
       std::printf("hil: OS-1-128 %dx%d packets to %s:%d, %s\n", cfg.lidar.columns,
                   cfg.lidar.rate_hz, dest.c_str(), port,
-                  bridge_kind == "dds" ? ("odometry, camera and cmd_vel on DDS domain " +
-                                          std::to_string(bridge_opt.dds.domain_id))
-                                             .c_str()
-                                       : "the base holds still");
+                  bridge_kind == "dds"
+                      ? ("odometry, camera, detections and cmd_vel on DDS domain " +
+                         std::to_string(bridge_opt.dds.domain_id))
+                            .c_str()
+                      : "the base holds still");
       std::fflush(stdout);
       const HilStats st = runHil(sim, opt, *bridge, g_stop);
       const auto* dds_bridge = dynamic_cast<const DdsBridge*>(bridge.get());

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <opencv2/imgproc.hpp>
+
 #include <chrono>
 #include <condition_variable>
 #include <mutex>
@@ -163,6 +165,55 @@ TEST_F(DdsLoopback, PointCloudAndImageRoundTrip) {
   EXPECT_EQ(frames.front().bgr.rows, 88);
   const cv::Vec3b px = frames.front().bgr.at<cv::Vec3b>(40, 100);
   EXPECT_NEAR(px[1], 200, 4);  // JPEG is lossy
+}
+
+// A detection with its mask (run-length encoded on the wire) and box across the panorama's
+// seam arrives whole; one whose box leaves its image is rejected, not delivered.
+TEST_F(DdsLoopback, DetectionsRoundTripAndABoxOutsideTheImageIsRejected) {
+  std::mutex m;
+  std::vector<std::pair<DetectionFrame, int>> got;
+  sub_.onDetections([&](const DetectionFrame& f, int w, int h) {
+    std::lock_guard<std::mutex> lk(m);
+    got.push_back({f, w * 10000 + h});
+  });
+  DetectionFrame f;
+  f.stamp = 9;
+  Detection d;
+  d.track_id = 4;
+  d.label = "chair";
+  d.score = 0.75f;
+  d.box = cv::Rect(180, 10, 30, 20);  // wraps past x = 192
+  d.mask = cv::Mat::zeros(20, 30, CV_8U);
+  cv::circle(d.mask, cv::Point(15, 10), 8, cv::Scalar(255), -1);
+  f.detections.push_back(d);
+  ASSERT_TRUE(waitFor([&] {
+    pub_.publishDetections(f, 192, 88);
+    std::lock_guard<std::mutex> lk(m);
+    return !got.empty();
+  }));
+  {
+    std::lock_guard<std::mutex> lk(m);
+    const DetectionFrame& r = got.front().first;
+    EXPECT_EQ(got.front().second, 192 * 10000 + 88);
+    EXPECT_EQ(r.stamp, 9);
+    ASSERT_EQ(r.detections.size(), 1u);
+    const Detection& e = r.detections[0];
+    EXPECT_EQ(e.track_id, 4);
+    EXPECT_EQ(e.label, "chair");
+    EXPECT_FLOAT_EQ(e.score, 0.75f);
+    EXPECT_EQ(e.box, d.box);
+    ASSERT_EQ(e.mask.size(), d.mask.size());
+    EXPECT_EQ(cv::countNonZero(e.mask != d.mask), 0);
+  }
+  const std::uint64_t rejected = sub_.rejected();
+  DetectionFrame bad = f;
+  bad.detections[0].box = cv::Rect(10, 80, 30, 20);  // below the 88-row image
+  ASSERT_TRUE(waitFor([&] {
+    pub_.publishDetections(bad, 192, 88);
+    return sub_.rejected() > rejected;
+  }));
+  std::lock_guard<std::mutex> lk(m);
+  for (const auto& g : got) EXPECT_EQ(g.first.detections[0].box, d.box);
 }
 
 }  // namespace

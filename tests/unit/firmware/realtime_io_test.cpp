@@ -244,6 +244,48 @@ TEST_F(RealtimeIoTest, OdometryAndImagesArriveOverDdsOnTheSchedulerClock) {
   EXPECT_LE(f.frame.stamp, monotonicNs() - epoch);
 }
 
+// A frame goes on with the detections made on it (same stamp), scaled from the detector's image
+// size to the camera model; a frame whose detections never come goes on without any.
+TEST_F(RealtimeIoTest, FramesCarryTheirDetectionsScaledToTheCameraModel) {
+  const VantageConfig cfg = config(209);
+  auto io = makeRealtimeIo(cfg, events_);
+  const TimeNs epoch = monotonicNs();
+  io->start(channels(), epoch);
+  dds::Node pub(peer(cfg));
+  const int W = cfg.sim.camera.model.width, H = cfg.sim.camera.model.height;
+  CameraFrame img;
+  img.bgr = cv::Mat(H / 2, W / 2, CV_8UC3, cv::Scalar(20, 120, 220));  // half the model's size
+  DetectionFrame dets;
+  Detection d;
+  d.track_id = 7;
+  d.label = "chair";
+  d.score = 0.9f;
+  d.box = cv::Rect(W / 8, H / 8, 40, 30);
+  d.mask = cv::Mat(30, 40, CV_8U, cv::Scalar(255));
+  dets.detections.push_back(d);
+  std::vector<std::shared_ptr<const FrameIn>> frames;
+  ASSERT_TRUE(waitFor([&] {
+    img.stamp = realtimeNs();
+    dets.stamp = img.stamp;
+    pub.publishDetections(dets, img.bgr.cols, img.bgr.rows);
+    pub.publishImage(img);
+    frames_.drain(frames);
+    return std::any_of(frames.begin(), frames.end(),
+                       [](const auto& f) { return !f->detections.detections.empty(); });
+  }));
+  const auto it = std::find_if(frames.begin(), frames.end(),
+                               [](const auto& f) { return !f->detections.detections.empty(); });
+  const FrameIn& f = **it;
+  EXPECT_EQ(f.detections.stamp, f.frame.stamp);
+  ASSERT_EQ(f.detections.detections.size(), 1u);
+  const Detection& e = f.detections.detections[0];
+  EXPECT_EQ(e.track_id, 7);
+  EXPECT_EQ(e.label, "chair");
+  EXPECT_EQ(e.box, cv::Rect(2 * d.box.x, 2 * d.box.y, 80, 60));
+  EXPECT_EQ(e.mask.size(), cv::Size(80, 60));
+  EXPECT_EQ(cv::countNonZero(e.mask), 80 * 60);
+}
+
 TEST_F(RealtimeIoTest, CommandsLeaveAsCmdVel) {
   const VantageConfig cfg = config(203);
   auto io = makeRealtimeIo(cfg, events_);
