@@ -10,9 +10,12 @@
 #include <thread>
 
 #include "ros_types.h"
+#include "tests/unit/dds_test_util.h"
 
 namespace vantage::dds {
 namespace {
+
+using test::waitFor;
 
 // A domain per test (ctest runs tests in parallel processes), away from domain 0 where a ROS 2
 // system nearby would be.
@@ -22,17 +25,6 @@ DdsConfig loopback() {
   c.domain_id = 100 + static_cast<int>(std::hash<std::string>{}(name) % 100);
   c.config_file = std::string(VANTAGE_SOURCE_DIR) + "/config/dds/loopback.xml";
   return c;
-}
-
-// Waits until pred() or 10 s; DDS discovery on loopback takes milliseconds.
-template <class F>
-bool waitFor(F pred) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (!pred()) {
-    if (std::chrono::steady_clock::now() > end) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  return true;
 }
 
 TEST(DdsTypes, UseRos2NamesSoRos2NodesMatch) {

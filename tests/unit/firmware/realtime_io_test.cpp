@@ -24,29 +24,15 @@
 #include "firmware/dds/dds_node.h"
 #include "firmware/mission/platform_io.h"
 #include "scheduler/clock.h"
+#include "tests/unit/dds_test_util.h"
 
 namespace vantage {
 namespace {
 namespace fs = std::filesystem;
 
 using sched::monotonicNs;  // the scheduler's CLOCK_MONOTONIC reading
-
-TimeNs realtimeNs() {
-  timespec ts{};
-  clock_gettime(CLOCK_REALTIME, &ts);
-  return static_cast<TimeNs>(ts.tv_sec) * kNsPerSec + ts.tv_nsec;
-}
-
-// Polls pred() until it holds or 10 s pass (discovery on loopback takes milliseconds).
-template <class F>
-bool waitFor(F pred) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (!pred()) {
-    if (std::chrono::steady_clock::now() > end) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  return true;
-}
+using test::realtimeNs;
+using test::waitFor;
 
 // A UDP port nobody holds right now (the kernel's pick for port 0).
 int freeUdpPort() {

@@ -1,36 +1,24 @@
 #include "tools/sim/dds_bridge.h"
 
 #include <gtest/gtest.h>
-#include <time.h>
 
 #include <atomic>
 #include <chrono>
 #include <thread>
 
+#include "tests/unit/dds_test_util.h"
+
 namespace vantage::sim {
 namespace {
+
+using test::realtimeNs;
+using test::waitFor;
 
 dds::DdsConfig loopback(int domain) {
   dds::DdsConfig c;
   c.domain_id = domain;
   c.config_file = std::string(VANTAGE_SOURCE_DIR) + "/config/dds/loopback.xml";
   return c;
-}
-
-TimeNs realtimeNs() {
-  timespec ts;
-  clock_gettime(CLOCK_REALTIME, &ts);
-  return static_cast<TimeNs>(ts.tv_sec) * kNsPerSec + ts.tv_nsec;
-}
-
-template <class F>
-bool waitFor(F pred) {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (!pred()) {
-    if (std::chrono::steady_clock::now() > end) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  return true;
 }
 
 // cmd_vel from the robot side drives the simulated base; when it stops coming the base stops
