@@ -11,9 +11,6 @@ namespace vantage::detections {
 namespace {
 
 constexpr char kMagic[4] = {'V', 'D', 'T', '1'};
-constexpr std::uint32_t kMaxDetections = 4096;
-constexpr std::uint64_t kMaxTotalArea = 64ull << 20;
-constexpr std::size_t kMaxLabel = 256;
 
 template <class T>
 void put(std::vector<std::uint8_t>& out, T v) {
@@ -122,7 +119,7 @@ std::vector<std::uint8_t> encodeDetections(const DetectionFrame& frame, int imag
   put<std::uint32_t>(out, static_cast<std::uint32_t>(image_height));
   put<std::uint32_t>(out, static_cast<std::uint32_t>(frame.detections.size()));
   for (const Detection& d : frame.detections) {
-    if (d.label.size() > kMaxLabel) throw std::invalid_argument("detections: label too long");
+    if (d.label.size() > kMaxLabelBytes) throw std::invalid_argument("detections: label too long");
     if (d.mask.rows != d.box.height || d.mask.cols != d.box.width)
       throw std::invalid_argument("detections: mask size differs from its box");
     put<std::int32_t>(out, d.track_id);
@@ -164,6 +161,23 @@ const char* decodeErrorName(DecodeError e) {
   return "unknown";
 }
 
+DecodeError checkImageSize(std::int64_t image_width, std::int64_t image_height) {
+  const bool ok =
+      image_width > 0 && image_height > 0 && image_width <= 65536 && image_height <= 65536;
+  return ok ? DecodeError::None : DecodeError::BadBox;
+}
+
+DecodeError checkDetection(std::int64_t x, std::int64_t y, std::int64_t width, std::int64_t height,
+                           float score, std::size_t label_bytes, std::int64_t image_width,
+                           std::int64_t image_height) {
+  if (!std::isfinite(score) || score < 0.0f || score > 1.0f) return DecodeError::BadScore;
+  if (width <= 0 || height <= 0 || x < 0 || y < 0 || x >= image_width ||
+      y + height > image_height || x + width > 2 * image_width || width > image_width)
+    return DecodeError::BadBox;
+  if (label_bytes > kMaxLabelBytes) return DecodeError::BadLabel;
+  return DecodeError::None;
+}
+
 DecodedDetections decodeDetections(std::span<const std::uint8_t> bytes) {
   DecodedDetections res;
   auto fail = [&](DecodeError e) {
@@ -178,7 +192,7 @@ DecodedDetections decodeDetections(std::span<const std::uint8_t> bytes) {
   std::uint32_t w = 0, h = 0, count = 0;
   if (!rd.get(res.frame.stamp) || !rd.get(w) || !rd.get(h) || !rd.get(count))
     return fail(DecodeError::Truncated);
-  if (w == 0 || h == 0 || w > 65536 || h > 65536) return fail(DecodeError::BadBox);
+  if (checkImageSize(w, h) != DecodeError::None) return fail(DecodeError::BadBox);
   if (count > kMaxDetections) return fail(DecodeError::TooMany);
   res.image_width = static_cast<int>(w);
   res.image_height = static_cast<int>(h);
@@ -190,21 +204,16 @@ DecodedDetections decodeDetections(std::span<const std::uint8_t> bytes) {
     if (!rd.get(d.track_id) || !rd.get(d.score) || !rd.get(x) || !rd.get(y) || !rd.get(bw) ||
         !rd.get(bh) || !rd.get(label_len))
       return fail(DecodeError::Truncated);
-    if (!std::isfinite(d.score) || d.score < 0.0f || d.score > 1.0f)
-      return fail(DecodeError::BadScore);
-    // A box may wrap around the 360° seam: x + width up to twice the image width.
-    if (bw <= 0 || bh <= 0 || x < 0 || y < 0 || static_cast<std::int64_t>(x) >= w ||
-        static_cast<std::int64_t>(y) + bh > h || static_cast<std::int64_t>(x) + bw > 2ll * w ||
-        static_cast<std::uint32_t>(bw) > w)
-      return fail(DecodeError::BadBox);
-    if (label_len > kMaxLabel) return fail(DecodeError::BadLabel);
+    if (const DecodeError e = checkDetection(x, y, bw, bh, d.score, label_len, w, h);
+        e != DecodeError::None)
+      return fail(e);
     const std::uint8_t* label = nullptr;
     if (!rd.bytes(label_len, label)) return fail(DecodeError::Truncated);
     d.label.assign(reinterpret_cast<const char*>(label), label_len);
     d.box = cv::Rect(x, y, bw, bh);
     const std::uint64_t area = static_cast<std::uint64_t>(bw) * static_cast<std::uint64_t>(bh);
     total_area += area;
-    if (total_area > kMaxTotalArea) return fail(DecodeError::TooMany);
+    if (total_area > kMaxTotalMaskArea) return fail(DecodeError::TooMany);
     std::uint32_t nruns = 0;
     if (!rd.get(nruns)) return fail(DecodeError::Truncated);
     if (nruns == 0 || nruns > area + 1) return fail(DecodeError::BadRuns);

@@ -44,6 +44,18 @@ enum class DecodeError {
 };
 const char* decodeErrorName(DecodeError e);
 
+// Limits every decoder of detections applies (this wire layout, the DDS message).
+inline constexpr std::uint32_t kMaxDetections = 4096;
+inline constexpr std::uint64_t kMaxTotalMaskArea = 64ull << 20;  // px, over a frame's masks
+inline constexpr std::size_t kMaxLabelBytes = 256;
+// The image a frame of detections was made on: BadBox unless both sides are in [1, 65536].
+DecodeError checkImageSize(std::int64_t image_width, std::int64_t image_height);
+// One detection on that image: its score in [0, 1] (BadScore), its box inside the image, x
+// wrapping around the 360° seam up to twice the width (BadBox), its label's length (BadLabel).
+DecodeError checkDetection(std::int64_t x, std::int64_t y, std::int64_t width, std::int64_t height,
+                           float score, std::size_t label_bytes, std::int64_t image_width,
+                           std::int64_t image_height);
+
 struct DecodedDetections {
   DecodeError error = DecodeError::None;
   DetectionFrame frame;

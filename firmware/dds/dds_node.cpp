@@ -2,6 +2,7 @@
 
 #include <dds/dds.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
@@ -477,23 +478,23 @@ void Node::onDetections(std::function<void(const DetectionFrame&, int, int)> fn,
   impl_->subscribe(
       topic, &vantage_msgs_msg_dds__Detections__desc, Qos::Reliable, 4, [this, fn](const void* p) {
         const auto& m = *static_cast<const vantage_msgs_msg_dds__Detections_*>(p);
-        const long iw = m.image_width, ih = m.image_height;
+        const std::int64_t iw = m.image_width, ih = m.image_height;
         DetectionFrame f;
         f.stamp = impl_->time.toInternal(fromTime(m.header.stamp));
-        if (iw <= 0 || ih <= 0 || m.detections._length > 4096) {
+        if (detections::checkImageSize(iw, ih) != detections::DecodeError::None ||
+            m.detections._length > detections::kMaxDetections) {
           ++impl_->rejected;
           return;
         }
-        long long area = 0;
+        std::uint64_t area = 0;
         for (std::uint32_t i = 0; i < m.detections._length; ++i) {
           const auto& d = m.detections._buffer[i];
-          const bool box_ok = d.width > 0 && d.height > 0 && d.x >= 0 && d.y >= 0 && d.x < iw &&
-                              d.y + static_cast<long>(d.height) <= ih &&
-                              d.x + static_cast<long>(d.width) <= 2 * iw && d.width <= iw;
-          const bool label_ok = d.label && std::strlen(d.label) <= 256;
-          area += static_cast<long long>(d.width) * d.height;
-          if (!box_ok || !label_ok || !std::isfinite(d.score) || d.score < 0.0f || d.score > 1.0f ||
-              area > 64ll * 1024 * 1024) {
+          area += static_cast<std::uint64_t>(std::max(0, d.width)) *
+                  static_cast<std::uint64_t>(std::max(0, d.height));
+          if (!d.label ||
+              detections::checkDetection(d.x, d.y, d.width, d.height, d.score, std::strlen(d.label),
+                                         iw, ih) != detections::DecodeError::None ||
+              area > detections::kMaxTotalMaskArea) {
             ++impl_->rejected;
             return;
           }
