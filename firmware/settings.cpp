@@ -95,9 +95,9 @@ void deriveMissionSettings(cfg::Source& src) {
                         "mapping.objects.resolution_m", "sim.ground_truth.resolution_m"}) {
     derive(src, p, "resolution_m");
   }
-  for (const char* p : {"mapping.occupancy.max_range_m", "mapping.dense.max_range_m",
-                        "mapping.fusion.max_range_m", "planning.sensor.range_m",
-                        "sim.ground_truth.effective_range_m"}) {
+  for (const char* p :
+       {"mapping.occupancy.max_range_m", "mapping.dense.max_range_m", "mapping.fusion.max_range_m",
+        "planning.sensor.range_m", "sim.ground_truth.effective_range_m"}) {
     derive(src, p, "effective_range_m");
   }
   for (const char* p : {"planning.safe_distance_m", "safety.saesm.safe_distance_m",
@@ -138,6 +138,14 @@ VantageConfig loadVantageConfig(const std::string& file, const std::vector<std::
   VantageConfig cfg;
   cfg::load(src, cfg);
   cfg.planning_bounds_set = src.has("planning.grid.bounds");
+  // The low-obstacle layer covers exactly what the planner's body band leaves out.
+  const auto& low = cfg.mapping.low_obstacles;
+  if (std::abs(low.max_height_m - cfg.planning.grid.obstacle_min_height_m) > 1e-9 ||
+      std::abs(low.floor_z_m - cfg.planning.grid.floor_z_m) > 1e-9) {
+    throw cfg::Error(file +
+                     ": mapping.low_obstacles.max_height_m and floor_z_m must equal "
+                     "planning.grid.obstacle_min_height_m and floor_z_m");
+  }
   if (effective_yaml) *effective_yaml = cfg::dump(cfg);
   return cfg;
 }

@@ -81,4 +81,32 @@ std::optional<mapping::CellKey> bodyHitsOccupied(const mapping::OccupancyMap& ma
   return std::nullopt;
 }
 
+std::optional<Vec3> footprintHitsLow(const mapping::LowObstacleSet& low, const Pose2& pose,
+                                     const BodyBox& body, double margin_m) {
+  if (low.empty()) return std::nullopt;
+  const double hx = 0.5 * body.length_m + margin_m, hy = 0.5 * body.width_m + margin_m;
+  if (hx <= 0.0 || hy <= 0.0) return std::nullopt;
+  const double c = std::cos(pose.yaw), s = std::sin(pose.yaw);
+  const double ac = std::abs(c), as = std::abs(s);
+  const double ex = ac * hx + as * hy, ey = as * hx + ac * hy;
+  const double res = low.resolution(), h = 0.5 * res;
+  const mapping::ColumnKey lo = low.columnOf(Vec2(pose.x - ex, pose.y - ey));
+  const mapping::ColumnKey hi = low.columnOf(Vec2(pose.x + ex, pose.y + ey));
+  for (int y = lo.y; y <= hi.y; ++y) {
+    for (int x = lo.x; x <= hi.x; ++x) {
+      if (!low.blocked(x, y)) continue;
+      // Separating axes of an oriented rectangle and an axis-aligned square: the world axes
+      // (the candidate range already covers them) and the body's two axes.
+      const Vec2 q = low.centerOf({x, y});
+      const double dx = q.x() - pose.x, dy = q.y() - pose.y;
+      const double along = c * dx + s * dy, across = -s * dx + c * dy;
+      const double sq = (ac + as) * h;  // the square's half extent along either body axis
+      if (std::abs(along) > hx + sq || std::abs(across) > hy + sq) continue;
+      if (std::abs(dx) > ex + h || std::abs(dy) > ey + h) continue;
+      return Vec3(q.x(), q.y(), low.floorZ());
+    }
+  }
+  return std::nullopt;
+}
+
 }  // namespace vantage::planning

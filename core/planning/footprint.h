@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "core/geometry/types.h"
+#include "core/mapping/low_obstacles.h"
 #include "core/mapping/occupancy_map.h"
 #include "core/robot/profile.h"
 
@@ -24,5 +25,11 @@ struct BodyBox {
 std::optional<mapping::CellKey> bodyHitsOccupied(const mapping::OccupancyMap& map,
                                                  const Pose2& pose, const BodyBox& body,
                                                  double margin_m, double floor_z_m = 0.0);
+
+// The first blocked low-obstacle column (see mapping::LowObstacleSet) under the body's
+// footprint at `pose` inflated by `margin_m`, as the column's centre at its floor; nullopt when
+// none is. Low obstacles touch every body that clears the floor by less than their height.
+std::optional<Vec3> footprintHitsLow(const mapping::LowObstacleSet& low, const Pose2& pose,
+                                     const BodyBox& body, double margin_m);
 
 }  // namespace vantage::planning

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <limits>
 #include <set>
 
@@ -139,6 +140,8 @@ void Planner::syncMap(const PlanInput& in, Plan& plan) {
       plan.events.push_back({in.stamp, "map_rescan", "change journal ran out; mirror rebuilt"});
     }
     grid_.clear();
+    low_applied_.clear();  // the clear dropped them from the mirror
+    low_version_ = 0;
     std::size_t n = 0;
     in.map->forEachKnown([&](const CellKey& k, Occupancy s) {
       grid_.apply(CellChange{k, Occupancy::Unknown, s});
@@ -148,6 +151,28 @@ void Planner::syncMap(const PlanInput& in, Plan& plan) {
     plan.stats.map_rescanned = true;
   }
   map_version_ = version;
+}
+
+void Planner::syncLow(const PlanInput& in) {
+  static const std::vector<std::int64_t> kNone;
+  const std::vector<std::int64_t>& want = in.low ? in.low->packed() : kNone;
+  // Versions count the set's changes from 0 (empty); a rescan resets ours to 0.
+  if ((in.low ? in.low->version() : 0) == low_version_) return;
+  std::vector<std::int64_t> gone, added;
+  std::set_difference(low_applied_.begin(), low_applied_.end(), want.begin(), want.end(),
+                      std::back_inserter(gone));
+  std::set_difference(want.begin(), want.end(), low_applied_.begin(), low_applied_.end(),
+                      std::back_inserter(added));
+  for (const std::int64_t k : gone) {
+    const auto c = mapping::ColumnKey::unpack(k);
+    grid_.setLowObstacle(c.x, c.y, false);
+  }
+  for (const std::int64_t k : added) {
+    const auto c = mapping::ColumnKey::unpack(k);
+    grid_.setLowObstacle(c.x, c.y, true);
+  }
+  low_applied_ = want;
+  low_version_ = in.low ? in.low->version() : 0;
 }
 
 void Planner::bookkeepVisits(const Vec2& robot, TimeNs stamp, Plan& plan) {
@@ -670,6 +695,7 @@ Plan Planner::plan(const PlanInput& in) {
 
   // 1. Map mirror (frontier cells come with it, from the journal).
   syncMap(in, plan);
+  syncLow(in);
   plan.map_version = map_version_;
   if (!started_) {
     grid_.assumeFreeDisc(robot, config_.start_free_radius_m);

@@ -23,6 +23,7 @@
 
 #include "core/common/config_fields.h"
 #include "core/common/time.h"
+#include "core/mapping/low_obstacles.h"
 #include "core/mapping/object_summary.h"
 #include "core/mapping/occupancy_map.h"
 #include "core/planning/atsp.h"
@@ -240,6 +241,8 @@ struct PlannerConfig {
 struct PlanInput {
   // Newest map snapshot; null when the caller fed changes through applyChanges() instead.
   const mapping::OccupancyMap* map = nullptr;
+  // Obstacles below the body band (null: none known); blocked columns count as occupied.
+  const mapping::LowObstacleSet* low = nullptr;
   std::span<const mapping::ObjectSummary> objects;
   Pose2 robot;
   double speed_mps = 0.0;  // forward speed (odometry B_v.x): turning away from the motion first
@@ -308,6 +311,8 @@ class Planner {
   };
 
   void syncMap(const PlanInput& in, Plan& plan);
+  // Brings the mirror's low-obstacle columns to in.low (all again after a rescan).
+  void syncLow(const PlanInput& in);
   void bookkeepVisits(const Vec2& robot, TimeNs stamp, Plan& plan);
   void updateGeometric(const Vec2& robot, const Vec2& lo, const Vec2& hi, Plan& plan);
   void updateSemantic(std::span<const mapping::ObjectSummary> objects, const Vec2& robot,
@@ -368,6 +373,8 @@ class Planner {
   TimeNs revived_at_ = -1;  // when abandoned sectors were last tried again (-1: never)
   TimeNs last_plan_stamp_ = -1;
   std::uint64_t map_version_ = 0;
+  std::vector<std::int64_t> low_applied_;  // packed column keys set in the mirror, sorted
+  std::uint64_t low_version_ = 0;
   std::uint64_t sequence_ = 0;
   TimeNs last_prune_ = 0;
   std::vector<CellChange> changes_;

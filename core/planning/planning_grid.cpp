@@ -47,6 +47,7 @@ PlanningGrid::PlanningGrid(const GridConfig& config, const GridFootprint& footpr
   col_occ_.assign(columns, 0);
   col_free_.assign(columns, 0);
   col_assumed_.assign(columns, 0);
+  col_low_.assign(columns, 0);
   const double radii[3] = {footprint_.body_radius_m, footprint_.turn_radius_m,
                            footprint_.contact_radius_m};
   for (int c = 0; c < 3; ++c) {
@@ -80,6 +81,7 @@ void PlanningGrid::clear() {
   std::fill(cells_.begin(), cells_.end(), 0);
   std::fill(col_occ_.begin(), col_occ_.end(), 0);
   std::fill(col_free_.begin(), col_free_.end(), 0);
+  std::fill(col_low_.begin(), col_low_.end(), 0);
   for (auto& v : infl_) std::fill(v.begin(), v.end(), 0);
   std::fill(bin_count_.begin(), bin_count_.end(), 0);
   frontier_cells_ = 0;
@@ -162,6 +164,18 @@ void PlanningGrid::setColumnOccupied(int ix, int iy, bool occupied) {
       v = static_cast<std::uint16_t>(occupied ? v + 1 : v - 1);
     }
   }
+}
+
+void PlanningGrid::setLowObstacle(int key_x, int key_y, bool blocked) {
+  const int ix = key_x - ox_, iy = key_y - oy_;
+  if (!inBounds2(ix, iy)) return;
+  const std::size_t c = index2(ix, iy);
+  if ((col_low_[c] != 0) == blocked) return;
+  col_low_[c] = blocked ? 1 : 0;
+  const bool was_occupied = col_occ_[c] > 0;
+  col_occ_[c] = static_cast<std::uint8_t>(blocked ? col_occ_[c] + 1 : col_occ_[c] - 1);
+  if (was_occupied != (col_occ_[c] > 0)) setColumnOccupied(ix, iy, !was_occupied);
+  bumpTile(tile_occ_, ix, iy);
 }
 
 void PlanningGrid::bumpTile(std::vector<std::uint32_t>& tiles, int ix, int iy) {

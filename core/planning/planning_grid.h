@@ -173,6 +173,10 @@ class PlanningGrid {
   // Marks columns around p (radius r) as known free in the body band, e.g. the robot's start
   // footprint, which the sensor cannot see but the robot stands on.
   void assumeFreeDisc(const Vec2& W_p, double radius_m);
+  // Marks the column of map key (key_x, key_y) as holding (or no longer holding) an obstacle
+  // below the body band (mapping::LowObstacleSet): the column then counts as occupied.
+  void setLowObstacle(int key_x, int key_y, bool blocked);
+  bool lowObstacle(int ix, int iy) const { return inBounds2(ix, iy) && col_low_[index2(ix, iy)]; }
 
   // --- change tiles --------------------------------------------------------------------------
   int tilesX() const { return tnx_; }
@@ -233,7 +237,7 @@ class PlanningGrid {
   // Body band [band_lo_, band_hi_] and frontier band, as cell z indices.
   int band_lo_, band_hi_, fband_lo_, fband_hi_;
   int min_free_cells_;
-  std::vector<std::uint8_t> col_occ_, col_free_, col_assumed_;
+  std::vector<std::uint8_t> col_occ_, col_free_, col_assumed_, col_low_;
   std::array<std::vector<std::uint16_t>, 3> infl_;
   std::array<std::vector<std::array<int, 2>>, 3> disc_;
   // Frontier bins.

@@ -149,7 +149,10 @@ void Saesm::buildCorridor(Corridor& c, const std::vector<Vec2>& path,
       col.occupied += st == mapping::Occupancy::Occupied;
       col.free += st == mapping::Occupancy::Free;
     }
+    col.low = low_ && low_->blocked(x, y);
+    col.occupied += col.low;
   }
+  c.low_version = low_ ? low_->version() : 0;
   // Under the robot and along where it drove the body itself proved the space free; so is the
   // start area the sensor cannot see (the planner assumes the same).
   const double cy = std::cos(robot.yaw), sy = std::sin(robot.yaw);
@@ -186,14 +189,27 @@ void Saesm::buildCorridor(Corridor& c, const std::vector<Vec2>& path,
 }
 
 void Saesm::syncCorridor(Corridor& c, const mapping::OccupancyMap& map) {
-  if (!c.valid || map.version() == c.map_version) return;
+  if (!c.valid) return;
+  const std::uint64_t low_version = low_ ? low_->version() : 0;
+  if (low_version != c.low_version) {
+    for (auto& [key, col] : c.columns) {
+      const int x = static_cast<int>(static_cast<std::int32_t>(key >> 32));
+      const int y = static_cast<int>(static_cast<std::int32_t>(key & 0xffffffffu));
+      const bool low = low_ && low_->blocked(x, y);
+      col.occupied += static_cast<int>(low) - static_cast<int>(col.low);
+      col.low = low;
+    }
+    c.low_version = low_version;
+  }
+  if (map.version() == c.map_version) return;
   changes_.clear();
   if (!map.changesSince(c.map_version, changes_)) {
     // The journal no longer reaches back: recount every column.
     for (auto& [key, col] : c.columns) {
       const int x = static_cast<int>(static_cast<std::int32_t>(key >> 32));
       const int y = static_cast<int>(static_cast<std::int32_t>(key & 0xffffffffu));
-      col.occupied = col.free = 0;
+      col.occupied = col.low ? 1 : 0;
+      col.free = 0;
       for (int z = band_lo_; z <= band_hi_; ++z) {
         const auto st = map.state(mapping::CellKey(x, y, z));
         col.occupied += st == mapping::Occupancy::Occupied;

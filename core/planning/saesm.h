@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <deque>
+#include <memory>
 #include <optional>
 #include <string>
 #include <unordered_map>
@@ -17,6 +18,7 @@
 
 #include "core/common/config_fields.h"
 #include "core/common/time.h"
+#include "core/mapping/low_obstacles.h"
 #include "core/mapping/occupancy_map.h"
 #include "core/planning/plan.h"
 #include "core/robot/profile.h"
@@ -98,6 +100,11 @@ class Saesm {
 
   // The planning task's newest plan; the next update() takes it.
   void onPlan(const Plan& plan);
+  // Obstacles below the body band (the newest snapshot's; null: none): their columns count as
+  // occupied in the path checks from the next update() on.
+  void setLowObstacles(std::shared_ptr<const mapping::LowObstacleSet> low) {
+    low_ = std::move(low);
+  }
   // One tick of Algorithm 1 against the newest map.
   SaesmOutput update(TimeNs now, const Pose2& robot, const mapping::OccupancyMap& map);
   // The safety task's last-resort check found the body blocked along the path (a pseudo-
@@ -122,6 +129,7 @@ class Saesm {
     double s = 0.0;
     int occupied = 0;
     int free = 0;
+    bool low = false;        // a low obstacle (counted in `occupied`)
     bool driven = false;     // under the robot or already driven over: free by evidence
     bool tolerated = false;  // occupied, already within the robot's safe margin (not its body)
                              // where the plan was accepted, and not ahead of the motion: the
@@ -133,6 +141,7 @@ class Saesm {
     std::unordered_map<std::uint64_t, Column> columns;
     std::vector<const Column*> backward;  // the columns by arc length, from the path's end
     std::uint64_t map_version = 0;
+    std::uint64_t low_version = 0;
     bool valid = false;
   };
 
@@ -173,6 +182,7 @@ class Saesm {
   SaesmConfig config_;
   RobotProfile robot_;
   int band_lo_ = 0, band_hi_ = 0, min_free_cells_ = 1;
+  std::shared_ptr<const mapping::LowObstacleSet> low_;
   double res_ = 0.1;      // the map's resolution: a column's edge
   double front_m_ = 0.5;  // half body length + margin: how far the body reaches ahead
   SaesmState state_ = SaesmState::Exploring;

@@ -492,6 +492,7 @@ void Mission::Impl::taskPlanning(sched::TickContext& c) {
   if (!snap || !o || !snap->occupancy) return;
   planning::PlanInput in;
   in.map = snap->occupancy.get();
+  in.low = snap->low.get();
   in.objects = snap->objects;
   in.robot = toPose2(o->T_W_B);
   in.stamp = c.now;

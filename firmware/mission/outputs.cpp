@@ -97,6 +97,18 @@ cv::Mat renderTopdown(const OutputInputs& in, const mapping::LabelledCloud* clou
                     cv::FILLED);
     }
   }
+  // Obstacles below the map's body band (low-obstacle layer) that the map does not show, orange.
+  const auto low = in.pipeline->lowObstacles().snapshot();
+  for (const std::int64_t k : low->packed()) {
+    const mapping::ColumnKey c = mapping::ColumnKey::unpack(k);
+    const double cx = c.x * res, cy = c.y * res;
+    const int gx = static_cast<int>((cx + 0.5 * res - x0) / res),
+              gy = static_cast<int>((cy + 0.5 * res - y0) / res);
+    if (gx >= 0 && gy >= 0 && gx < gw && gy < gh &&
+        col[static_cast<std::size_t>(gy) * gw + gx] == 2)
+      continue;
+    cv::rectangle(img, px(cx, cy + res), px(cx + res, cy), cv::Scalar(0, 140, 255), cv::FILLED);
+  }
   // Object points over the map, then boxes and ids.
   if (cloud) {
     for (std::size_t i = 0; i < cloud->size(); ++i) {
@@ -323,6 +335,11 @@ nlohmann::json writeOutputs(const OutputInputs& in) {
     }
     if (dm.background.gt_points > 0) s["background_map"] = figures(dm.background);
   }
+  const auto& low = pl.lowObstacles();
+  s["low_obstacles"] = {{"enabled", low.enabled()},
+                        {"min_height_m", low.minHeight()},
+                        {"max_height_m", low.maxHeight()},
+                        {"blocked_columns", low.snapshot()->size()}};
   const auto& dense = pl.dense();
   s["memory"] = {
       {"dense_bytes_per_occupied_voxel",

@@ -14,6 +14,7 @@ MappingPipeline::MappingPipeline(const MappingSettings& settings, const RobotPro
       T_B_S_(robot.lidar.pose()),
       poses_(10 * kNsPerSec),
       occupancy_(settings.occupancy),
+      low_(settings.low_obstacles, settings.occupancy.resolution_m, robot.ground_clearance_m),
       dense_(settings.dense),
       objects_(settings.objects, sectors) {}
 
@@ -30,6 +31,7 @@ void MappingPipeline::addScan(const LidarScan& scan) {
   counters_.points += reg->size();
   if (!reg->empty()) {
     occupancy_.insertScan(reg->W_origins, reg->W_points);
+    low_.integrate(reg->W_origins, reg->W_points);
     dense_.insert(*reg);
     recent_.push_back(reg);
     // Held for the frames still to come (max_frame_wait_ms late at most) and their windows.
@@ -138,6 +140,7 @@ MapSnapshot MappingPipeline::snapshot(TimeNs now) const {
   s.stamp = now;
   s.version = occupancy_.version();
   s.occupancy = occupancy_.snapshot();
+  s.low = low_.snapshot();
   s.objects = objects_.summaries();
   s.scans = counters_.scans;
   return s;

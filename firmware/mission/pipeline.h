@@ -14,6 +14,7 @@
 #include "core/geometry/sectors.h"
 #include "core/mapping/dense_cloud.h"
 #include "core/mapping/fusion.h"
+#include "core/mapping/low_obstacles.h"
 #include "core/mapping/object_mapper.h"
 #include "core/mapping/occupancy_map.h"
 #include "core/mapping/registered_scan.h"
@@ -31,6 +32,7 @@ struct MappingSettings {
   mapping::DenseCloudConfig dense;
   mapping::FusionConfig fusion;
   mapping::ObjectModelConfig objects;
+  mapping::LowObstacleConfig low_obstacles;  // below the occupancy map's body band
   double max_frame_wait_ms = 300;  // a frame no scan covers within this is fused with the nearest
   // The earlier sweeps that ended within this before a frame are fused with it too, with the one
   // nearest it (see mapping::fuse): 400 ms = the sim camera's 2 Hz period less one 10 Hz sweep,
@@ -46,6 +48,7 @@ struct MappingSettings {
     v.section("dense", dense);
     v.section("fusion", fusion);
     v.section("objects", objects);
+    v.section("low_obstacles", low_obstacles);
     v.field("max_frame_wait_ms", max_frame_wait_ms,
             "longest a camera frame waits for the scan that covers its time", cfg::Range{0, 5000},
             "ms");
@@ -60,6 +63,7 @@ struct MapSnapshot {
   TimeNs stamp = 0;
   std::uint64_t version = 0;  // occupancy map version
   std::shared_ptr<const mapping::OccupancyMap> occupancy;
+  std::shared_ptr<const mapping::LowObstacleSet> low;  // obstacles below the body band
   std::vector<mapping::ObjectSummary> objects;
   std::uint64_t scans = 0;
 };
@@ -90,6 +94,7 @@ class MappingPipeline {
 
   MapSnapshot snapshot(TimeNs now) const;
   const mapping::OccupancyMap& occupancy() const { return occupancy_; }
+  const mapping::LowObstacleMap& lowObstacles() const { return low_; }
   const mapping::DenseCloud& dense() const { return dense_; }
   const mapping::ObjectMapper& objects() const { return objects_; }
   const PoseHistory& poses() const { return poses_; }
@@ -111,6 +116,7 @@ class MappingPipeline {
   Pose3 T_B_S_;
   PoseHistory poses_;
   mapping::OccupancyMap occupancy_;
+  mapping::LowObstacleMap low_;
   mapping::DenseCloud dense_;
   mapping::ObjectMapper objects_;
   std::deque<std::shared_ptr<const mapping::RegisteredScan>> recent_;

@@ -16,10 +16,18 @@ SafetyController::SafetyController(const VantageConfig& cfg, EventLog& events)
       follower_(cfg.safety.follower, cfg.robot),
       body_(planning::BodyBox::of(cfg.robot, cfg.safety.saesm.obstacle_min_height_m)) {}
 
-std::optional<mapping::CellKey> SafetyController::sweepHits(const mapping::OccupancyMap& map,
-                                                            const Pose2& pose,
-                                                            const VelocityCommand& u,
-                                                            double margin_m) const {
+std::optional<Vec3> SafetyController::bodyHits(const MapSnapshot& map, const Pose2& pose,
+                                               double margin_m) const {
+  if (auto k = planning::bodyHitsOccupied(*map.occupancy, pose, body_, margin_m,
+                                          cfg_.safety.saesm.floor_z_m)) {
+    return map.occupancy->centerOf(*k);
+  }
+  if (map.low) return planning::footprintHitsLow(*map.low, pose, body_, margin_m);
+  return std::nullopt;
+}
+
+std::optional<Vec3> SafetyController::sweepHits(const MapSnapshot& map, const Pose2& pose,
+                                                const VelocityCommand& u, double margin_m) const {
   if (std::abs(u.v_mps) < 1e-3 && std::abs(u.w_radps) < 1e-3) return std::nullopt;
   // At least the time it takes to brake to a stop from this speed, and the distance covered.
   const double stop_s = std::abs(u.v_mps) / cfg_.robot.linear_decel_mps2;
@@ -32,8 +40,7 @@ std::optional<mapping::CellKey> SafetyController::sweepHits(const mapping::Occup
     q.x += u.v_mps * t * std::cos(0.5 * (pose.yaw + yaw));
     q.y += u.v_mps * t * std::sin(0.5 * (pose.yaw + yaw));
     q.yaw = yaw;
-    auto hit = planning::bodyHitsOccupied(map, q, body_, margin_m, cfg_.safety.saesm.floor_z_m);
-    if (hit) return hit;
+    if (auto hit = bodyHits(map, q, margin_m)) return hit;
   }
   return std::nullopt;
 }
@@ -55,9 +62,9 @@ void SafetyController::hold(TimeNs now, const std::string& why, SafetyStatus& st
   }
 }
 
-std::optional<VelocityCommand> SafetyController::escape(const mapping::OccupancyMap& map,
-                                                        const Pose2& pose, const Vec3& hit,
-                                                        double margin_m, TimeNs now) const {
+std::optional<VelocityCommand> SafetyController::escape(const MapSnapshot& map, const Pose2& pose,
+                                                        const Vec3& hit, double margin_m,
+                                                        TimeNs now) const {
   const double v = 0.5 * cfg_.robot.linear_speed_min_mps;
   const double w = 0.5 * cfg_.robot.angular_speed_min_radps;
   const VelocityCommand cands[] = {{now, v, 0},  {now, -v, 0},  {now, v, w}, {now, v, -w},
@@ -117,6 +124,7 @@ SafetyStatus SafetyController::step(TimeNs now, const Odometry* o, const MapSnap
       last_plan_seq_ = p->sequence;
     }
     const Pose2 pose = toPose2(o->T_W_B);
+    saesm_.setLowObstacles(snap->low);
     planning::SaesmOutput out = saesm_.update(now, pose, *snap->occupancy);
     logSaesm(now, out.events);
     st.state = out.state;
@@ -171,8 +179,7 @@ SafetyStatus SafetyController::step(TimeNs now, const Odometry* o, const MapSnap
                                   ? cfg_.safety.unknown_speed_mps
                                   : 0.3 * cfg_.robot.linear_speed_min_mps);
       // Slow (the profile's tight-place speed) when anything occupied is near the body.
-      if (planning::bodyHitsOccupied(*snap->occupancy, pose, body_, cfg_.safety.slow_margin_m,
-                                     cfg_.safety.saesm.floor_z_m)) {
+      if (bodyHits(*snap, pose, cfg_.safety.slow_margin_m)) {
         limit = std::min(limit, cfg_.robot.linear_speed_min_mps);
       }
       const control::FollowResult fr = follower_.step(pose, last_cmd_, dt_s_, limit);
@@ -182,14 +189,11 @@ SafetyStatus SafetyController::step(TimeNs now, const Odometry* o, const MapSnap
       // occupied cell of the newest map.
       // Already within the margin (e.g. after a corner cut): only contact blocks, so the robot
       // can move away.
-      const bool inside =
-          planning::bodyHitsOccupied(*snap->occupancy, pose, body_, cfg_.safety.stop_margin_m,
-                                     cfg_.safety.saesm.floor_z_m)
-              .has_value();
+      const bool inside = bodyHits(*snap, pose, cfg_.safety.stop_margin_m).has_value();
       const double margin = inside ? 0.0 : cfg_.safety.stop_margin_m;
-      const auto hit = sweepHits(*snap->occupancy, pose, st.cmd, margin);
+      const auto hit = sweepHits(*snap, pose, st.cmd, margin);
       // An escape under way continues while its sweep stays clear.
-      if (now < escape_until_ && !sweepHits(*snap->occupancy, pose, escape_cmd_, margin)) {
+      if (now < escape_until_ && !sweepHits(*snap, pose, escape_cmd_, margin)) {
         st.cmd = control::limitCommand({now, escape_cmd_.v_mps, escape_cmd_.w_radps}, last_cmd_,
                                        cfg_.robot, dt_s_);
       } else if (hit && std::abs(last_cmd_.v_mps) > cfg_.robot.linear_speed_min_mps) {
@@ -197,7 +201,7 @@ SafetyStatus SafetyController::step(TimeNs now, const Odometry* o, const MapSnap
         // distance). Turning towards the path or escaping changes the speed at the normal
         // acceleration, which stops a slow robot within the margin but not a fast one.
         escape_until_ = -1;
-        const Vec3 w = snap->occupancy->centerOf(*hit);
+        const Vec3 w = *hit;
         char b[128];
         std::snprintf(b, sizeof b, "obstacle at (%.2f, %.2f, %.2f) ahead: braking", w.x(), w.y(),
                       w.z());
@@ -206,11 +210,11 @@ SafetyStatus SafetyController::step(TimeNs now, const Odometry* o, const MapSnap
         escape_until_ = -1;
         // Turning on the spot towards the path may still be clear: the follower realigns.
         const VelocityCommand turn{now, 0.0, st.cmd.w_radps};
-        const Vec3 hit_w = snap->occupancy->centerOf(*hit);
+        const Vec3 hit_w = *hit;
         std::optional<VelocityCommand> esc;
-        if (std::abs(turn.w_radps) > 1e-3 && !sweepHits(*snap->occupancy, pose, turn, margin)) {
+        if (std::abs(turn.w_radps) > 1e-3 && !sweepHits(*snap, pose, turn, margin)) {
           st.cmd = control::limitCommand(turn, last_cmd_, cfg_.robot, dt_s_);
-        } else if ((esc = escape(*snap->occupancy, pose, hit_w, margin, now))) {
+        } else if ((esc = escape(*snap, pose, hit_w, margin, now))) {
           // Boxed in: move a little away from the obstacle, then the follower tries again.
           escape_cmd_ = *esc;
           escape_until_ = now + static_cast<TimeNs>(0.8 * kNsPerSec);
@@ -226,7 +230,7 @@ SafetyStatus SafetyController::step(TimeNs now, const Odometry* o, const MapSnap
           }
           st.cmd = control::limitCommand(*esc, last_cmd_, cfg_.robot, dt_s_);
         } else {
-          const Vec3 w = snap->occupancy->centerOf(*hit);
+          const Vec3 w = *hit;
           char b[128];
           std::snprintf(b, sizeof b, "obstacle at (%.2f, %.2f, %.2f) within the safe distance",
                         w.x(), w.y(), w.z());

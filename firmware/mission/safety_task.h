@@ -30,8 +30,12 @@ class SafetyController {
   planning::SaesmState state() const { return saesm_.state(); }
 
  private:
-  std::optional<mapping::CellKey> sweepHits(const mapping::OccupancyMap& map, const Pose2& pose,
-                                            const VelocityCommand& u, double margin_m) const;
+  // Where the body (a margin larger) at `pose` meets an occupied cell of the map or a blocked
+  // low-obstacle column: the cell's centre, or the column's at the floor.
+  std::optional<Vec3> bodyHits(const MapSnapshot& map, const Pose2& pose, double margin_m) const;
+  // The first hit of the body swept along `u` for the stopping horizon.
+  std::optional<Vec3> sweepHits(const MapSnapshot& map, const Pose2& pose, const VelocityCommand& u,
+                                double margin_m) const;
   // Brakes to a stop: with the profile's deceleration, or the emergency one for a fault or an
   // obstacle.
   void hold(TimeNs now, const std::string& why, SafetyStatus& st, bool emergency);
@@ -40,8 +44,8 @@ class SafetyController {
   // Boxed in where the follower's motion (and turning on the spot) would meet `hit`: the
   // slow motion among a few candidates (forward, back, arcs, the other turn) whose sweep is
   // clear and that takes the body farthest from it; none clear → nullopt.
-  std::optional<VelocityCommand> escape(const mapping::OccupancyMap& map, const Pose2& pose,
-                                        const Vec3& hit, double margin_m, TimeNs now) const;
+  std::optional<VelocityCommand> escape(const MapSnapshot& map, const Pose2& pose, const Vec3& hit,
+                                        double margin_m, TimeNs now) const;
 
   const VantageConfig& cfg_;
   EventLog& events_;

@@ -5,7 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <memory>
 #include <vector>
 
 #include "core/mapping/occupancy_map.h"
@@ -121,6 +123,13 @@ std::vector<Pose2> drive(SafetyController& sc, const MapSnapshot& snap, Pose2 po
   return poses;
 }
 
+// The largest x the robot's centre reached.
+double maxX(const std::vector<Pose2>& poses) {
+  double m = -1e9;
+  for (const Pose2& p : poses) m = std::max(m, p.x);
+  return m;
+}
+
 TEST(SafetyController, NeverDrivesIntoAWallAcrossThePath) {
   const VantageConfig cfg = spotConfig();
   EventLog events;
@@ -133,11 +142,48 @@ TEST(SafetyController, NeverDrivesIntoAWallAcrossThePath) {
   const MapSnapshot snap = mapWith(wall);
   const TimeNs t0 = 5 * kNsPerSec;
   const planning::Plan plan = straightPlan(1, t0, Vec2(0, 0), Vec2(3.5, 0));
-  const auto poses = drive(sc, snap, Pose2{0, 0, 0}, plan, 10.0, t0);
-  double max_x = -1e9;
-  for (const Pose2& p : poses) max_x = std::max(max_x, p.x);
+  const double max_x = maxX(drive(sc, snap, Pose2{0, 0, 0}, plan, 10.0, t0));
   // The body's front (0.55 m ahead of the centre) stays short of the wall's cells (x ≥ 2.0).
   EXPECT_LT(max_x + 0.55, 2.0) << "front reached x = " << max_x + 0.55;
+}
+
+TEST(SafetyController, NeverDrivesOverAFootTooLowForTheMap) {
+  // A whiteboard's foot, 5–8 cm high: inside the map's floor cells, so only the low-obstacle
+  // layer has it (columns x 2.0–2.1 m, y −0.3–0.3 m), for a robot that clears the floor by 3 cm.
+  VantageConfig cfg = spotConfig();
+  cfg.robot.ground_clearance_m = 0.03;
+  EventLog events;
+  SafetyController sc(cfg, events);
+  MapSnapshot snap = mapWith({});
+  std::vector<std::int64_t> cols;
+  for (int y = -3; y < 3; ++y) cols.push_back(mapping::ColumnKey{20, y}.packed());
+  std::sort(cols.begin(), cols.end());
+  snap.low = std::make_shared<const mapping::LowObstacleSet>(0.1, 0.0, 1, cols);
+  const TimeNs t0 = 5 * kNsPerSec;
+  const planning::Plan plan = straightPlan(1, t0, Vec2(0, 0), Vec2(3.5, 0));
+  const double max_x = maxX(drive(sc, snap, Pose2{0, 0, 0}, plan, 10.0, t0));
+  EXPECT_LT(max_x + 0.55, 2.0) << "front reached x = " << max_x + 0.55;
+  // The SAESM refuses the path over it (its corridor counts the low columns as occupied).
+  EXPECT_NE(events.text().find("plan refused: occupied cell"), std::string::npos) << events.text();
+  // Appearing while the robot drives towards it (first seen late), the corridor check or the
+  // body sweep stops the robot short of it too.
+  {
+    EventLog late_events;
+    SafetyController late(cfg, late_events);
+    MapSnapshot unseen = snap;
+    unseen.low.reset();
+    auto p = drive(late, unseen, Pose2{0, 0, 0}, plan, 1.0, t0);
+    const double late_x = maxX(drive(late, snap, p.back(), plan, 9.0, t0 + kNsPerSec));
+    EXPECT_GT(p.back().x, 0.3);  // it was on its way
+    EXPECT_LT(late_x + 0.55, 2.0) << "front reached x = " << late_x + 0.55 << "\n"
+                                  << late_events.text();
+  }
+  // Without the layer the same map lets it drive on: the stop came from the foot.
+  SafetyController blind(cfg, events);
+  MapSnapshot no_low = snap;
+  no_low.low.reset();
+  const double blind_x = maxX(drive(blind, no_low, Pose2{0, 0, 0}, plan, 10.0, t0));
+  EXPECT_GT(blind_x + 0.55, 2.1);
 }
 
 TEST(SafetyController, BoxedInWhereItCannotTurnItMovesAwayInsteadOfHoldingForever) {

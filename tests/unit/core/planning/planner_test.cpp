@@ -353,6 +353,22 @@ TEST_F(PlannerTest, PlansAPathToAViewpointWhileFrontierRemains) {
   EXPECT_GT(p.path_length_m, 0.0);
 }
 
+TEST_F(PlannerTest, TheInputsLowObstaclesBlockTheMirrorUntilTheLayerFreesThem) {
+  openRoom();
+  const mapping::LowObstacleSet low(kRes, 0.0, 1, {mapping::ColumnKey{0, 0}.packed()});
+  PlanInput in;
+  in.robot = Pose2{-3, 0, 0};
+  in.low = &low;
+  planner_.plan(in);
+  EXPECT_TRUE(planner_.grid().blockedAt(Vec2(0.05, 0.05), Clearance::Contact));
+  EXPECT_TRUE(planner_.grid().blockedAt(Vec2(0.45, 0.05), Clearance::Body));
+  const mapping::LowObstacleSet freed(kRes, 0.0, 2, {});
+  in.low = &freed;
+  in.stamp = 100 * kNsPerMs;
+  planner_.plan(in);
+  EXPECT_FALSE(planner_.grid().blockedAt(Vec2(0.05, 0.05), Clearance::Contact));
+}
+
 TEST_F(PlannerTest, AViewpointWhosePathsTheSafetyTaskKeepsRefusingIsAbandoned) {
   openRoom();
   Plan p;

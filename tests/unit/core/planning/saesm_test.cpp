@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <memory>
+
 #include "core/planning/footprint.h"
 
 namespace vantage::planning {
@@ -95,6 +97,26 @@ TEST_F(SaesmTest, RejectsAPathThroughAnOccupiedCell) {
   EXPECT_NE(out.events[0].reason.find("plan refused"), std::string::npos) << out.events[0].reason;
   saesm_.onPlan(pathPlan(2, ms(20), {Vec2(0, 0), Vec2(3, 0)}));
   EXPECT_TRUE(saesm_.update(ms(30), Pose2{0, 0, 0}, map_).events.empty());
+}
+
+TEST_F(SaesmTest, RejectsAPathOverALowObstacleAndStopsWhenOneAppearsAhead) {
+  // A bar below the map's body band (the low-obstacle layer's column x 2.0–2.1, y 0–0.1).
+  auto low = std::make_shared<const mapping::LowObstacleSet>(
+      0.1, 0.0, 1, std::vector<std::int64_t>{mapping::ColumnKey{20, 0}.packed()});
+  saesm_.setLowObstacles(low);
+  saesm_.onPlan(pathPlan(1, 0, {Vec2(0, 0), Vec2(3, 0)}));
+  SaesmOutput out = saesm_.update(ms(10), Pose2{0, 0, 0}, map_);
+  EXPECT_EQ(out.state, SaesmState::Exploring);
+  ASSERT_EQ(out.events.size(), 1u);
+  EXPECT_NE(out.events[0].reason.find("plan refused"), std::string::npos) << out.events[0].reason;
+  // Without it the path is driven; when it shows up later the backward check stops the robot.
+  saesm_.setLowObstacles(nullptr);
+  saesm_.onPlan(pathPlan(2, ms(20), {Vec2(0, 0), Vec2(3, 0)}));
+  ASSERT_EQ(saesm_.update(ms(30), Pose2{0, 0, 0}, map_).state, SaesmState::Executing);
+  saesm_.setLowObstacles(low);
+  out = saesm_.update(ms(40), Pose2{0.2, 0, 0}, map_);
+  EXPECT_EQ(out.state, SaesmState::Exploring);
+  EXPECT_TRUE(out.hold);
 }
 
 TEST_F(SaesmTest, APlanBlockedFarAheadIsDrivenUpToTheBlockage) {
