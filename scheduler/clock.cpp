@@ -7,15 +7,9 @@ namespace vantage::sched {
 
 const char* toString(ClockKind k) { return k == ClockKind::Lockstep ? "lockstep" : "realtime"; }
 
-TimeNs monotonicNs() {
+TimeNs clockNs(clockid_t clock) {
   timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<TimeNs>(ts.tv_sec) * kSecond + ts.tv_nsec;
-}
-
-TimeNs threadCpuNs() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  clock_gettime(clock, &ts);
   return static_cast<TimeNs>(ts.tv_sec) * kSecond + ts.tv_nsec;
 }
 

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <atomic>
+#include <ctime>
 
 #include "scheduler/time.h"
 
@@ -47,8 +48,10 @@ class RealtimeClock final : public Clock {
   TimeNs epoch_;
 };
 
+// A POSIX clock (CLOCK_MONOTONIC, CLOCK_REALTIME, …) in ns: the one place that reads one.
+TimeNs clockNs(clockid_t clock);
 // CLOCK_MONOTONIC and the calling thread's CPU time, ns.
-TimeNs monotonicNs();
-TimeNs threadCpuNs();
+inline TimeNs monotonicNs() { return clockNs(CLOCK_MONOTONIC); }
+inline TimeNs threadCpuNs() { return clockNs(CLOCK_THREAD_CPUTIME_ID); }
 
 }  // namespace vantage::sched

@@ -15,17 +15,13 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "scheduler/clock.h"
+
 namespace vantage::ouster {
 
 namespace {
 
 constexpr std::size_t kMaxDatagram = 65536;
-
-TimeNs nowNs(clockid_t clock) {
-  timespec ts{};
-  clock_gettime(clock, &ts);
-  return static_cast<TimeNs>(ts.tv_sec) * kNsPerSec + ts.tv_nsec;
-}
 
 std::uint32_t resolveIpv4(const std::string& host) {
   in_addr a{};
@@ -117,8 +113,8 @@ void UdpSource::receiveBatch(int fd, PacketKind kind, std::uint16_t port) {
   if (got == 0) return;
   ++counters_.batches;
   // One realtime→monotonic offset per batch: the stamps are microseconds apart.
-  const TimeNs mono = nowNs(CLOCK_MONOTONIC);
-  const TimeNs real = nowNs(CLOCK_REALTIME);
+  const TimeNs mono = sched::clockNs(CLOCK_MONOTONIC);
+  const TimeNs real = sched::clockNs(CLOCK_REALTIME);
   for (int i = 0; i < got; ++i) {
     ++counters_.datagrams;
     const msghdr& h = msgs[i].msg_hdr;

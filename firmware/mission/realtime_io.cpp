@@ -61,15 +61,10 @@
 #include "drivers/ouster/udp_source.h"
 #include "firmware/dds/dds_node.h"
 #include "firmware/mission/platform_io.h"
+#include "scheduler/clock.h"
 
 namespace vantage {
 namespace {
-
-TimeNs clockNs(clockid_t clock) {
-  timespec ts{};
-  clock_gettime(clock, &ts);
-  return static_cast<TimeNs>(ts.tv_sec) * kNsPerSec + ts.tv_nsec;
-}
 
 // Two's-complement arithmetic on sensor timestamps (arbitrary 64-bit values on the wire).
 TimeNs wrapSub(TimeNs a, TimeNs b) {
@@ -287,8 +282,8 @@ class RealtimeIo final : public PlatformIo {
     channels_ = channels;
     epoch_.store(epoch_monotonic_ns);
     // wire (ROS, CLOCK_REALTIME) = scheduler + offset.
-    const TimeNs mono = clockNs(CLOCK_MONOTONIC);
-    const TimeNs real = clockNs(CLOCK_REALTIME);
+    const TimeNs mono = sched::clockNs(CLOCK_MONOTONIC);
+    const TimeNs real = sched::clockNs(CLOCK_REALTIME);
     wire_offset_.store(real - mono + epoch_monotonic_ns);
     started_ = true;
     running_.store(true);
@@ -425,7 +420,7 @@ class RealtimeIo final : public PlatformIo {
 
  private:
   dds::TimeMapping time() const { return dds::TimeMapping{wire_offset_.load()}; }
-  TimeNs now() const { return clockNs(CLOCK_MONOTONIC) - epoch_.load(); }
+  TimeNs now() const { return sched::clockNs(CLOCK_MONOTONIC) - epoch_.load(); }
 
   void pushFrame(std::shared_ptr<FrameIn> in) {
     in->detections.stamp = in->frame.stamp;  // its own detections, or an empty set

@@ -5,19 +5,12 @@
 #include <stdexcept>
 #include <string>
 
+#include "scheduler/clock.h"
+
 namespace vantage::sim {
-namespace {
-
-TimeNs clockNs(clockid_t clock) {
-  timespec ts;
-  clock_gettime(clock, &ts);
-  return static_cast<TimeNs>(ts.tv_sec) * kNsPerSec + ts.tv_nsec;
-}
-
-}  // namespace
 
 DdsBridge::DdsBridge(const DdsBridgeOptions& options, TimeNs sim_now)
-    : options_(options), time_{clockNs(CLOCK_REALTIME) - sim_now} {
+    : options_(options), time_{sched::clockNs(CLOCK_REALTIME) - sim_now} {
   try {
     node_ = std::make_unique<dds::Node>(options.dds, time_);
   } catch (const std::exception& e) {
@@ -28,7 +21,7 @@ DdsBridge::DdsBridge(const DdsBridgeOptions& options, TimeNs sim_now)
     std::lock_guard<std::mutex> lk(mutex_);
     last_ = c;
     have_ = true;
-    received_wall_ = clockNs(CLOCK_MONOTONIC);
+    received_wall_ = sched::clockNs(CLOCK_MONOTONIC);
     ++commands_;
   });
 }
@@ -37,7 +30,7 @@ DdsBridge::~DdsBridge() { node_.reset(); }  // no callback runs after the partic
 
 VelocityCommand DdsBridge::command(TimeNs now) {
   std::lock_guard<std::mutex> lk(mutex_);
-  const double age_s = toSec(clockNs(CLOCK_MONOTONIC) - received_wall_);
+  const double age_s = toSec(sched::clockNs(CLOCK_MONOTONIC) - received_wall_);
   if (!have_ || age_s > options_.command_timeout_s) return VelocityCommand{now, 0.0, 0.0};
   VelocityCommand c = last_;
   c.stamp = now;

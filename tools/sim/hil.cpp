@@ -14,14 +14,10 @@
 #include <stdexcept>
 #include <thread>
 
+#include "scheduler/clock.h"
+
 namespace vantage::sim {
 namespace {
-
-TimeNs monotonicNs() {
-  timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<TimeNs>(ts.tv_sec) * kNsPerSec + ts.tv_nsec;
-}
 
 void sleepUntil(TimeNs t) {
   timespec ts;
@@ -70,7 +66,7 @@ HilStats runHil(Simulator& sim, const HilOptions& opt, HilBridge& bridge,
   const DurationNs odom_period = static_cast<DurationNs>(std::llround(1e9 / opt.odometry_hz));
   // Simulated time = real time since start, offset by the simulator's current time.
   const TimeNs sim0 = sim.time();
-  const TimeNs wall0 = monotonicNs();
+  const TimeNs wall0 = sched::monotonicNs();
   TimeNs prev = sim0, next_cam = sim0, next_odom = sim0;
   std::vector<std::vector<std::uint8_t>> packets;
   // The panorama is rendered (tens of ms) on a thread of its own, so that the LiDAR packets and
@@ -99,7 +95,7 @@ HilStats runHil(Simulator& sim, const HilOptions& opt, HilBridge& bridge,
   }
   for (std::int64_t k = 1; !stop.load(); ++k) {
     const TimeNs deadline = wall0 + k * tick;
-    if (monotonicNs() > deadline + tick) ++stats.late_ticks;
+    if (sched::monotonicNs() > deadline + tick) ++stats.late_ticks;
     sleepUntil(deadline);
     const TimeNs now = sim0 + k * tick;
     sim.step(now, bridge.command(now));
