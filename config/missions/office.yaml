@@ -11,7 +11,7 @@ sectors:
 mission:
   name: office
   platform: sim
-  max_mission_time_s: 1500
+  max_mission_time_s: 2400  # 1618 s with the low-obstacle layer (chair bases, whiteboard feet)
 robot: husky
 planning:
   regions:

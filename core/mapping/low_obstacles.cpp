@@ -62,6 +62,7 @@ std::size_t LowObstacleMap::integrate(std::span<const Vec3f> W_origins,
   const std::size_t n = std::min(W_origins.size(), W_points.size());
   if (!enabled() || n == 0) return 0;
   const double zlo = config_.floor_z_m + min_h_, zhi = config_.floor_z_m + max_h_;
+  const float zhi_f = static_cast<float>(zhi) + 1e-6f;  // conservative: the exact test follows
   const double range2 = config_.max_range_m * config_.max_range_m;
   const int half = win_n_ / 2;
   win_x0_ = static_cast<int>(std::floor(W_origins[0].x() * inv_res_)) - half;
@@ -70,8 +71,10 @@ std::size_t LowObstacleMap::integrate(std::span<const Vec3f> W_origins,
   auto col = [&](double v) { return static_cast<int>(std::floor(v * inv_res_)); };
 
   for (std::size_t i = 0; i < n; ++i) {
+    // A straight ray from above the band to above it never dips into it (most returns).
+    if (W_points[i].z() >= zhi_f && W_origins[i].z() >= zhi_f) continue;
     const Vec3 o = W_origins[i].cast<double>(), p = W_points[i].cast<double>();
-    if (p.z() >= zhi && o.z() >= zhi) continue;  // a straight ray never dips into the band
+    if (p.z() >= zhi && o.z() >= zhi) continue;
     const Vec3 d = p - o;
     if (d.x() * d.x() + d.y() * d.y() > range2) continue;
     // The part of the ray inside the band, as parameters [t0, t1] of o + t d.
@@ -89,18 +92,29 @@ std::size_t LowObstacleMap::integrate(std::span<const Vec3f> W_origins,
     if (hit) mark(ex, ey, true);
     // The columns the ray crossed inside the band without a return (the end's own column when
     // the return is in it is a hit, not a miss).
-    const Vec3 a = o + t0 * d, b = o + t1 * d;
-    const double len = std::hypot(b.x() - a.x(), b.y() - a.y());
-    const int steps = std::max(1, static_cast<int>(std::ceil(len * inv_res_ * 2.0)));
-    int last_x = std::numeric_limits<int>::min(), last_y = last_x;
-    for (int s = 0; s <= steps; ++s) {
-      const double f = static_cast<double>(s) / steps;
-      const int cx = col(a.x() + f * (b.x() - a.x())), cy = col(a.y() + f * (b.y() - a.y()));
-      if (cx == last_x && cy == last_y) continue;
-      last_x = cx;
-      last_y = cy;
-      if (hit && cx == ex && cy == ey) continue;
-      mark(cx, cy, false);
+    // A 2D DDA over the columns from a to b.
+    const double ax = o.x() + t0 * d.x(), ay = o.y() + t0 * d.y();
+    const double dx = (t1 - t0) * d.x(), dy = (t1 - t0) * d.y();
+    int cx = col(ax), cy = col(ay);
+    const int sx = dx > 0 ? 1 : -1, sy = dy > 0 ? 1 : -1;
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    // Parameters (0 at a, 1 at b) of the next x and y column edges, and per column step.
+    const double step_x = dx != 0.0 ? res_ / std::abs(dx) : kInf;
+    const double step_y = dy != 0.0 ? res_ / std::abs(dy) : kInf;
+    double next_x =
+        dx != 0.0 ? ((sx > 0 ? (cx + 1) * res_ - ax : ax - cx * res_) / std::abs(dx)) : kInf;
+    double next_y =
+        dy != 0.0 ? ((sy > 0 ? (cy + 1) * res_ - ay : ay - cy * res_) / std::abs(dy)) : kInf;
+    for (int guard = 0; guard < 4 * win_n_; ++guard) {
+      if (!(hit && cx == ex && cy == ey)) mark(cx, cy, false);
+      if (next_x > 1.0 && next_y > 1.0) break;
+      if (next_x < next_y) {
+        cx += sx;
+        next_x += step_x;
+      } else {
+        cy += sy;
+        next_y += step_y;
+      }
     }
   }
 

@@ -1,5 +1,6 @@
 // Occupancy map benchmarks: one 128 × 1024 scan at 0.1 m / 8 m into our map and into OctoMap's
-// insertPointCloud (the reference) in the same run, their ratio, and the planner's queries.
+// insertPointCloud (the reference) in the same run, their ratio, the planner's queries, and the
+// low-obstacle layer's cost per scan.
 //
 //   build/bin/vantage_microbench --benchmark_filter=Occupancy
 #include <benchmark/benchmark.h>
@@ -9,6 +10,7 @@
 
 #include <random>
 
+#include "core/mapping/low_obstacles.h"
 #include "core/mapping/occupancy_map.h"
 #include "tests/unit/core/mapping/occupancy_scene.h"
 
@@ -64,6 +66,18 @@ void BM_OccupancyInsertScan(benchmark::State& state) {
                                                     benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_OccupancyInsertScan)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(1.0);
+
+// The low-obstacle layer's cost per sweep for a Husky (band 0.04-0.1 m), next to the map's
+// insertScan above in the same run: the mapping task pays both.
+void BM_LowObstacleIntegrate(benchmark::State& state) {
+  LowObstacleMap low(LowObstacleConfig{}, 0.1, 0.03);
+  for (std::size_t i = 1; i < scans().size(); ++i)
+    low.integrate(scans()[i].origins, scans()[i].points);
+  const SyntheticScan& s = scans()[0];
+  for (auto _ : state) low.integrate(s.origins, s.points);
+  state.counters["blocked_columns"] = static_cast<double>(low.snapshot()->size());
+}
+BENCHMARK(BM_LowObstacleIntegrate)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 
 // Exploring new ground: every iteration inserts the scan 40 m further along x into the same
 // map, so every block it touches is new and every cell changes state (journal appends).
