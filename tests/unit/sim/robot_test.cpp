@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 
+#include "firmware/config/config.h"
 #include "tests/unit/sim/sim_test_util.h"
 #include "tools/sim/robots.h"
 
@@ -11,6 +13,16 @@ namespace vantage::sim {
 namespace {
 
 RobotProfile husky() { return huskyProfile(); }
+
+// The built-in profiles (the simulator without the repository's config/) are the YAML ones.
+TEST(SimRobot, BuiltInProfilesEqualTheRepositorysRobotFiles) {
+  for (const char* name : {"husky", "spot"}) {
+    RobotProfile file = cfg::loadFile<RobotProfile>(std::string(VANTAGE_SOURCE_DIR) +
+                                                    "/config/robots/" + name + ".yaml");
+    RobotProfile built = std::string(name) == "husky" ? huskyProfile() : spotProfile();
+    EXPECT_EQ(cfg::dump(built), cfg::dump(file)) << name;
+  }
+}
 
 TEST(SimRobot, DrivingIntoAWallAt1mpsProducesACollisionEvent) {
   const World world = test::finalized(test::boxRoom(8, 6, 3));
