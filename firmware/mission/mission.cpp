@@ -11,6 +11,7 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <mutex>
 #include <optional>
 #include <thread>
@@ -97,7 +98,9 @@ struct Mission::Impl {
   std::size_t known_observable_count = 0;
   VpStatus vp_state;
 
-  TimeNs last_odom_stamp = -1;
+  // Before the first message nothing is too old: on the realtime clock a pose published just
+  // before the scheduler's epoch is stamped below 0, and it is a valid pose.
+  TimeNs last_odom_stamp = std::numeric_limits<TimeNs>::min();
   std::uint64_t odom_rejected = 0;
   std::vector<TrajectoryRow> trajectory;  // status task
 
@@ -429,7 +432,12 @@ void Mission::Impl::taskOdomRx(sched::TickContext& c) {
     if (!finite || o.stamp <= last_odom_stamp) {
       if (odom_rejected++ < 5) {
         log(c.now, "driver",
-            finite ? "odometry rejected: time went backwards" : "odometry rejected: NaN/Inf pose");
+            !finite ? "odometry rejected: NaN/Inf pose"
+            : o.stamp == last_odom_stamp
+                ? fmt::format("odometry rejected: stamp {:.3f} s repeats the previous one",
+                              toSec(o.stamp))
+                : fmt::format("odometry rejected: time went backwards ({:.3f} s after {:.3f} s)",
+                              toSec(o.stamp), toSec(last_odom_stamp)));
       }
       continue;
     }
