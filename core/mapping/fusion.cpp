@@ -281,6 +281,25 @@ bool maskContains(const cv::Rect& box, const cv::Mat& mask, int image_width, dou
   return mask.at<std::uint8_t>(ly, lx) != 0;
 }
 
+bool maskNear(const cv::Rect& box, const cv::Mat& mask, int image_width, double ix, double iy,
+              double r_px) {
+  if (image_width <= 0 || !std::isfinite(ix) || !std::isfinite(iy) || r_px < 0) return false;
+  const int y0 = std::max(0, static_cast<int>(std::floor(iy - r_px)) - box.y);
+  const int y1 =
+      std::min({box.height, mask.rows, static_cast<int>(std::floor(iy + r_px)) - box.y + 1});
+  if (y0 >= y1) return false;
+  const int r = static_cast<int>(std::ceil(r_px));
+  const int cx = static_cast<int>(std::floor(ix));
+  for (int dx = -r; dx <= r; ++dx) {
+    const int lx = wrapX(cx + dx - box.x, image_width);
+    if (lx >= box.width || lx >= mask.cols) continue;
+    for (int ly = y0; ly < y1; ++ly) {
+      if (mask.at<std::uint8_t>(ly, lx) != 0) return true;
+    }
+  }
+  return false;
+}
+
 cv::Mat cropWrapped(const cv::Mat& image, const cv::Rect& box) {
   if (image.empty() || box.width <= 0 || box.height <= 0) return {};
   const int W = image.cols;

@@ -166,6 +166,9 @@ struct DepthGrid {
 
 // Whether pixel (ix, iy) is inside an instance mask whose box may wrap past the image width.
 bool maskContains(const cv::Rect& box, const cv::Mat& mask, int image_width, double ix, double iy);
+// Whether any mask pixel lies in the square of half-size r_px around (ix, iy) (box may wrap).
+bool maskNear(const cv::Rect& box, const cv::Mat& mask, int image_width, double ix, double iy,
+              double r_px);
 
 // One measurement z (§IV-A): mask + instance points + pose.
 struct Measurement {

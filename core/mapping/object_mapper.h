@@ -3,6 +3,7 @@
 // summaries the planner and the metrics read.
 #pragma once
 
+#include <functional>
 #include <span>
 #include <unordered_map>
 #include <vector>
@@ -33,6 +34,26 @@ class ObjectMapper {
   // keyframes and re-centred, and overlapping models are merged.
   FrameReport integrate(std::span<const Measurement> measurements);
 
+  // One camera frame as the absence test sees it: where the camera was, its detections, and the
+  // models that took a measurement of it (those were seen).
+  struct FrameView {
+    const PanoramaModel* camera = nullptr;
+    Pose3 T_W_C = Pose3::Identity();
+    std::span<const Detection> detections;
+    std::span<const int> updated;  // model ids (FrameReport::model_of)
+    double max_range_m = 8.0;      // the fusion's effective range: farther voxels are no evidence
+  };
+  // Whether the camera at W_from sees the centre of the model's voxel `key` — nothing that the
+  // occupancy map holds occupied or unknown lies between them but the model itself.
+  using LineOfSight =
+      std::function<bool(const Vec3& W_from, const CellKey& key, const ObjectModel& model)>;
+  // The negative evidence of a frame: every model with accepted observations that took no
+  // measurement of it, stood within range with at least miss_min_area_px of its voxels in clear
+  // view, and lay at most miss_max_covered under the masks of its label, missed it
+  // (ObjectModel::noteMiss). A model a mask does cover was maybe hidden in another object's
+  // detection: no evidence. Returns the ids of the models this frame rejected.
+  std::vector<int> noteAbsences(const FrameView& frame, const LineOfSight& visible);
+
   const std::vector<ObjectModel>& models() const { return models_; }  // ascending id
   const ObjectModel* find(int id) const;
   std::vector<ObjectSummary> summaries() const;
@@ -49,5 +70,11 @@ class ObjectMapper {
   std::vector<ObjectModel> models_;
   int next_id_ = 0;
 };
+
+// The line of sight of ObjectMapper::noteAbsences through an occupancy map (which must outlive
+// it): from 0.3 m out (past the robot's own body, which the map does not hold) to the voxel's
+// centre, the first cell that is occupied or unknown must be the voxel, a cell next to it (the
+// two lattices may round apart), or one of the model's own voxels (its near side).
+ObjectMapper::LineOfSight occupancyLineOfSight(const OccupancyMap& map);
 
 }  // namespace vantage::mapping

@@ -1,6 +1,7 @@
 #include "core/mapping/object_model.h"
 
 #include <algorithm>
+#include <bit>
 #include <cassert>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
@@ -289,7 +290,23 @@ ObjectModel::Update ObjectModel::addObservation(const Measurement& z) {
   ++accepted_;
   ground_z_m_ += (z.ground_z_m - ground_z_m_) / accepted_;
   noteObservedFrom({from, z.mask_area_px, z.stamp});
+  misses_ = 0;
+  if (rejected_) {
+    sectors_since_rejected_ |= std::uint64_t{1} << (u.sector & 63);
+    if (std::popcount(sectors_since_rejected_) >= config_.restore_sectors) {
+      rejected_ = false;
+      sectors_since_rejected_ = 0;
+    }
+  }
   return u;
+}
+
+bool ObjectModel::noteMiss() {
+  ++misses_;
+  if (rejected_ || config_.reject_misses <= 0 || misses_ < config_.reject_misses) return false;
+  rejected_ = true;
+  sectors_since_rejected_ = 0;
+  return true;
 }
 
 void ObjectModel::raycastBack() {
@@ -378,10 +395,11 @@ void ObjectModel::absorb(const ObjectModel& other) {
     ground_z_m_ = (ground_z_m_ * accepted_ + other.ground_z_m_ * other.accepted_) / total;
   }
   accepted_ = total;
+  misses_ = std::min(misses_, other.misses_);
 }
 
 bool ObjectModel::confirmed() const {
-  if (accepted_ < config_.confirm_observations) return false;
+  if (rejected_ || accepted_ < config_.confirm_observations) return false;
   for (int m = 0; m < static_cast<int>(sets_.size()); ++m) {
     if (keyframeKept(m)) return true;
   }
@@ -430,6 +448,7 @@ ObjectSummary ObjectModel::summary() const {
   }
   s.observations = accepted_;
   s.confirmed = confirmed();
+  s.rejected = rejected_;
   return s;
 }
 

@@ -45,6 +45,15 @@ struct ObjectModelConfig {
   double occlusion_margin_m = 0.2;  // a voxel this much behind the keyframe's depth is hidden
   int confirm_observations = 3;     // accepted observations before the model is an object
   bool match_label = true;          // a measurement only joins a model of its own label
+  // Negative evidence (ObjectMapper::noteAbsences): this many camera frames in a row in which
+  // the model stood in clear view and no detection of its label covered it, with no accepted
+  // observation between, reject the model. 0 = never.
+  int reject_misses = 6;
+  double miss_min_area_px = 300;  // a frame counts when the visible voxels cover this much
+  double miss_max_covered = 0.2;  // … and at most this share of that lies under a mask
+  int miss_sample_voxels = 64;    // voxels tested per model and frame (evenly spread)
+  int restore_sectors = 3;        // accepted observations from this many sectors after a
+                                  // rejection restore the model
 
   template <class V>
   void visit(V& v) {
@@ -77,6 +86,20 @@ struct ObjectModelConfig {
             "accepted observations before a model is reported as an object", cfg::Range{1, 1000},
             "");
     v.field("match_label", match_label, "associate measurements only with models of their label");
+    v.field("reject_misses", reject_misses,
+            "frames in a row in clear view without a detection that reject a model (0 = never)",
+            cfg::Range{0, 1000}, "frames");
+    v.field("miss_min_area_px", miss_min_area_px,
+            "least image area of a model's visible voxels for a frame to count as a miss",
+            cfg::Range{1, 1e7}, "px");
+    v.field("miss_max_covered", miss_max_covered,
+            "largest share of that area under a detection of the label for a miss",
+            cfg::Range{0, 1}, "");
+    v.field("miss_sample_voxels", miss_sample_voxels, "voxels tested per model and frame",
+            cfg::Range{1, 100000}, "voxels");
+    v.field("restore_sectors", restore_sectors,
+            "sectors of accepted observations after a rejection that restore the model",
+            cfg::Range{1, 64}, "sectors");
   }
   std::string validate() const {
     if (p_min >= p_max) return "p_min must be below p_max";
@@ -150,6 +173,18 @@ class ObjectModel {
   // one), observation sets and keyframes.
   void absorb(const ObjectModel& other);
 
+  // Negative evidence, beyond §IV-B: a camera frame in which the model stood in clear view and
+  // no detection of its label covered it (ObjectMapper::noteAbsences). reject_misses of them in a
+  // row, with no accepted observation between, reject the model — a false positive such as an
+  // occluder's sliver under another object's mask, which no other view confirms. A rejected
+  // model is no object (confirmed() is false) and takes no part in merging; it keeps absorbing
+  // the measurements that match it, so that the same spurious view does not start a new model,
+  // and accepted observations from restore_sectors sectors after the rejection restore it.
+  // Returns whether this miss rejected the model.
+  bool noteMiss();
+  bool rejected() const { return rejected_; }
+  int misses() const { return misses_; }  // in a row, since the last accepted observation
+
   int id() const { return id_; }
   const std::string& label() const { return label_; }
   const ObjectModelConfig& config() const { return config_; }
@@ -203,6 +238,9 @@ class ObjectModel {
   std::unordered_map<CellKey, std::size_t, CellKeyHash> observed_from_cells_;
   void noteObservedFrom(const ObservedFrom& o);
   double ground_z_m_ = 0.0;
+  int misses_ = 0;
+  bool rejected_ = false;
+  std::uint64_t sectors_since_rejected_ = 0;  // bit m: accepted from sector m since rejected
 };
 
 }  // namespace vantage::mapping

@@ -34,6 +34,7 @@ struct ObjectSummary {
   std::vector<Vec3> W_observed_from;
   int observations = 0;    // accepted measurements integrated
   bool confirmed = false;  // enough valid observations to be reported as an object
+  bool rejected = false;   // seen in clear view without being detected (ObjectModel::noteMiss)
 };
 
 }  // namespace vantage::mapping

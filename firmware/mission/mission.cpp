@@ -457,6 +457,7 @@ void Mission::Impl::taskMapping(sched::TickContext& c) {
   std::vector<std::shared_ptr<const LidarScan>> sc;
   scans.drain(sc);
   for (const auto& s : sc) pipeline->addScan(*s);
+  for (const auto& note : pipeline->takeNotes()) log(c.now, "mapping", note);
 
   // Valid detections taken from inside an observation space mark that sector observed.
   if (gt) {

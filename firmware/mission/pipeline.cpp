@@ -103,8 +103,12 @@ void MappingPipeline::fuse(const PendingFrame& f,
   }
   ++counters_.frames_fused;
   counters_.measurements += r.measurements.size();
-  if (r.measurements.empty()) return;
+  if (r.measurements.empty()) {
+    noteAbsences(f, {});
+    return;
+  }
   const auto rep = objects_.integrate(r.measurements);
+  noteAbsences(f, rep.model_of);
   if (spdlog::should_log(spdlog::level::debug)) {
     for (std::size_t i = 0; i < r.measurements.size() && i < rep.updates.size(); ++i) {
       const auto& z = r.measurements[i];
@@ -127,6 +131,31 @@ void MappingPipeline::fuse(const PendingFrame& f,
     }
   }
   for (auto& m : r.measurements) measurements_.push_back(std::move(m));
+}
+
+void MappingPipeline::noteAbsences(const PendingFrame& f, std::span<const int> updated) {
+  const auto T_W_B = poses_.at(f.frame.stamp);
+  if (!T_W_B) return;
+  mapping::ObjectMapper::FrameView view;
+  view.camera = &f.frame.model;
+  view.T_W_C = *T_W_B * f.frame.T_B_C;
+  view.detections = f.detections.detections;
+  view.updated = updated;
+  view.max_range_m = settings_.fusion.max_range_m;
+  const auto visible = mapping::occupancyLineOfSight(occupancy_);
+  for (int id : objects_.noteAbsences(view, visible)) {
+    ++counters_.models_rejected;
+    const mapping::ObjectModel* m = objects_.find(id);
+    notes_.push_back("object " + std::to_string(id) + " (" + (m ? m->label() : std::string("?")) +
+                     ") rejected: in clear view in " + std::to_string(m ? m->misses() : 0) +
+                     " frames in a row without a detection");
+  }
+}
+
+std::vector<std::string> MappingPipeline::takeNotes() {
+  std::vector<std::string> out;
+  out.swap(notes_);
+  return out;
 }
 
 std::vector<mapping::Measurement> MappingPipeline::takeMeasurements() {

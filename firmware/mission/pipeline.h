@@ -78,6 +78,7 @@ struct PipelineCounters {
   std::uint64_t frames_dropped = 0;
   std::uint64_t measurements = 0;
   std::uint64_t odometry_rejected = 0;
+  std::uint64_t models_rejected = 0;  // object models rejected on negative evidence
 };
 
 class MappingPipeline {
@@ -101,6 +102,8 @@ class MappingPipeline {
   const PipelineCounters& counters() const { return counters_; }
   // The measurements fused since the last call (the mission records observations with them).
   std::vector<mapping::Measurement> takeMeasurements();
+  // What happened to the object models since the last call, for the event log.
+  std::vector<std::string> takeNotes();
 
  private:
   struct PendingFrame {
@@ -110,6 +113,9 @@ class MappingPipeline {
   void fusePending(bool flush_old, TimeNs now);
   // Fuses a frame with the sweep nearest it (first) and the earlier ones of its window.
   void fuse(const PendingFrame& f, std::span<const mapping::RegisteredScan* const> sweeps);
+  // The frame's negative evidence against the models it did not update (ObjectMapper), with the
+  // occupancy map's line of sight.
+  void noteAbsences(const PendingFrame& f, std::span<const int> updated);
 
   MappingSettings settings_;
   RobotProfile robot_;
@@ -122,6 +128,7 @@ class MappingPipeline {
   std::deque<std::shared_ptr<const mapping::RegisteredScan>> recent_;
   std::deque<PendingFrame> pending_;
   std::vector<mapping::Measurement> measurements_;
+  std::vector<std::string> notes_;
   PipelineCounters counters_;
 };
 
