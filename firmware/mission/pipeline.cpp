@@ -146,9 +146,12 @@ void MappingPipeline::noteAbsences(const PendingFrame& f, std::span<const int> u
   for (int id : objects_.noteAbsences(view, visible)) {
     ++counters_.models_rejected;
     const mapping::ObjectModel* m = objects_.find(id);
-    notes_.push_back("object " + std::to_string(id) + " (" + (m ? m->label() : std::string("?")) +
-                     ") rejected: in clear view in " + std::to_string(m ? m->misses() : 0) +
-                     " frames in a row without a detection");
+    if (!m) continue;
+    const Vec3 c = m->box().center();
+    notes_.push_back(fmt::format(
+        "object {} ({}) at ({:.1f}, {:.1f}) rejected: in clear view in {} frames in a row "
+        "without a detection",
+        id, m->label(), c.x(), c.y(), m->misses()));
   }
 }
 
