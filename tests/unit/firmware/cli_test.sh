@@ -40,4 +40,8 @@ expect 2 "--set robot.height_m=7: height_m = 7 is out of range: allowed 0.1 to 3
 expect 2 "cannot open the file" --config "$tmp/nope.yaml"
 expect 2 "" --config "$tmp/config/missions/good.yaml" --clock sometimes
 expect 0 "" --config "$tmp/config/missions/good.yaml" --print-config
+# Every shipped mission loads and validates as it is.
+for m in "$src"/config/missions/*.yaml; do
+  expect 0 "" --config "$m" --print-config
+done
 exit $fail
