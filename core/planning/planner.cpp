@@ -468,16 +468,31 @@ std::int64_t Planner::keyOf(const Vec2& p) const {
 }
 
 void Planner::abandon(const Target& t, TimeNs stamp, Plan& plan, const std::string& why) {
+  std::string stood_for;
   if (t.geo_cell < 0 && t.vp.object_ids.empty() && t.vp.region >= 0 &&
       t.vp.region < static_cast<int>(regions_.size())) {
-    // A region's stand-in (the roadmap node nearest its frontier, the region not sampled yet):
-    // the frontier it stood for is given up, or the region would put it back next cycle.
+    // A region's stand-in (the roadmap node nearest its frontier and its semantic viewpoints,
+    // the region not sampled yet): what it stood for is given up, or the region would put it
+    // back next cycle. (Abandoned sectors are tried again before exploration is complete.)
     std::vector<FrontierBin> frontier;
     liveFrontier(t.vp.region, frontier);
     for (const FrontierBin& f : frontier) {
       bin_attempts_[static_cast<std::size_t>(f.bin)] =
           static_cast<std::uint8_t>(std::min(255, config_.geometric.frontier_max_attempts));
     }
+    int sectors = 0;
+    for (const SemanticTarget& st : semanticTargets()) {
+      if (regionOf(st.p) != t.vp.region) continue;
+      for (const SemanticViewpoint& v : st.members) {
+        SectorState& s = objects_.at(v.object_id).sectors.at(static_cast<std::size_t>(v.sector));
+        s.vp.reset();
+        s.attempts = -1000000;
+        ++s.abandoned;
+        ++sectors;
+      }
+    }
+    stood_for = format(" (it stood for region %.0f: %.0f frontier bins and %.0f sectors given up)",
+                       t.vp.region, static_cast<double>(frontier.size()), sectors);
     Region& r = regions_[static_cast<std::size_t>(t.vp.region)];
     r.selection.clear();
     r.sampled = false;
@@ -499,11 +514,18 @@ void Planner::abandon(const Target& t, TimeNs stamp, Plan& plan, const std::stri
       ++it->second.sectors[m].abandoned;
     }
   }
+  // A region outside the LPH keeps its selection from when it was last sampled: the viewpoint
+  // leaves it, or it would be planned (and abandoned) again every few cycles.
+  const std::int64_t key = keyOf(t.vp.p);
+  for (Region& r : regions_) {
+    std::erase_if(r.selection, [&](const Target& s) { return keyOf(s.vp.p) == key; });
+  }
   plan.events.push_back(
       {stamp, "viewpoint_abandoned",
        format("viewpoint (%.1f, %.1f): ", t.vp.p.x(), t.vp.p.y()) +
            (why.empty() ? format("unreachable for %.0f cycles", config_.global.unreachable_cycles)
-                        : why)});
+                        : why) +
+           stood_for});
 }
 
 bool Planner::viewpointValid(const Vec2& p) const {
@@ -758,9 +780,11 @@ Plan Planner::plan(const PlanInput& in) {
       continue;
     }
     if (!in_lph) {
-      // Outside the LPH: keep the last selection; a region never sampled gets a stand-in at the
-      // PRM node nearest its frontier, so that the global tour heads there.
+      // Outside the LPH: keep the last selection; a region never sampled, or left with nothing
+      // (its viewpoints abandoned), gets a stand-in at the PRM node nearest its frontier, so
+      // that the global tour heads there.
       if (region.sampled && !region.selection.empty()) continue;
+      region.sampled = false;
       region.selection.clear();
       Vec2 c = Vec2::Zero();
       double w = 0.0;

@@ -5,6 +5,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
+#include <map>
+
 #include "core/planning/pdls.h"
 #include "core/planning/planning_grid.h"
 #include "core/planning/prm.h"
@@ -542,6 +546,67 @@ TEST_F(PlannerTest, AnAbandonedSectorIsTriedAgainOnceBeforeExplorationIsComplete
   p = next(0);
   EXPECT_EQ(count(p, "semantic_revived"), 0);
   EXPECT_EQ(p.status, PlanStatus::Complete);
+}
+
+// Outside the LPH a region keeps its selection from when it was last sampled; a viewpoint
+// abandoned since must leave it, or it is planned and abandoned again every few cycles.
+class FarRegionTest : public PlannerTest {
+ protected:
+  FarRegionTest() {
+    // A closed corridor room along x (no frontier) with a crate at its +x end.
+    planner_.applyChanges(box(Vec3(-9.5, -3, 0.1), Vec3(9.5, 3, 2.0), Occupancy::Free));
+    planner_.applyChanges(box(Vec3(-9.5, -3, 0.0), Vec3(9.5, 3, 0.1), Occupancy::Occupied));
+    planner_.applyChanges(box(Vec3(-9.6, -3.1, 0.0), Vec3(9.6, -3.0, 2.1), Occupancy::Occupied));
+    planner_.applyChanges(box(Vec3(-9.6, 3.0, 0.0), Vec3(9.6, 3.1, 2.1), Occupancy::Occupied));
+    planner_.applyChanges(box(Vec3(-9.6, -3.0, 0.0), Vec3(-9.5, 3.0, 2.1), Occupancy::Occupied));
+    planner_.applyChanges(box(Vec3(9.5, -3.0, 0.0), Vec3(9.6, 3.0, 2.1), Occupancy::Occupied));
+    planner_.applyChanges(box(Vec3(-9.5, -3, 2.0), Vec3(9.5, 3, 2.1), Occupancy::Occupied));
+    objs_ = {object(4)};
+    objs_[0].W_box = Aabb3::fromMinMax(Vec3(6.0, -0.4, 0.0), Vec3(6.8, 0.4, 0.8));
+    for (auto& v : objs_[0].W_voxels) v.x() += 5.0f;
+    planner_.applyChanges(box(Vec3(6.0, -0.4, 0.1), Vec3(6.8, 0.4, 0.8), Occupancy::Occupied));
+  }
+  Plan next(double x, std::uint64_t refused = 0) {
+    PlanInput in;
+    in.robot = Pose2{x, 0, M_PI};
+    in.stamp = (t_ += 100 * kNsPerMs);
+    in.objects = objs_;
+    in.refused_plan = refused;
+    return planner_.plan(in);
+  }
+  // Samples the crate's sectors with the robot beside it, then walks it to the far end, where
+  // the crate's regions are outside the LPH (which reaches 8 m from the robot).
+  Plan walkAway() {
+    Plan p = next(4.0);
+    EXPECT_EQ(p.status, PlanStatus::Path);
+    for (double x = 3.0; x > -8.5; x -= 0.5) p = next(x);
+    return next(-8.5);
+  }
+  std::vector<mapping::ObjectSummary> objs_;
+  TimeNs t_ = 0;
+};
+
+TEST_F(FarRegionTest, AViewpointAbandonedOutsideTheLphIsNotAbandonedOverAndOver) {
+  Plan p = walkAway();
+  ASSERT_EQ(p.status, PlanStatus::Path);
+  // The safety task refuses every path: each viewpoint is given up, the sectors are tried once
+  // more (semantic_revived), given up again, and exploration is complete.
+  std::map<std::pair<long, long>, int> abandoned;
+  int cycles = 0;
+  for (; cycles < 2000 && p.status != PlanStatus::Complete; ++cycles) {
+    p = next(-8.5, p.sequence);
+    for (const auto& e : p.events) {
+      if (e.what != "viewpoint_abandoned") continue;
+      double x = 0, y = 0;
+      ASSERT_EQ(std::sscanf(e.reason.c_str(), "viewpoint (%lf, %lf)", &x, &y), 2) << e.reason;
+      ++abandoned[{std::lround(x * 10), std::lround(y * 10)}];
+    }
+  }
+  EXPECT_EQ(p.status, PlanStatus::Complete) << "after " << cycles << " cycles";
+  EXPECT_FALSE(abandoned.empty());
+  for (const auto& [where, n] : abandoned) {
+    EXPECT_LE(n, 2) << "viewpoint (" << where.first / 10.0 << ", " << where.second / 10.0 << ")";
+  }
 }
 
 TEST_F(PlannerTest, NoPathWhenTheRobotIsWalledIn) {
