@@ -481,7 +481,9 @@ void Planner::abandon(const Target& t, TimeNs stamp, Plan& plan, const std::stri
           static_cast<std::uint8_t>(std::min(255, config_.geometric.frontier_max_attempts));
     }
     int sectors = 0;
-    for (const SemanticTarget& st : semanticTargets()) {
+    for (const SemanticTarget& st : config_.global.reroute_abandoned_regions
+                                        ? semanticTargets()
+                                        : std::vector<SemanticTarget>{}) {
       if (regionOf(st.p) != t.vp.region) continue;
       for (const SemanticViewpoint& v : st.members) {
         SectorState& s = objects_.at(v.object_id).sectors.at(static_cast<std::size_t>(v.sector));
@@ -518,6 +520,7 @@ void Planner::abandon(const Target& t, TimeNs stamp, Plan& plan, const std::stri
   // leaves it, or it would be planned (and abandoned) again every few cycles.
   const std::int64_t key = keyOf(t.vp.p);
   for (Region& r : regions_) {
+    if (!config_.global.reroute_abandoned_regions) break;
     std::erase_if(r.selection, [&](const Target& s) { return keyOf(s.vp.p) == key; });
   }
   plan.events.push_back(
@@ -781,10 +784,10 @@ Plan Planner::plan(const PlanInput& in) {
     }
     if (!in_lph) {
       // Outside the LPH: keep the last selection; a region never sampled, or left with nothing
-      // (its viewpoints abandoned), gets a stand-in at the PRM node nearest its frontier, so
-      // that the global tour heads there.
+      // (with global.reroute_abandoned_regions: its viewpoints abandoned), gets a stand-in at
+      // the PRM node nearest its frontier, so that the global tour heads there.
       if (region.sampled && !region.selection.empty()) continue;
-      region.sampled = false;
+      if (config_.global.reroute_abandoned_regions) region.sampled = false;
       region.selection.clear();
       Vec2 c = Vec2::Zero();
       double w = 0.0;

@@ -132,6 +132,13 @@ struct GlobalConfig {
   // … for at most this long after they were tried again: then what is still not observed is
   // given up and exploration is complete.
   double revive_timeout_s = 120.0;
+  // A region outside the LPH keeps its last selection. With this, a viewpoint abandoned there
+  // leaves that selection, and a region left with nothing gets a stand-in the tour heads to
+  // (an abandoned stand-in gives up the region's frontier and sectors). Without it (the
+  // default) the abandoned viewpoint stays, is abandoned again every unreachable_cycles, and
+  // the region waits until the robot passes by: measured faster (office 1539 s against 1731 s,
+  // factory VP 73/88 against 60/88 at its limit; the other missions unchanged).
+  bool reroute_abandoned_regions = false;
   AtspConfig atsp = plannerAtsp();  // re-solved every cycle: a smaller kick budget suffices
 
   static AtspConfig plannerAtsp() {
@@ -182,6 +189,9 @@ struct GlobalConfig {
     v.field("stuck_abandon_s", stuck_abandon_s,
             "boxed in this long without a path, unreachable viewpoints are abandoned (0 = never)",
             cfg::Range{0, 1e6}, "s");
+    v.field("reroute_abandoned_regions", reroute_abandoned_regions,
+            "a viewpoint abandoned outside the LPH leaves its region's kept selection; a region "
+            "left with nothing gets a stand-in");
     v.section("atsp", atsp);
   }
 };

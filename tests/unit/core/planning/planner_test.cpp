@@ -297,6 +297,7 @@ class PlannerTest : public ::testing::Test {
     return c;
   }
   PlannerTest() : planner_(config(), husky()) {}
+  explicit PlannerTest(const PlannerConfig& c) : planner_(c, husky()) {}
 
   void openRoom() {
     planner_.applyChanges(box(Vec3(-5, -3, 0.1), Vec3(5, 3, 2.0), Occupancy::Free));
@@ -548,11 +549,17 @@ TEST_F(PlannerTest, AnAbandonedSectorIsTriedAgainOnceBeforeExplorationIsComplete
   EXPECT_EQ(p.status, PlanStatus::Complete);
 }
 
-// Outside the LPH a region keeps its selection from when it was last sampled; a viewpoint
-// abandoned since must leave it, or it is planned and abandoned again every few cycles.
+// Outside the LPH a region keeps its selection from when it was last sampled; with
+// global.reroute_abandoned_regions a viewpoint abandoned since leaves it (without, it is planned
+// and abandoned again every unreachable_cycles until the robot comes by).
 class FarRegionTest : public PlannerTest {
  protected:
-  FarRegionTest() {
+  static PlannerConfig rerouting() {
+    PlannerConfig c = config();
+    c.global.reroute_abandoned_regions = true;
+    return c;
+  }
+  FarRegionTest() : PlannerTest(rerouting()) {
     // A closed corridor room along x (no frontier) with a crate at its +x end.
     planner_.applyChanges(box(Vec3(-9.5, -3, 0.1), Vec3(9.5, 3, 2.0), Occupancy::Free));
     planner_.applyChanges(box(Vec3(-9.5, -3, 0.0), Vec3(9.5, 3, 0.1), Occupancy::Occupied));
