@@ -472,8 +472,9 @@ void Planner::abandon(const Target& t, TimeNs stamp, Plan& plan, const std::stri
   if (t.geo_cell < 0 && t.vp.object_ids.empty() && t.vp.region >= 0 &&
       t.vp.region < static_cast<int>(regions_.size())) {
     // A region's stand-in (the roadmap node nearest its frontier and its semantic viewpoints,
-    // the region not sampled yet): what it stood for is given up, or the region would put it
-    // back next cycle. (Abandoned sectors are tried again before exploration is complete.)
+    // the region not sampled yet): the frontier it stood for is given up, or the region would
+    // put it back next cycle; with global.reroute_abandoned_regions its sectors too (tried
+    // again, as every abandoned sector, before exploration is complete).
     std::vector<FrontierBin> frontier;
     liveFrontier(t.vp.region, frontier);
     for (const FrontierBin& f : frontier) {
@@ -516,12 +517,14 @@ void Planner::abandon(const Target& t, TimeNs stamp, Plan& plan, const std::stri
       ++it->second.sectors[m].abandoned;
     }
   }
-  // A region outside the LPH keeps its selection from when it was last sampled: the viewpoint
-  // leaves it, or it would be planned (and abandoned) again every few cycles.
-  const std::int64_t key = keyOf(t.vp.p);
-  for (Region& r : regions_) {
-    if (!config_.global.reroute_abandoned_regions) break;
-    std::erase_if(r.selection, [&](const Target& s) { return keyOf(s.vp.p) == key; });
+  // A region outside the LPH keeps its selection from when it was last sampled. With
+  // global.reroute_abandoned_regions the viewpoint leaves it; without, it stays there and is
+  // abandoned again every unreachable_cycles until the robot passes by.
+  if (config_.global.reroute_abandoned_regions) {
+    const std::int64_t key = keyOf(t.vp.p);
+    for (Region& r : regions_) {
+      std::erase_if(r.selection, [&](const Target& s) { return keyOf(s.vp.p) == key; });
+    }
   }
   plan.events.push_back(
       {stamp, "viewpoint_abandoned",

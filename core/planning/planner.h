@@ -137,7 +137,8 @@ struct GlobalConfig {
   // (an abandoned stand-in gives up the region's frontier and sectors). Without it (the
   // default) the abandoned viewpoint stays, is abandoned again every unreachable_cycles, and
   // the region waits until the robot passes by: measured faster (office 1539 s against 1731 s,
-  // factory VP 73/88 against 60/88 at its limit; the other missions unchanged).
+  // factory VP 73/88 against 60/88 at its limit, lobby 413.8 s against 415.3 s; construction
+  // and warehouse identical).
   bool reroute_abandoned_regions = false;
   AtspConfig atsp = plannerAtsp();  // re-solved every cycle: a smaller kick budget suffices
 
