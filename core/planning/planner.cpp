@@ -468,6 +468,11 @@ std::int64_t Planner::keyOf(const Vec2& p) const {
 }
 
 void Planner::abandon(const Target& t, TimeNs stamp, Plan& plan, const std::string& why) {
+  const auto give_up = [](SectorState& s) {
+    s.vp.reset();
+    s.attempts = -1000000;
+    ++s.abandoned;
+  };
   std::string stood_for;
   if (t.geo_cell < 0 && t.vp.object_ids.empty() && t.vp.region >= 0 &&
       t.vp.region < static_cast<int>(regions_.size())) {
@@ -482,16 +487,13 @@ void Planner::abandon(const Target& t, TimeNs stamp, Plan& plan, const std::stri
           static_cast<std::uint8_t>(std::min(255, config_.geometric.frontier_max_attempts));
     }
     int sectors = 0;
-    for (const SemanticTarget& st : config_.global.reroute_abandoned_regions
-                                        ? semanticTargets()
-                                        : std::vector<SemanticTarget>{}) {
-      if (regionOf(st.p) != t.vp.region) continue;
-      for (const SemanticViewpoint& v : st.members) {
-        SectorState& s = objects_.at(v.object_id).sectors.at(static_cast<std::size_t>(v.sector));
-        s.vp.reset();
-        s.attempts = -1000000;
-        ++s.abandoned;
-        ++sectors;
+    if (config_.global.reroute_abandoned_regions) {
+      for (const SemanticTarget& st : semanticTargets()) {
+        if (regionOf(st.p) != t.vp.region) continue;
+        for (const SemanticViewpoint& v : st.members) {
+          give_up(objects_.at(v.object_id).sectors.at(static_cast<std::size_t>(v.sector)));
+          ++sectors;
+        }
       }
     }
     stood_for = format(" (it stood for region %.0f: %.0f frontier bins and %.0f sectors given up)",
@@ -511,11 +513,7 @@ void Planner::abandon(const Target& t, TimeNs stamp, Plan& plan, const std::stri
     auto it = objects_.find(t.vp.object_ids[i]);
     if (it == objects_.end()) continue;
     const auto m = static_cast<std::size_t>(t.vp.sectors[i]);
-    if (m < it->second.sectors.size()) {
-      it->second.sectors[m].vp.reset();
-      it->second.sectors[m].attempts = -1000000;
-      ++it->second.sectors[m].abandoned;
-    }
+    if (m < it->second.sectors.size()) give_up(it->second.sectors[m]);
   }
   // A region outside the LPH keeps its selection from when it was last sampled. With
   // global.reroute_abandoned_regions the viewpoint leaves it; without, it stays there and is
