@@ -508,6 +508,13 @@ void Mission::Impl::taskPlanning(sched::TickContext& c) {
   if (auto st = safety.read()) in.refused_plan = st->refused_plan;
   planning::Plan p = planner->plan(in);
   for (const auto& e : p.events) log(c.now, "planning", e.what + ": " + e.reason);
+  if (spdlog::should_log(spdlog::level::debug)) {
+    std::string pts;
+    for (const auto& q : p.path) pts += fmt::format(" ({:.2f}, {:.2f})", q.p.x(), q.p.y());
+    spdlog::debug("{:.3f} plan {} from ({:.2f}, {:.2f}, yaw {:.2f}){}{}:{}", toSec(c.now),
+                  planning::toString(p.status), in.robot.x, in.robot.y, in.robot.yaw,
+                  p.exit ? " exit" : "", p.reverse ? " reverse" : "", pts);
+  }
   plan.write(std::move(p));
 }
 
