@@ -60,6 +60,19 @@ struct PlanStats {
   bool map_rescanned = false;
 };
 
+// The point `s` metres along a polyline of path points (its end when it is shorter).
+inline Vec2 pointAlong(const std::vector<PathPoint>& path, double s) {
+  if (path.empty()) return Vec2::Zero();
+  double acc = 0.0;
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    const Vec2 a = path[i - 1].p, b = path[i].p;
+    const double len = (b - a).norm();
+    if (len > 0.0 && acc + len >= s) return a + (s - acc) / len * (b - a);
+    acc += len;
+  }
+  return path.back().p;
+}
+
 struct Plan {
   std::uint64_t sequence = 0;     // increments every cycle
   TimeNs stamp = 0;               // input time of the cycle

@@ -237,7 +237,9 @@ void Planner::updateGeometric(const Vec2& robot, const Vec2& lo, const Vec2& hi,
       prm_.nodesNear(centre, 0.5 * s * std::sqrt(2.0), near);
       int chosen = -1;
       for (int id : near) {
+        // (Not a corridor node: the robot could not turn there to look round and leave.)
         const Vec2 p = prm_.node(id).p;
+        if (prm_.node(id).corridor) continue;
         if (std::abs(p.x() - centre.x()) <= 0.5 * s && std::abs(p.y() - centre.y()) <= 0.5 * s) {
           chosen = id;
           break;
@@ -537,7 +539,8 @@ bool Planner::viewpointValid(const Vec2& p) const {
   // narrow_viewpoints the body clearance suffices: the robot arrives straight along the link
   // from its node and leaves by an exit, so sectors in gaps narrower than its turning circle
   // (between an object and a wall) are reached too.
-  if (!config_.global.narrow_viewpoints) return prm_.nodeValid(grid_, p);
+  if (!config_.global.narrow_viewpoints)
+    return !grid_.blockedAt(p, Clearance::Turn) && (config_.aggressive || grid_.knownFreeAt(p));
   if (grid_.blockedAt(p, Clearance::Body)) return false;
   return config_.aggressive || grid_.knownFreeAt(p);
 }
@@ -556,7 +559,7 @@ int Planner::linkNode(const Vec2& p, const PrmTree& tree, double radius_m) const
   const double overhang = frontOverhang();
   for (int id : near) {
     const Vec2 q = prm_.node(id).p;
-    if (!tree.reachable(id) || !prm_.edgeValid(grid_, q, p)) continue;
+    if (!tree.reachable(id) || !prm_.passes(tree, id, p) || !prm_.edgeValid(grid_, q, p)) continue;
     if (narrow) {
       const Vec2 d = p - q;
       if (d.norm() < 1e-6) continue;
@@ -604,7 +607,7 @@ int Planner::linkSemantic(const Vec2& p, const PrmTree& tree, std::optional<Vec2
       const Vec2 n = prm_.node(id).p;
       const double cost =
           tree.dist_m[static_cast<std::size_t>(id)] + (*q - n).norm() + (p - *q).norm();
-      if (cost >= best || !prm_.edgeValid(grid_, n, *q)) continue;
+      if (cost >= best || !prm_.passes(tree, id, *q) || !prm_.edgeValid(grid_, n, *q)) continue;
       best = cost;
       best_node = id;
       *approach = *q;
@@ -761,7 +764,8 @@ Plan Planner::plan(const PlanInput& in) {
   std::vector<std::vector<int>> geo_of_region(regions_.size());
   std::unordered_map<int, double> ig_of_node;
   for (const auto& [cell, vp] : geo_) {
-    if (vp.node < 0 || !vp.computed || !prm_.node(vp.node).alive) continue;
+    if (vp.node < 0 || !vp.computed || !prm_.node(vp.node).alive || prm_.node(vp.node).corridor)
+      continue;
     geo_of_region[static_cast<std::size_t>(regionOf(prm_.node(vp.node).p))].push_back(cell);
     ig_of_node[vp.node] = vp.ig;
   }
@@ -805,7 +809,7 @@ Plan Planner::plan(const PlanInput& in) {
       std::vector<int> near;
       prm_.nodesNear(c, config_.regions.grid_size_m, near);
       for (int id : near) {
-        if (!tree.reachable(id)) continue;
+        if (!tree.reachable(id) || prm_.node(id).corridor) continue;
         Target t;
         t.vp.p = prm_.node(id).p;
         t.vp.region = r;
@@ -1125,15 +1129,42 @@ void Planner::chaseFirst(const Target& t, const std::vector<Vec2>& path, TimeNs 
           format("its path got no shorter in %.0f s", config_.global.chase_timeout_s));
 }
 
+bool Planner::reverseAlongPath(const PlanInput& in, Plan& plan, bool cannot_turn) {
+  const bool was = reversing_;
+  reversing_ = false;
+  if (!config_.global.reverse_along_path || !cannot_turn || plan.status != PlanStatus::Path ||
+      plan.path.size() < 2)
+    return false;
+  // The direction the path leads off in: to its point 0.6 m on (or its end), not its first
+  // segment, which may be a few centimetres long.
+  const Vec2 robot(in.robot.x, in.robot.y);
+  const Vec2 d = pointAlong(plan.path, 0.6) - robot;
+  if (d.norm() < 1e-6) return false;
+  const double off = std::abs(wrapAngle(std::atan2(d.y(), d.x()) - in.robot.yaw));
+  if (off < kPi - config_.global.exit_turn_deg * kPi / 180.0) return false;
+  plan.reverse = true;
+  reversing_ = true;
+  if (!was) {
+    plan.events.push_back({in.stamp, "reverse",
+                           format("no room to turn at (%.1f, %.1f): driving the path backwards",
+                                  robot.x(), robot.y())});
+  }
+  return true;
+}
+
 void Planner::maybeExit(const PlanInput& in, Plan& plan) {
   // Where the robot cannot turn on the spot (it stands in a gap narrower than its turning
   // circle, e.g. at a narrow semantic viewpoint) and the path would have it turn first, it
   // drives straight out instead. A moving robot is driving a path already, which the SAESM
   // keeps.
   const Vec2 robot(in.robot.x, in.robot.y);
+  const bool cannot_turn = grid_.blockedAt(robot, Clearance::Turn);
+  if (reverseAlongPath(in, plan, cannot_turn)) {
+    exiting_ = false;
+    return;
+  }
   bool needs = false;
-  if (config_.global.exit_max_m > 0.0 && std::abs(in.speed_mps) < 0.3 &&
-      grid_.blockedAt(robot, Clearance::Turn)) {
+  if (config_.global.exit_max_m > 0.0 && std::abs(in.speed_mps) < 0.3 && cannot_turn) {
     if (plan.status == PlanStatus::NoPath) {
       needs = true;
     } else if (plan.status == PlanStatus::Path && plan.path.size() >= 2) {

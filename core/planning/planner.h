@@ -104,9 +104,17 @@ struct GlobalConfig {
   // circle between an object and a wall): they need the body clearance only, are reached
   // straight from their PRM node, and left by an exit.
   bool narrow_viewpoints = true;
-  double exit_max_m = 3.0;       // an exit drives straight at most this far to where it can turn
-  double exit_min_m = 0.5;       // ... and at least this far (the SAESM goal tolerance is 0.3 m)
-  double exit_turn_deg = 50;     // ... taken when the path would start with a larger turn
+  double exit_max_m = 3.0;    // an exit drives straight at most this far to where it can turn
+  double exit_min_m = 0.5;    // ... and at least this far (the SAESM goal tolerance is 0.3 m)
+  double exit_turn_deg = 50;  // ... taken when the path would start with a larger turn
+  // Where it cannot turn and its path leads off behind it (within exit_turn_deg of straight
+  // back), the robot drives the path backwards rather than straight along its heading: in a
+  // corridor narrower than its turning circle a body standing askew would meet the wall on a
+  // straight line; on the path it is steered back to the corridor's middle. Off by default:
+  // alone it measured worse on the construction site (VP 132/160 over seeds 1-4 against 139,
+  // 262 s against 237 s a mission); with prm.corridor_nodes and safety.saesm.straight_turn_deg
+  // 141 against 139, but 318 s a mission.
+  bool reverse_along_path = false;
   int refused_plans = 3;         // a viewpoint whose plans the SAESM refused this often is
                                  // abandoned (the roadmap and the body check disagree there)
   int unreachable_cycles = 20;   // a viewpoint unreachable this many cycles is abandoned …
@@ -166,6 +174,8 @@ struct GlobalConfig {
             "a path starting with a larger turn where the robot cannot turn begins with an exit",
             cfg::Range{0, 180}, "deg");
     v.field("exit_min_m", exit_min_m, "shortest exit drive", cfg::Range{0, 5}, "m");
+    v.field("reverse_along_path", reverse_along_path,
+            "a robot that cannot turn drives a path leading off behind it backwards");
     v.field("refused_plans", refused_plans,
             "refusals by the safety task after which a viewpoint is abandoned", cfg::Range{1, 1e6},
             "");
@@ -356,6 +366,9 @@ class Planner {
   // Abandons the first viewpoint when its path stopped getting shorter (chase_timeout_s).
   void chaseFirst(const Target& t, const std::vector<Vec2>& path, TimeNs stamp, Plan& plan);
   void maybeExit(const PlanInput& in, Plan& plan);
+  // Where the robot cannot turn and the path leads off behind it: drive it backwards. True when
+  // it does (the plan is then no exit).
+  bool reverseAlongPath(const PlanInput& in, Plan& plan, bool cannot_turn);
   // plan.path from a polyline, split where it enters or leaves verified free space.
   void setPath(Plan& plan, const std::vector<Vec2>& raw) const;
   std::int64_t keyOf(const Vec2& p) const;
@@ -372,7 +385,8 @@ class Planner {
   Rng rng_;
   PlanningGrid::RayTable rays_;
   bool started_ = false;
-  bool exiting_ = false;  // the previous plan was an exit (its event is said once)
+  bool exiting_ = false;    // the previous plan was an exit (its event is said once)
+  bool reversing_ = false;  // the previous plan was driven backwards (its event is said once)
   bool has_exit_end_ = false;
   Vec2 exit_end_ = Vec2::Zero();  // where the last exit ended
   // The last exit taken with no path anywhere: where it started and its direction. Needed

@@ -32,9 +32,36 @@ int Prm::bucketOf(const Vec2& p) const {
 }
 
 bool Prm::nodeValid(const PlanningGrid& grid, const Vec2& p) const {
-  // A node is where the robot may turn on the spot: the whole turning circle must be clear.
-  if (grid.blockedAt(p, Clearance::Turn)) return false;
-  return aggressive_ || grid.knownFreeAt(p);
+  // A node is where the robot may turn on the spot (the whole turning circle clear), or a
+  // corridor node it drives through.
+  if (!aggressive_ && !grid.knownFreeAt(p)) return false;
+  return !grid.blockedAt(p, Clearance::Turn) || corridorAt(grid, p);
+}
+
+bool Prm::corridorAt(const PlanningGrid& grid, const Vec2& p) const {
+  if (!config_.corridor_nodes || grid.blockedAt(p, Clearance::Body) ||
+      !grid.blockedAt(p, Clearance::Turn))
+    return false;
+  const double r = config_.corridor_clear_m;
+  constexpr int kDirections = 16;
+  for (double s = grid.resolution(); s <= r + 1e-9; s += grid.resolution()) {
+    for (int k = 0; k < kDirections; ++k) {
+      const double a = 2.0 * kPi * k / kDirections;
+      if (!grid.blockedAt(p + s * Vec2(std::cos(a), std::sin(a)), Clearance::Turn)) return false;
+    }
+  }
+  return true;
+}
+
+bool Prm::passes(const PrmTree& tree, int node, const Vec2& next) const {
+  const PrmNode& n = nodes_[static_cast<std::size_t>(node)];
+  if (!n.corridor) return true;
+  const int parent = tree.parent[static_cast<std::size_t>(node)];
+  const Vec2 from = parent >= 0 ? nodes_[static_cast<std::size_t>(parent)].p : tree.root;
+  const Vec2 in = n.p - from, out = next - n.p;
+  if (in.norm() < 1e-6 || out.norm() < 1e-6) return true;
+  return in.normalized().dot(out.normalized()) >=
+         std::cos(config_.corridor_turn_deg * kPi / 180.0) - 1e-9;
 }
 
 bool Prm::edgeValid(const PlanningGrid& grid, const Vec2& a, const Vec2& b) const {
@@ -77,6 +104,7 @@ int Prm::addNode(const PlanningGrid& grid, const Vec2& p) {
   PrmNode& n = nodes_[static_cast<std::size_t>(id)];
   n.p = p;
   n.alive = true;
+  n.corridor = grid.blockedAt(p, Clearance::Turn);
   n.edges.clear();
   buckets_[static_cast<std::size_t>(bucketOf(p))].push_back(id);
   ++alive_;
@@ -171,7 +199,9 @@ int Prm::prune(const PlanningGrid& grid, const Vec2& lo, const Vec2& hi, int* ed
       edges_cut += static_cast<int>(n.edges.size());
       removeNode(id);
       ++nodes_removed;
+      continue;
     }
+    nodes_[static_cast<std::size_t>(id)].corridor = grid.blockedAt(n.p, Clearance::Turn);
   }
   for (int id : inside) {
     PrmNode& n = nodes_[static_cast<std::size_t>(id)];
@@ -224,6 +254,7 @@ PrmTree Prm::shortestFrom(const PlanningGrid& grid, const Vec2& p) const {
     open.pop();
     if (d > tree.dist_m[static_cast<std::size_t>(id)]) continue;
     for (const PrmEdge& e : nodes_[static_cast<std::size_t>(id)].edges) {
+      if (!passes(tree, id, nodes_[static_cast<std::size_t>(e.to)].p)) continue;
       const double nd = d + e.length_m;
       if (nd < tree.dist_m[static_cast<std::size_t>(e.to)]) {
         tree.dist_m[static_cast<std::size_t>(e.to)] = nd;

@@ -25,6 +25,15 @@ struct PrmConfig {
   double prune_rate_hz = 2.0;     // how often occupied nodes/edges inside the LPH are removed
   double start_radius_m = 2.0;    // the robot links to nodes this close
   int relink_per_prune = 60;      // nodes inside the LPH re-linked at each prune (in turn)
+  // Corridor nodes: in a passage narrower than the turning circle (no point within
+  // corridor_clear_m where the robot could turn) a node needs the body clearance only, and a
+  // path passes it without turning by more than corridor_turn_deg. Without them a corridor
+  // longer than connect_radius_m has no edge through it. Off by default: the safety task does
+  // not yet manoeuvre reliably at a corridor's mouth (see planning.global.reverse_along_path
+  // for the figures).
+  bool corridor_nodes = false;
+  double corridor_clear_m = 0.5;
+  double corridor_turn_deg = 20.0;  // (the SAESM drives bends below its straight_turn_deg)
 
   template <class V>
   void visit(V& v) {
@@ -42,6 +51,13 @@ struct PrmConfig {
             cfg::Range{0.01, 100}, "Hz");
     v.field("start_radius_m", start_radius_m, "the robot links to nodes this close",
             cfg::Range{0.2, 20}, "m");
+    v.field("corridor_nodes", corridor_nodes,
+            "nodes in passages narrower than the turning circle, passed without turning");
+    v.field("corridor_clear_m", corridor_clear_m,
+            "a corridor node has no point the robot could turn at this close", cfg::Range{0, 5},
+            "m");
+    v.field("corridor_turn_deg", corridor_turn_deg, "largest turn of a path at a corridor node",
+            cfg::Range{0, 90}, "deg");
   }
   std::string validate() const {
     return connect_radius_m > node_spacing_m ? "" : "connect_radius_m must exceed node_spacing_m";
@@ -56,6 +72,7 @@ struct PrmEdge {
 struct PrmNode {
   Vec2 p = Vec2::Zero();
   bool alive = false;
+  bool corridor = false;  // the robot cannot turn here: paths pass it (nearly) straight
   std::vector<PrmEdge> edges;
 };
 
@@ -81,7 +98,15 @@ class Prm {
   int numAlive() const { return alive_; }
   std::size_t numEdges() const;
 
+  // Where a node may stand: the robot can turn there, or (corridor_nodes) it stands in a
+  // corridor (see corridorAt).
   bool nodeValid(const PlanningGrid& grid, const Vec2& p) const;
+  // The body fits at p, its turning circle does not, and neither does it anywhere within
+  // corridor_clear_m: p lies in a passage, not beside a wall of open space.
+  bool corridorAt(const PlanningGrid& grid, const Vec2& p) const;
+  // Whether a path reaching `node` in `tree` may go on to `next`: anywhere but at a corridor
+  // node, where it must keep within corridor_turn_deg of the way it came.
+  bool passes(const PrmTree& tree, int node, const Vec2& next) const;
   bool edgeValid(const PlanningGrid& grid, const Vec2& a, const Vec2& b) const;
 
   // Adds a node at p (if valid and not too close to another) and links it; returns its id or -1.

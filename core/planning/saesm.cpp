@@ -129,8 +129,13 @@ void Saesm::buildCorridor(Corridor& c, const std::vector<Vec2>& path,
     }
   }
   // Where the path turns the robot turns on the spot: its whole turning circle is needed.
+  const double straight = std::cos(config_.straight_turn_deg * kPi / 180.0);
   for (std::size_t i = 1; turns && i + 1 < path.size(); ++i) {
     const Vec2 v = path[i];
+    const Vec2 in = v - path[i - 1], out = path[i + 1] - v;
+    if (config_.straight_turn_deg > 0.0 && in.norm() > 1e-9 && out.norm() > 1e-9 &&
+        in.normalized().dot(out.normalized()) >= straight - 1e-12)
+      continue;  // (nearly) straight on: driven through, not turned at
     const int r = static_cast<int>(std::ceil(turn / res));
     const int vx = static_cast<int>(std::floor(v.x() / res)),
               vy = static_cast<int>(std::floor(v.y() / res));

@@ -52,6 +52,10 @@ struct SaesmConfig {
                                         // see is taken as free (as the planner does)
   double partial_accept_m = 3.0;        // a plan blocked farther along than this is driven up to
                                         // the blockage (the planner re-routes meanwhile)
+  double straight_turn_deg = 0.0;       // a path bending less than this at a vertex is driven
+                                        // through it (pure pursuit): no turning circle there, as
+                                        // at the planner's corridor nodes (20 with them; 0: a
+                                        // circle at every vertex)
 
   template <class V>
   void visit(V& v) {
@@ -80,6 +84,9 @@ struct SaesmConfig {
             cfg::Range{0, 10}, "m");
     v.field("partial_accept_m", partial_accept_m,
             "plans blocked beyond this are driven up to the blockage", cfg::Range{0.5, 1000}, "m");
+    v.field("straight_turn_deg", straight_turn_deg,
+            "bends below this need no turning circle (the robot drives through)", cfg::Range{0, 90},
+            "deg");
   }
 };
 

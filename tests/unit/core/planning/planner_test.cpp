@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -163,6 +164,63 @@ TEST_F(PrmTest, PrunesNodesAndEdgesThatBecameOccupiedInsideTheLphOnly) {
     }
   }
   EXPECT_TRUE(crossing_at_6) << "edges outside the LPH are left for a later prune";
+}
+
+// A corridor 1.4 m wide and 5 m long, the only way between two open halves: the body fits
+// (0.4 m), the turning circle (0.68 m) does not, and it is twice as long as the longest edge.
+// Corridor nodes carry paths through it, straight; without them nothing crosses.
+TEST_F(PrmTest, CorridorNodesCarryPathsStraightThroughAPassageTooNarrowToTurnIn) {
+  PrmConfig on;
+  on.corridor_nodes = true;
+  Prm prm(on, grid_, true);  // (the fixture's has them off, the default)
+  grid_.apply(box(Vec3(-2.5, 0.7, 0.1), Vec3(2.5, 10, 1.0), Occupancy::Occupied));
+  grid_.apply(box(Vec3(-2.5, -10, 0.1), Vec3(2.5, -0.7, 1.0), Occupancy::Occupied));
+  ASSERT_TRUE(grid_.blockedAt(Vec2(0, 0), Clearance::Turn));
+  ASSERT_FALSE(grid_.blockedAt(Vec2(0, 0), Clearance::Body));
+  EXPECT_TRUE(prm.corridorAt(grid_, Vec2(0, 0)));
+  EXPECT_TRUE(prm.corridorAt(grid_, Vec2(-2.0, -0.1)));
+  EXPECT_FALSE(prm.corridorAt(grid_, Vec2(-2.6, 0.0)));  // room to turn 0.5 m away
+  EXPECT_FALSE(prm.corridorAt(grid_, Vec2(-5, 0)));      // open space
+  EXPECT_FALSE(prm.corridorAt(grid_, Vec2(0, 0.3)));     // the body does not fit
+
+  PrmConfig off;
+  off.corridor_nodes = false;
+  Prm without(off, grid_, true);
+  Rng rng_off{3};
+  for (int i = 0; i < 20; ++i) {
+    prm.sample(grid_, rng_, Vec2(-8, -3), Vec2(8, 3));
+    without.sample(grid_, rng_off, Vec2(-8, -3), Vec2(8, 3));
+  }
+  const auto farSide = [](const Prm& prm, const PrmTree& tree) {
+    int best = -1;
+    for (int id = 0; id < static_cast<int>(prm.nodes().size()); ++id) {
+      if (prm.node(id).alive && tree.reachable(id) && prm.node(id).p.x() > 4.0) best = id;
+    }
+    return best;
+  };
+  EXPECT_LT(farSide(without, without.shortestFrom(grid_, Vec2(-5, 0))), 0);
+  const PrmTree tree = prm.shortestFrom(grid_, Vec2(-5, 0));
+  const int goal = farSide(prm, tree);
+  ASSERT_GE(goal, 0);
+  const auto path = prm.pathTo(tree, goal);
+  int corridor = 0;
+  for (std::size_t i = 1; i + 1 < path.size(); ++i) {
+    if (std::abs(path[i].x()) > 2.0) continue;
+    ++corridor;
+    // Inside the corridor the path keeps to its line within corridor_turn_deg at every node.
+    const Vec2 a = (path[i] - path[i - 1]).normalized(), b = (path[i + 1] - path[i]).normalized();
+    EXPECT_GE(a.dot(b), std::cos(PrmConfig{}.corridor_turn_deg * kPi / 180.0) - 1e-9);
+  }
+  EXPECT_GT(corridor, 0);
+  // A corridor node lets a path go on straight, not turn off sideways.
+  int id = goal;
+  while (id >= 0 && !prm.node(id).corridor) id = tree.parent[static_cast<std::size_t>(id)];
+  ASSERT_GE(id, 0);
+  const int parent = tree.parent[static_cast<std::size_t>(id)];
+  const Vec2 from = parent >= 0 ? prm.node(parent).p : tree.root;
+  const Vec2 dir = (prm.node(id).p - from).normalized();
+  EXPECT_TRUE(prm.passes(tree, id, prm.node(id).p + 0.7 * dir));
+  EXPECT_FALSE(prm.passes(tree, id, prm.node(id).p + 0.7 * Vec2(-dir.y(), dir.x())));
 }
 
 TEST_F(PrmTest, ShortestPathGoesAroundAWallAndShortcutsKeepClearance) {
@@ -630,9 +688,21 @@ TEST_F(PlannerTest, NoPathWhenTheRobotIsWalledIn) {
   EXPECT_EQ(p.events.back().what, "no_path");
 }
 
+// The exits and approaches below are what a robot has where the roadmap has no corridor nodes
+// (prm.corridor_nodes off, or a gap with room to turn close by): tested without them.
+class NoCorridorTest : public PlannerTest {
+ protected:
+  static PlannerConfig noCorridor() {
+    PlannerConfig c = config();
+    c.prm.corridor_nodes = false;
+    return c;
+  }
+  NoCorridorTest() : PlannerTest(noCorridor()) {}
+};
+
 // A dead-end gap 1.3 m wide: the body fits (0.4 m clearance and a cell each side), its turning
 // circle (0.68 m) does not. A robot standing in it drives straight out, the shorter way.
-TEST_F(PlannerTest, ARobotThatCannotTurnWhereItStandsDrivesStraightOutOfTheGap) {
+TEST_F(NoCorridorTest, ARobotThatCannotTurnWhereItStandsDrivesStraightOutOfTheGap) {
   openRoom();
   planner_.applyChanges(box(Vec3(0, 0.65, 0.1), Vec3(3, 0.75, 1.0), Occupancy::Occupied));
   planner_.applyChanges(box(Vec3(0, -0.75, 0.1), Vec3(3, -0.65, 1.0), Occupancy::Occupied));
@@ -675,11 +745,80 @@ TEST_F(PlannerTest, ARobotThatCannotTurnWhereItStandsDrivesStraightOutOfTheGap) 
   EXPECT_FALSE(cycle(Pose2{-3.0, 0.0, 0.0}, 300 * kNsPerMs).exit);
 }
 
+class ReverseTest : public PlannerTest {
+ protected:
+  static PlannerConfig reverse() {
+    PlannerConfig c = config();
+    c.global.reverse_along_path = true;
+    return c;
+  }
+  ReverseTest() : PlannerTest(reverse()) {}
+};
+
+// In the same gap but near its mouth, standing a little askew and facing the dead end, the robot
+// has a path out: it drives that path backwards (steered along it) rather than straight along
+// its heading, which askew would meet a side of the gap. Moving or not.
+TEST_F(ReverseTest, ARobotThatCannotTurnDrivesItsPathBackwardsWhenItLeadsOffBehind) {
+  openRoom();
+  planner_.applyChanges(box(Vec3(0, 0.65, 0.1), Vec3(3, 0.75, 1.0), Occupancy::Occupied));
+  planner_.applyChanges(box(Vec3(0, -0.75, 0.1), Vec3(3, -0.65, 1.0), Occupancy::Occupied));
+  planner_.applyChanges(box(Vec3(3, -0.75, 0.1), Vec3(3.1, 0.75, 1.0), Occupancy::Occupied));
+  const Pose2 askew{1.0, 0.05, 0.2};
+  ASSERT_TRUE(planner_.grid().blockedAt(Vec2(askew.x, askew.y), Clearance::Turn));
+  Plan p = cycle(askew, 0);
+  ASSERT_EQ(p.status, PlanStatus::Path);
+  EXPECT_FALSE(p.exit);
+  EXPECT_TRUE(p.reverse);
+  ASSERT_GE(p.path.size(), 2u);
+  EXPECT_LT(p.path[1].p.x(), askew.x);  // out of the gap
+  EXPECT_EQ(std::count_if(p.events.begin(), p.events.end(),
+                          [](const PlanEvent& e) { return e.what == "reverse"; }),
+            1);
+  // Said once while it keeps reversing; moving makes no difference.
+  PlanInput in;
+  in.robot = Pose2{0.8, 0.05, 0.2};
+  in.speed_mps = -0.5;
+  in.stamp = 100 * kNsPerMs;
+  p = planner_.plan(in);
+  ASSERT_EQ(p.status, PlanStatus::Path);
+  EXPECT_TRUE(p.reverse);
+  EXPECT_FALSE(p.exit);
+  EXPECT_TRUE(std::none_of(p.events.begin(), p.events.end(),
+                           [](const PlanEvent& e) { return e.what == "reverse"; }));
+  // Facing out it drives forwards; where it can turn it turns.
+  EXPECT_FALSE(cycle(Pose2{1.0, 0.0, kPi}, 200 * kNsPerMs).reverse);
+  EXPECT_FALSE(cycle(Pose2{-3.0, 0.0, 0.0}, 300 * kNsPerMs).reverse);
+}
+
+TEST(PlanPath, PointAlongInterpolatesWithinTheSegmentItFallsIn) {
+  // 0.5 m out, then back past the start: 0.6 m along is 0.1 m back from the turn, not the end.
+  const std::vector<PathPoint> path = {{Vec2(0, 0)}, {Vec2(0.5, 0)}, {Vec2(-2, 0)}};
+  EXPECT_NEAR((pointAlong(path, 0.6) - Vec2(0.4, 0)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((pointAlong(path, 0.25) - Vec2(0.25, 0)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((pointAlong(path, 10.0) - Vec2(-2, 0)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((pointAlong({{Vec2(1, 2)}}, 0.6) - Vec2(1, 2)).norm(), 0.0, 1e-12);
+}
+
+// Without reverse_along_path (the default) the same robot drives straight along its heading
+// (an exit).
+TEST_F(PlannerTest, ARobotThatCannotTurnLeavesByAnExitAlongItsHeading) {
+  openRoom();
+  planner_.applyChanges(box(Vec3(0, 0.65, 0.1), Vec3(3, 0.75, 1.0), Occupancy::Occupied));
+  planner_.applyChanges(box(Vec3(0, -0.75, 0.1), Vec3(3, -0.65, 1.0), Occupancy::Occupied));
+  planner_.applyChanges(box(Vec3(3, -0.75, 0.1), Vec3(3.1, 0.75, 1.0), Occupancy::Occupied));
+  const Plan p = cycle(Pose2{1.0, 0.0, 0.0}, 0);
+  ASSERT_EQ(p.status, PlanStatus::Path);
+  EXPECT_TRUE(p.exit);
+  EXPECT_TRUE(p.reverse);
+  ASSERT_EQ(p.path.size(), 2u);
+  EXPECT_NEAR(p.path.back().p.y(), 0.0, 1e-6);  // straight back along the heading
+}
+
 // A sector seen only from inside a dead-end gap narrower than the turning circle, between a
 // long crate and a wall, deeper than a viewpoint's link to any node: abandoned as unreachable,
 // then tried again before completion, the robot drives to the gap's mouth, where it can turn,
 // and straight in from there.
-TEST_F(PlannerTest, ARevivedNarrowViewpointIsApproachedStraightFromWhereTheRobotCanTurn) {
+TEST_F(NoCorridorTest, ARevivedNarrowViewpointIsApproachedStraightFromWhereTheRobotCanTurn) {
   openRoom();
   closeRoom();
   mapping::ObjectSummary crate = object(4);
@@ -738,7 +877,7 @@ TEST_F(PlannerTest, ARevivedNarrowViewpointIsApproachedStraightFromWhereTheRobot
 // Boxed in, the robot leaves a corridor too narrow to turn in by the shorter way; brought
 // back to where it started (a retrace), it takes the other way out: the first led into a dead
 // end. (Without that, exit and retrace take turns until the mission's time runs out.)
-TEST_F(PlannerTest, AnExitThatLedIntoADeadEndIsNotTakenAgain) {
+TEST_F(NoCorridorTest, AnExitThatLedIntoADeadEndIsNotTakenAgain) {
   openRoom();
   const auto wall = [&](Vec3 lo, Vec3 hi) {
     planner_.applyChanges(box(lo, hi, Occupancy::Occupied));

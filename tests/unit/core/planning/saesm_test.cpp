@@ -99,6 +99,29 @@ TEST_F(SaesmTest, RejectsAPathThroughAnOccupiedCell) {
   EXPECT_TRUE(saesm_.update(ms(30), Pose2{0, 0, 0}, map_).events.empty());
 }
 
+// A post 0.7 m beside a vertex where the path goes on straight or bends by under a degree:
+// inside the turning circle (0.68 m), outside the band the body sweeps (0.4 m). With
+// straight_turn_deg the robot drives through the vertex, so the plan is taken; without (the
+// default, even where the path is exactly straight) the vertex needs the whole circle.
+TEST_F(SaesmTest, AVertexThePathBarelyBendsAtNeedsNoTurningCircleWithStraightTurnDeg) {
+  rays(map_, 0.0, 2.0, 0.7, 0.8, 0.12, 0.6, true);
+  SaesmConfig c;
+  c.straight_turn_deg = 20.0;
+  for (const auto& path : {std::vector<Vec2>{Vec2(0, 0), Vec2(2.0, 0.0), Vec2(4.0, 0.0)},
+                           std::vector<Vec2>{Vec2(0, 0), Vec2(2.0, 0.02), Vec2(4.0, 0.03)}}) {
+    Saesm circle(SaesmConfig{}, husky());
+    circle.onPlan(pathPlan(1, 0, path));
+    EXPECT_EQ(circle.update(ms(10), Pose2{0, 0, 0}, map_).state, SaesmState::Exploring);
+    Saesm through(c, husky());
+    through.onPlan(pathPlan(1, 0, path));
+    EXPECT_EQ(through.update(ms(10), Pose2{0, 0, 0}, map_).state, SaesmState::Executing);
+  }
+  // A real turn there still needs the circle.
+  Saesm turning(c, husky());
+  turning.onPlan(pathPlan(1, 0, {Vec2(0, 0), Vec2(2.0, 0.0), Vec2(2.0, -2.0)}));
+  EXPECT_EQ(turning.update(ms(10), Pose2{0, 0, 0}, map_).state, SaesmState::Exploring);
+}
+
 TEST_F(SaesmTest, RejectsAPathOverALowObstacleAndStopsWhenOneAppearsAhead) {
   // A bar below the map's body band (the low-obstacle layer's column x 2.0–2.1, y 0–0.1).
   auto low = std::make_shared<const mapping::LowObstacleSet>(
