@@ -539,9 +539,8 @@ bool Planner::viewpointValid(const Vec2& p) const {
   // narrow_viewpoints the body clearance suffices: the robot arrives straight along the link
   // from its node and leaves by an exit, so sectors in gaps narrower than its turning circle
   // (between an object and a wall) are reached too.
-  if (!config_.global.narrow_viewpoints)
-    return !grid_.blockedAt(p, Clearance::Turn) && (config_.aggressive || grid_.knownFreeAt(p));
-  if (grid_.blockedAt(p, Clearance::Body)) return false;
+  if (grid_.blockedAt(p, config_.global.narrow_viewpoints ? Clearance::Body : Clearance::Turn))
+    return false;
   return config_.aggressive || grid_.knownFreeAt(p);
 }
 

@@ -361,6 +361,13 @@ class PlannerTest : public ::testing::Test {
     planner_.applyChanges(box(Vec3(-5, -3, 0.1), Vec3(5, 3, 2.0), Occupancy::Free));
     planner_.applyChanges(box(Vec3(-5, -3, 0.0), Vec3(5, 3, 0.1), Occupancy::Occupied));  // floor
   }
+  // A dead-end gap x 0..3, 1.3 m wide, open towards -x: the body fits (0.4 m clearance and a
+  // cell each side), its turning circle (0.68 m) does not.
+  void deadEndGap() {
+    planner_.applyChanges(box(Vec3(0, 0.65, 0.1), Vec3(3, 0.75, 1.0), Occupancy::Occupied));
+    planner_.applyChanges(box(Vec3(0, -0.75, 0.1), Vec3(3, -0.65, 1.0), Occupancy::Occupied));
+    planner_.applyChanges(box(Vec3(3, -0.75, 0.1), Vec3(3.1, 0.75, 1.0), Occupancy::Occupied));
+  }
   void closeRoom() {
     planner_.applyChanges(box(Vec3(-5.1, -3.1, 0.0), Vec3(5.1, -3.0, 3.0), Occupancy::Occupied));
     planner_.applyChanges(box(Vec3(-5.1, 3.0, 0.0), Vec3(5.1, 3.1, 3.0), Occupancy::Occupied));
@@ -704,9 +711,7 @@ class NoCorridorTest : public PlannerTest {
 // circle (0.68 m) does not. A robot standing in it drives straight out, the shorter way.
 TEST_F(NoCorridorTest, ARobotThatCannotTurnWhereItStandsDrivesStraightOutOfTheGap) {
   openRoom();
-  planner_.applyChanges(box(Vec3(0, 0.65, 0.1), Vec3(3, 0.75, 1.0), Occupancy::Occupied));
-  planner_.applyChanges(box(Vec3(0, -0.75, 0.1), Vec3(3, -0.65, 1.0), Occupancy::Occupied));
-  planner_.applyChanges(box(Vec3(3, -0.75, 0.1), Vec3(3.1, 0.75, 1.0), Occupancy::Occupied));
+  deadEndGap();
   ASSERT_TRUE(planner_.grid().blockedAt(Vec2(2.0, 0.0), Clearance::Turn));
   ASSERT_FALSE(planner_.grid().blockedAt(Vec2(2.0, 0.0), Clearance::Body));
   // Facing the dead end: backwards out of it.
@@ -760,9 +765,7 @@ class ReverseTest : public PlannerTest {
 // its heading, which askew would meet a side of the gap. Moving or not.
 TEST_F(ReverseTest, ARobotThatCannotTurnDrivesItsPathBackwardsWhenItLeadsOffBehind) {
   openRoom();
-  planner_.applyChanges(box(Vec3(0, 0.65, 0.1), Vec3(3, 0.75, 1.0), Occupancy::Occupied));
-  planner_.applyChanges(box(Vec3(0, -0.75, 0.1), Vec3(3, -0.65, 1.0), Occupancy::Occupied));
-  planner_.applyChanges(box(Vec3(3, -0.75, 0.1), Vec3(3.1, 0.75, 1.0), Occupancy::Occupied));
+  deadEndGap();
   const Pose2 askew{1.0, 0.05, 0.2};
   ASSERT_TRUE(planner_.grid().blockedAt(Vec2(askew.x, askew.y), Clearance::Turn));
   Plan p = cycle(askew, 0);
@@ -803,9 +806,7 @@ TEST(PlanPath, PointAlongInterpolatesWithinTheSegmentItFallsIn) {
 // (an exit).
 TEST_F(PlannerTest, ARobotThatCannotTurnLeavesByAnExitAlongItsHeading) {
   openRoom();
-  planner_.applyChanges(box(Vec3(0, 0.65, 0.1), Vec3(3, 0.75, 1.0), Occupancy::Occupied));
-  planner_.applyChanges(box(Vec3(0, -0.75, 0.1), Vec3(3, -0.65, 1.0), Occupancy::Occupied));
-  planner_.applyChanges(box(Vec3(3, -0.75, 0.1), Vec3(3.1, 0.75, 1.0), Occupancy::Occupied));
+  deadEndGap();
   const Plan p = cycle(Pose2{1.0, 0.0, 0.0}, 0);
   ASSERT_EQ(p.status, PlanStatus::Path);
   EXPECT_TRUE(p.exit);
