@@ -134,16 +134,33 @@ TEST_F(RealtimeIoTest, LidarPacketsArriveStampedOnTheSchedulerClock) {
   const TimeNs before = monotonicNs() - epoch;
   const auto period = std::chrono::nanoseconds(std::llround(per_packet * dt_col));
   auto next = std::chrono::steady_clock::now();
-  for (const Packet& p : sent) {
+  const std::array<std::uint8_t, 40> junk{};  // a stray datagram mid-frame changes nothing
+  for (std::size_t i = 0; i < sent.size(); ++i) {
     std::this_thread::sleep_until(next);  // pacing, as the sensor sends
-    ASSERT_TRUE(sender.send(p.data(), p.size()));
+    ASSERT_TRUE(sender.send(sent[i].data(), sent[i].size()));
+    if (i == 5) {
+      ASSERT_TRUE(sender.send(junk.data(), junk.size()));
+    }
     next += period;
   }
-  ASSERT_TRUE(waitFor([&] { return packets_.size() >= sent.size(); }))
-      << packets_.size() << " of " << sent.size() << " packets arrived";
-  const TimeNs after = monotonicNs() - epoch;
+  // Only this test's packets count: the port is the kernel's pick of a free one, and another
+  // process's traffic (a DDS participant's datagrams, say) can reach it after the pick. The
+  // I/O passes such datagrams on for the assembler to count as not this sensor's packets.
+  auto ours = [&](const Packet& p) {
+    ouster::LidarPacketView v;
+    return ouster::parseLidarPacket(format, p, v) == ouster::PacketStatus::Ok &&
+           (v.frameId() == 100 || v.frameId() == 101);
+  };
   std::vector<Packet> got;
-  packets_.drain(got);
+  ASSERT_TRUE(waitFor([&] {
+    std::vector<Packet> batch;
+    packets_.drain(batch);
+    for (Packet& p : batch)
+      if (ours(p)) got.push_back(std::move(p));
+    return got.size() >= sent.size();
+  })) << got.size()
+      << " of " << sent.size() << " packets arrived";
+  const TimeNs after = monotonicNs() - epoch;
   ASSERT_EQ(got.size(), sent.size());
 
   // Same packets (valid CRC after the rewrite), column times on the scheduler clock:
