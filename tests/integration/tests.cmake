@@ -32,3 +32,10 @@ add_test(NAME mission_hil
                  --work ${CMAKE_BINARY_DIR}/mission_hil)
 # Real time: run alone, so that a lockstep mission on the other core does not starve it.
 set_tests_properties(mission_hil PROPERTIES TIMEOUT 300 LABELS mission COST 3000 RUN_SERIAL TRUE)
+
+# The bench runner (tools/bench) on short capped construction runs of the real vantage.
+add_test(NAME bench_runner
+         COMMAND python3 ${CMAKE_CURRENT_LIST_DIR}/bench_test.py
+                 --bench ${PROJECT_SOURCE_DIR}/tools/bench --vantage $<TARGET_FILE:vantage>
+                 --work ${CMAKE_BINARY_DIR}/bench_runner)
+set_tests_properties(bench_runner PROPERTIES TIMEOUT 600 LABELS mission COST 1000)
