@@ -480,8 +480,10 @@ void Planner::abandon(const Target& t, TimeNs stamp, Plan& plan, const std::stri
       t.vp.region < static_cast<int>(regions_.size())) {
     // A region's stand-in (the roadmap node nearest its frontier and its semantic viewpoints,
     // the region not sampled yet): the frontier it stood for is given up, or the region would
-    // put it back next cycle; with global.reroute_abandoned_regions its sectors too (tried
-    // again, as every abandoned sector, before exploration is complete).
+    // put it back next cycle. Its sectors are given up too (tried again, as every abandoned
+    // sector, before exploration is complete) with global.reroute_abandoned_regions, or when
+    // it was the stand-in of a region that had waited; else the region waits.
+    Region& r = regions_[static_cast<std::size_t>(t.vp.region)];
     std::vector<FrontierBin> frontier;
     liveFrontier(t.vp.region, frontier);
     for (const FrontierBin& f : frontier) {
@@ -489,7 +491,7 @@ void Planner::abandon(const Target& t, TimeNs stamp, Plan& plan, const std::stri
           static_cast<std::uint8_t>(std::min(255, config_.geometric.frontier_max_attempts));
     }
     int sectors = 0;
-    if (config_.global.reroute_abandoned_regions) {
+    if (config_.global.reroute_abandoned_regions || r.revisit) {
       for (const SemanticTarget& st : semanticTargets()) {
         if (regionOf(st.p) != t.vp.region) continue;
         for (const SemanticViewpoint& v : st.members) {
@@ -500,7 +502,8 @@ void Planner::abandon(const Target& t, TimeNs stamp, Plan& plan, const std::stri
     }
     stood_for = format(" (it stood for region %.0f: %.0f frontier bins and %.0f sectors given up)",
                        t.vp.region, static_cast<double>(frontier.size()), sectors);
-    Region& r = regions_[static_cast<std::size_t>(t.vp.region)];
+    r.waiting = !config_.global.reroute_abandoned_regions && !r.revisit;
+    r.revisit = false;
     r.selection.clear();
     r.sampled = false;
   }
@@ -517,14 +520,16 @@ void Planner::abandon(const Target& t, TimeNs stamp, Plan& plan, const std::stri
     const auto m = static_cast<std::size_t>(t.vp.sectors[i]);
     if (m < it->second.sectors.size()) give_up(it->second.sectors[m]);
   }
-  // A region outside the LPH keeps its selection from when it was last sampled. With
-  // global.reroute_abandoned_regions the viewpoint leaves it; without, it stays there and is
-  // abandoned again every unreachable_cycles until the robot passes by.
-  if (config_.global.reroute_abandoned_regions) {
-    const std::int64_t key = keyOf(t.vp.p);
-    for (Region& r : regions_) {
-      std::erase_if(r.selection, [&](const Target& s) { return keyOf(s.vp.p) == key; });
-    }
+  // A region outside the LPH keeps its selection from when it was last sampled: the viewpoint
+  // leaves it (else it would be abandoned again every unreachable_cycles, and keep a robot
+  // with nothing else to do recovering towards it). A region left with nothing waits for the
+  // robot to pass by, or for nothing else to be left (with global.reroute_abandoned_regions it
+  // gets a stand-in at once).
+  const std::int64_t key = keyOf(t.vp.p);
+  for (Region& r : regions_) {
+    if (std::erase_if(r.selection, [&](const Target& s) { return keyOf(s.vp.p) == key; }) > 0 &&
+        r.selection.empty() && r.sampled && !config_.global.reroute_abandoned_regions)
+      r.waiting = true;
   }
   plan.events.push_back(
       {stamp, "viewpoint_abandoned",
@@ -774,6 +779,37 @@ Plan Planner::plan(const PlanInput& in) {
   const bool nbv = config_.planner == "nbv";
   const bool lgs = config_.planner == "lgs";
   plan.stats.frontier_cells = grid_.numFrontierCells();
+  // A region's stand-in: the PRM node the robot reaches nearest the centre of its frontier and
+  // its semantic viewpoints, so that the global tour heads there.
+  const auto stand_in = [&](int r, const std::vector<FrontierBin>& bins) {
+    Region& region = regions_[static_cast<std::size_t>(r)];
+    region.selection.clear();
+    Vec2 c = Vec2::Zero();
+    double w = 0.0;
+    for (const FrontierBin& f : bins) {
+      c += f.cells * grid_.binCenter2(f.bin);
+      w += f.cells;
+    }
+    for (int i : sem_of_region[static_cast<std::size_t>(r)]) {
+      c += sem[static_cast<std::size_t>(i)].p;
+      w += 1.0;
+    }
+    if (w <= 0.0) return;
+    c /= w;
+    std::vector<int> near;
+    prm_.nodesNear(c, config_.regions.grid_size_m, near);
+    for (int id : near) {
+      if (!tree.reachable(id) || prm_.node(id).corridor) continue;
+      Target t;
+      t.vp.p = prm_.node(id).p;
+      t.vp.region = r;
+      t.vp.local = false;
+      t.node = id;
+      region.selection.push_back(t);
+      return;
+    }
+  };
+  std::vector<int> waiting;
   for (int r = 0; r < static_cast<int>(regions_.size()); ++r) {
     Region& region = regions_[static_cast<std::size_t>(r)];
     const Vec2 lo = regionLo(r), hi = regionHi(r);
@@ -782,46 +818,25 @@ Plan Planner::plan(const PlanInput& in) {
     liveFrontier(r, frontier);
     const auto& sems = sem_of_region[static_cast<std::size_t>(r)];
     if (frontier.empty() && sems.empty()) {
-      region.selection.clear();
-      region.sampled = false;
+      region = Region{};
       continue;
     }
     if (!in_lph) {
       // Outside the LPH: keep the last selection; a region never sampled, or left with nothing
-      // (with global.reroute_abandoned_regions: its viewpoints abandoned), gets a stand-in at
-      // the PRM node nearest its frontier, so that the global tour heads there.
+      // (with global.reroute_abandoned_regions: its viewpoints abandoned), gets a stand-in. One
+      // whose viewpoints were abandoned waits (below).
       if (region.sampled && !region.selection.empty()) continue;
+      if (region.waiting) {
+        waiting.push_back(r);
+        continue;
+      }
       if (config_.global.reroute_abandoned_regions) region.sampled = false;
-      region.selection.clear();
-      Vec2 c = Vec2::Zero();
-      double w = 0.0;
-      for (const FrontierBin& f : frontier) {
-        c += f.cells * grid_.binCenter2(f.bin);
-        w += f.cells;
-      }
-      for (int i : sems) {
-        c += sem[static_cast<std::size_t>(i)].p;
-        w += 1.0;
-      }
-      if (w <= 0.0) continue;
-      c /= w;
-      std::vector<int> near;
-      prm_.nodesNear(c, config_.regions.grid_size_m, near);
-      for (int id : near) {
-        if (!tree.reachable(id) || prm_.node(id).corridor) continue;
-        Target t;
-        t.vp.p = prm_.node(id).p;
-        t.vp.region = r;
-        t.vp.local = false;
-        t.node = id;
-        region.selection.push_back(t);
-        break;
-      }
+      stand_in(r, frontier);
       continue;
     }
     ++plan.stats.sampled_regions;
+    region = Region{};
     region.sampled = true;
-    region.selection.clear();
     // Semantic candidates: the registered grid cells of this region, each with the frontier it
     // would see.
     std::vector<PdlsCandidate> sem_c;
@@ -908,6 +923,23 @@ Plan Planner::plan(const PlanInput& in) {
   std::vector<Target> targets;
   for (const Region& region : regions_) {
     for (const Target& t : region.selection) targets.push_back(t);
+  }
+  if (targets.empty() && !waiting.empty()) {
+    // Nothing else is left: the regions whose kept viewpoints were abandoned get stand-ins (an
+    // abandoned stand-in gives up the frontier it stood for, so this ends).
+    for (int r : waiting) {
+      Region& region = regions_[static_cast<std::size_t>(r)];
+      region.waiting = false;
+      region.revisit = true;
+      liveFrontier(r, frontier);
+      stand_in(r, frontier);
+      for (const Target& t : region.selection) targets.push_back(t);
+    }
+    plan.events.push_back(
+        {in.stamp, "regions_revisited",
+         format("nothing else left: %.0f regions whose viewpoints were abandoned get stand-ins "
+                "(%.0f found)",
+                static_cast<double>(waiting.size()), static_cast<double>(targets.size()))});
   }
   int active = 0;
   for (const Region& region : regions_) active += !region.selection.empty();

@@ -140,13 +140,12 @@ struct GlobalConfig {
   // … for at most this long after they were tried again: then what is still not observed is
   // given up and exploration is complete.
   double revive_timeout_s = 120.0;
-  // A region outside the LPH keeps its last selection. With this, a viewpoint abandoned there
-  // leaves that selection, and a region left with nothing gets a stand-in the tour heads to
-  // (an abandoned stand-in gives up the region's frontier and sectors). Without it (the
-  // default) the abandoned viewpoint stays, is abandoned again every unreachable_cycles, and
-  // the region waits until the robot passes by: measured faster (office 1539 s against 1731 s,
-  // factory VP 73/88 against 60/88 at its limit, lobby 413.8 s against 415.3 s; construction
-  // and warehouse identical).
+  // A region outside the LPH keeps its last selection; a viewpoint abandoned there leaves it.
+  // With this, a region left with nothing gets a stand-in the tour heads to at once (an
+  // abandoned stand-in gives up the region's frontier and sectors). Without it (the default)
+  // the region waits until the robot passes by, and gets its stand-in only when nothing else
+  // is left to visit: measured faster (office 1539 s against 1731 s, factory VP 73/88 against
+  // 60/88 at its limit, lobby 413.8 s against 415.3 s; construction and warehouse identical).
   bool reroute_abandoned_regions = false;
   AtspConfig atsp = plannerAtsp();  // re-solved every cycle: a smaller kick budget suffices
 
@@ -201,8 +200,8 @@ struct GlobalConfig {
             "boxed in this long without a path, unreachable viewpoints are abandoned (0 = never)",
             cfg::Range{0, 1e6}, "s");
     v.field("reroute_abandoned_regions", reroute_abandoned_regions,
-            "a viewpoint abandoned outside the LPH leaves its region's kept selection; a region "
-            "left with nothing gets a stand-in");
+            "a region outside the LPH whose kept selection was abandoned gets a stand-in at "
+            "once (else only when nothing else is left to visit)");
     v.section("atsp", atsp);
   }
 };
@@ -329,6 +328,10 @@ class Planner {
   struct Region {
     std::vector<Target> selection;
     bool sampled = false;
+    // Outside the LPH, its kept selection lost its last viewpoint to abandon(): no stand-in
+    // until nothing else is left to visit (or the robot passes by and samples it again).
+    bool waiting = false;
+    bool revisit = false;  // has its stand-in from waiting: abandoned, it gives the sectors up
   };
 
   void syncMap(const PlanInput& in, Plan& plan);

@@ -614,17 +614,18 @@ TEST_F(PlannerTest, AnAbandonedSectorIsTriedAgainOnceBeforeExplorationIsComplete
   EXPECT_EQ(p.status, PlanStatus::Complete);
 }
 
-// Outside the LPH a region keeps its selection from when it was last sampled; with
-// global.reroute_abandoned_regions a viewpoint abandoned since leaves it (without, it is planned
-// and abandoned again every unreachable_cycles until the robot comes by).
+// Outside the LPH a region keeps its selection from when it was last sampled; a viewpoint
+// abandoned since leaves it (it used to stay, planned and abandoned again every
+// unreachable_cycles until the robot came by). The region then waits until nothing else is
+// left (by default) or gets a stand-in at once (global.reroute_abandoned_regions).
 class FarRegionTest : public PlannerTest {
  protected:
-  static PlannerConfig rerouting() {
+  static PlannerConfig withReroute(bool reroute) {
     PlannerConfig c = config();
-    c.global.reroute_abandoned_regions = true;
+    c.global.reroute_abandoned_regions = reroute;
     return c;
   }
-  FarRegionTest() : PlannerTest(rerouting()) {
+  explicit FarRegionTest(bool reroute = false) : PlannerTest(withReroute(reroute)) {
     // A closed corridor room along x (no frontier) with a crate at its +x end.
     planner_.applyChanges(box(Vec3(-9.5, -3, 0.1), Vec3(9.5, 3, 2.0), Occupancy::Free));
     planner_.applyChanges(box(Vec3(-9.5, -3, 0.0), Vec3(9.5, 3, 0.1), Occupancy::Occupied));
@@ -654,31 +655,51 @@ class FarRegionTest : public PlannerTest {
     for (double x = 3.0; x > -8.5; x -= 0.5) p = next(x);
     return next(-8.5);
   }
+  // The safety task refuses every path: each viewpoint is given up, the sectors are tried once
+  // more (semantic_revived), given up again, and exploration is complete. Returns how often
+  // each viewpoint was abandoned.
+  std::map<std::pair<long, long>, int> refuseEverything() {
+    Plan p = walkAway();
+    EXPECT_EQ(p.status, PlanStatus::Path);
+    std::map<std::pair<long, long>, int> abandoned;
+    int cycles = 0;
+    for (; cycles < 2000 && p.status != PlanStatus::Complete; ++cycles) {
+      p = next(-8.5, p.sequence);
+      for (const auto& e : p.events) {
+        if (e.what == "regions_revisited") ++revisits_;
+        if (e.what != "viewpoint_abandoned") continue;
+        double x = 0, y = 0;
+        EXPECT_EQ(std::sscanf(e.reason.c_str(), "viewpoint (%lf, %lf)", &x, &y), 2) << e.reason;
+        ++abandoned[{std::lround(x * 10), std::lround(y * 10)}];
+      }
+    }
+    EXPECT_EQ(p.status, PlanStatus::Complete) << "after " << cycles << " cycles";
+    EXPECT_FALSE(abandoned.empty());
+    return abandoned;
+  }
+  int revisits_ = 0;
   std::vector<mapping::ObjectSummary> objs_;
   TimeNs t_ = 0;
 };
 
+class FarRegionRerouteTest : public FarRegionTest {
+ protected:
+  FarRegionRerouteTest() : FarRegionTest(true) {}
+};
+
 TEST_F(FarRegionTest, AViewpointAbandonedOutsideTheLphIsNotAbandonedOverAndOver) {
-  Plan p = walkAway();
-  ASSERT_EQ(p.status, PlanStatus::Path);
-  // The safety task refuses every path: each viewpoint is given up, the sectors are tried once
-  // more (semantic_revived), given up again, and exploration is complete.
-  std::map<std::pair<long, long>, int> abandoned;
-  int cycles = 0;
-  for (; cycles < 2000 && p.status != PlanStatus::Complete; ++cycles) {
-    p = next(-8.5, p.sequence);
-    for (const auto& e : p.events) {
-      if (e.what != "viewpoint_abandoned") continue;
-      double x = 0, y = 0;
-      ASSERT_EQ(std::sscanf(e.reason.c_str(), "viewpoint (%lf, %lf)", &x, &y), 2) << e.reason;
-      ++abandoned[{std::lround(x * 10), std::lround(y * 10)}];
-    }
-  }
-  EXPECT_EQ(p.status, PlanStatus::Complete) << "after " << cycles << " cycles";
-  EXPECT_FALSE(abandoned.empty());
-  for (const auto& [where, n] : abandoned) {
+  for (const auto& [where, n] : refuseEverything()) {
     EXPECT_LE(n, 2) << "viewpoint (" << where.first / 10.0 << ", " << where.second / 10.0 << ")";
   }
+  // The crate's regions waited, with nothing else left they got their stand-ins.
+  EXPECT_GE(revisits_, 1);
+}
+
+TEST_F(FarRegionRerouteTest, AViewpointAbandonedOutsideTheLphIsNotAbandonedOverAndOver) {
+  for (const auto& [where, n] : refuseEverything()) {
+    EXPECT_LE(n, 2) << "viewpoint (" << where.first / 10.0 << ", " << where.second / 10.0 << ")";
+  }
+  EXPECT_EQ(revisits_, 0);  // rerouted at once: no region waits
 }
 
 TEST_F(PlannerTest, NoPathWhenTheRobotIsWalledIn) {
