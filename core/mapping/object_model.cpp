@@ -98,13 +98,19 @@ bool usable(const Vec3f& p, double resolution_m) {
 
 }  // namespace
 
-// S_mask in the image (the detector's own view): IOMax of the mask's box and the model's box
-// projected from the measurement's camera pose, times the ratio of their areas. It ranks a
-// measurement by how complete a view of the model it is, like the 3D volumes of §IV-B, but a
-// thin object seen edge-on (a window frame: the LiDAR sees only its nearest post, its box is a
-// sliver of the model's) scores as the complete view it is. nullopt without a mask box, or
-// with the camera inside the model's box: the caller falls back to the volumes.
-std::optional<double> imageScore(const Measurement& z, const Aabb3& m_box) {
+// S_mask in the image (the detector's own view): IOMax of the mask's box and the box of the
+// model's silhouette seen from the measurement's camera pose, times the ratio of their areas.
+// It ranks a measurement by how complete a view of the model it is, like the 3D volumes of
+// §IV-B, but a thin object seen edge-on (a window frame: the LiDAR sees only its nearest post,
+// its box is a sliver of the model's) scores as the complete view it is. The silhouette is
+// that of the model's voxel centres `W_points` (an object's outline in the image is the
+// outline of all its points, hidden ones included); with none, of its box `m_box`, which
+// overstates it from close by: the corners of a chair's box stand out of the chair's outline
+// the more the nearer the camera is, most for a box turned askew to the world's axes. nullopt
+// without a mask box, or with the camera inside the model's box: the caller falls back to the
+// volumes.
+std::optional<double> imageScore(const Measurement& z, const Aabb3& m_box,
+                                 const std::vector<Vec3>& W_points) {
   const PanoramaModel& cam = z.camera;
   if (z.box.width <= 0 || z.box.height <= 0 || cam.width <= 0 || m_box.empty()) {
     return std::nullopt;
@@ -115,29 +121,40 @@ std::optional<double> imageScore(const Measurement& z, const Aabb3& m_box) {
   const double W = cam.width;
   const double cx = z.box.x + 0.5 * z.box.width;  // unwrap azimuths around the mask
   double x0 = 1e18, x1 = -1e18, y0 = 1e18, y1 = -1e18;
-  constexpr int kN = 4;  // samples per box edge: the box's outline bulges in the panorama
-  const Vec3 lo = m_box.min, ext = m_box.max - m_box.min;
-  for (int i = 0; i <= kN; ++i) {
-    for (int j = 0; j <= kN; ++j) {
-      for (int k = 0; k <= kN; ++k) {
-        if (i % kN && j % kN && k % kN) continue;  // the surface only
-        const Vec3 W_p = lo + Vec3(ext.x() * i / kN, ext.y() * j / kN, ext.z() * k / kN);
-        const Vec3 C_p = T_C_W * W_p;
-        const double rho = std::hypot(C_p.x(), C_p.y());
-        if (rho < 1e-6) return std::nullopt;
-        double ix = W * (-std::atan2(C_p.y(), C_p.x()) + kPi) / (2.0 * kPi);
-        while (ix - cx > 0.5 * W) ix -= W;
-        while (ix - cx < -0.5 * W) ix += W;
-        const double t = -C_p.z() / rho;
-        const double iy = std::clamp(cam.fy() * (cam.cylindrical() ? t : std::atan(t)) + cam.y0(),
-                                     0.0, static_cast<double>(cam.height));
-        x0 = std::min(x0, ix);
-        x1 = std::max(x1, ix);
-        y0 = std::min(y0, iy);
-        y1 = std::max(y1, iy);
+  bool degenerate = false;
+  const auto add = [&](const Vec3& W_p) {
+    const Vec3 C_p = T_C_W * W_p;
+    const double rho = std::hypot(C_p.x(), C_p.y());
+    if (rho < 1e-6) {
+      degenerate = true;
+      return;
+    }
+    double ix = W * (-std::atan2(C_p.y(), C_p.x()) + kPi) / (2.0 * kPi);
+    while (ix - cx > 0.5 * W) ix -= W;
+    while (ix - cx < -0.5 * W) ix += W;
+    const double t = -C_p.z() / rho;
+    const double iy = std::clamp(cam.fy() * (cam.cylindrical() ? t : std::atan(t)) + cam.y0(), 0.0,
+                                 static_cast<double>(cam.height));
+    x0 = std::min(x0, ix);
+    x1 = std::max(x1, ix);
+    y0 = std::min(y0, iy);
+    y1 = std::max(y1, iy);
+  };
+  if (!W_points.empty()) {
+    for (const Vec3& p : W_points) add(p);
+  } else {
+    constexpr int kN = 4;  // samples per box edge: the box's outline bulges in the panorama
+    const Vec3 lo = m_box.min, ext = m_box.max - m_box.min;
+    for (int i = 0; i <= kN; ++i) {
+      for (int j = 0; j <= kN; ++j) {
+        for (int k = 0; k <= kN; ++k) {
+          if (i % kN && j % kN && k % kN) continue;  // the surface only
+          add(lo + Vec3(ext.x() * i / kN, ext.y() * j / kN, ext.z() * k / kN));
+        }
       }
     }
   }
+  if (degenerate) return std::nullopt;
   const double a_model = (x1 - x0) * (y1 - y0);
   const double a_mask = static_cast<double>(z.box.width) * z.box.height;
   if (a_model <= 0.0) return std::nullopt;
@@ -256,7 +273,14 @@ ObjectModel::Update ObjectModel::addObservation(const Measurement& z) {
     // The box of the voxel centres: the surface the mask outlines (a voxel's rounding would
     // double the silhouette of a 0.1 m thin object seen edge-on).
     const Aabb3 centres = m_box.inflated(-0.5 * config_.resolution_m);
-    if (const auto s2 = imageScore(z, centres.empty() ? m_box : centres)) {
+    std::vector<Vec3> silhouette;
+    if (config_.image_score_voxels) {
+      silhouette.reserve(voxels_.size());
+      for (const auto& [key, p] : voxels_) {
+        if (p > kOccupied) silhouette.push_back(centerOf(key));
+      }
+    }
+    if (const auto s2 = imageScore(z, centres.empty() ? m_box : centres, silhouette)) {
       u.score = std::max(u.score, *s2);
     }
   }

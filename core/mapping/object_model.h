@@ -31,6 +31,12 @@ struct ObjectModelConfig {
   // Also score a measurement in the image (mask box against the model's projected box), taking
   // the larger of the two: a thin object seen edge-on is then a complete view.
   bool image_score = true;
+  // … with the model's outline the silhouette of its voxels rather than of its box (which
+  // stands out of a chair's outline from close by, the more for a chair askew: 0.22 against
+  // 0.96 for a whole view from 0.7 m in the unit test). Off: over seeds 1–4 it measured no
+  // better (construction 138 of 160 sectors against 139, lobby 286 of 316 against 287; the
+  // lobby's misses are sectors the robot does not get into, not views scored too low).
+  bool image_score_voxels = false;
   double t_p = 0.5;     // T_p: a keyframe is kept when valid / all observations of its set > T_p
   double p_hit = 0.7;   // voxel update by an accepted observation's points (Bayes)
   double p_inc = 0.05;  // p_inc: ray-cast back, voxel inside the keyframe mask
@@ -64,6 +70,8 @@ struct ObjectModelConfig {
             cfg::Range{0, 1}, "");
     v.field("image_score", image_score,
             "also score observations in the image (thin objects seen edge-on)");
+    v.field("image_score_voxels", image_score_voxels,
+            "the image score's model outline is its voxels' silhouette, not its box's");
     v.field("t_p", t_p, "T_p: keyframe true-positive probability threshold", cfg::Range{0, 1}, "");
     v.field("p_hit", p_hit, "voxel probability of an accepted observation's points",
             cfg::Range{0.5, 0.999}, "");

@@ -66,7 +66,7 @@ TEST(MappingConfig, ObjectModelThresholdsCarryThePapersNames) {
   for (const char* name : {"T_iou", "T_score", "T_p", "p_inc", "p_dec", "T_IOM", "T_doc"}) {
     EXPECT_NE(v.helps.find(name), std::string::npos) << name;
   }
-  EXPECT_EQ(v.keys.size(), 22u);
+  EXPECT_EQ(v.keys.size(), 23u);
 }
 
 TEST(MappingConfig, DenseCloudFieldsHaveHelpAndValidDefaults) {

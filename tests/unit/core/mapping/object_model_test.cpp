@@ -462,3 +462,70 @@ TEST(ObjectModel, AThinObjectSeenEdgeOnIsAValidObservation) {
 
 }  // namespace
 }  // namespace vantage::mapping
+
+namespace vantage::mapping {
+namespace {
+
+// An armchair turned 35° to the world's axes (a seat block and a backrest), seen from 0.7 m:
+// the LiDAR sees its near half, the mask outlines all of it. The corners of its axis-aligned
+// box stand far out of its outline from that close, so the box's silhouette scores the view
+// as a partial one; the silhouette of the model's voxels is the chair's own outline, and the
+// view is as complete as a view of the chair gets (mapping.objects.image_score_voxels).
+TEST(ObjectModel, AChairAskewSeenFromCloseByIsACompleteViewOfItsVoxels) {
+  const double yaw = 35.0 * kPi / 180.0;
+  const Vec3 at(5.0, 5.0, 0.0);
+  auto place = [&](const std::vector<Vec3f>& local) {
+    std::vector<Vec3f> out;
+    for (const Vec3f& q : local) {
+      const double c = std::cos(yaw), s = std::sin(yaw);
+      out.push_back(Vec3(at.x() + c * q.x() - s * q.y(), at.y() + s * q.x() + c * q.y(), q.z())
+                        .cast<float>());
+    }
+    return out;
+  };
+  std::vector<Vec3f> local = surface(Vec3(-0.4, -0.41, 0.05), Vec3(0.4, 0.41, 0.44));  // seat
+  const auto back = surface(Vec3(-0.4, -0.41, 0.44), Vec3(-0.22, 0.41, 0.85));
+  local.insert(local.end(), back.begin(), back.end());
+  const std::vector<Vec3f> chair = place(local);
+  const PanoramaModel cam;
+  auto view = [&](const std::vector<Vec3f>& pts, const Vec3& from, TimeNs t) {
+    Measurement z = measurement(pts, from, t);
+    const Detection d = synth::boxDetection(chair, z.T_W_C, cam, "chair", 1);
+    z.box = d.box;
+    z.mask = d.mask;
+    z.mask_area_px = d.area();
+    z.camera = cam;
+    return z;
+  };
+  // From the front, 1.2 m off its surface (its seat faces +x turned by yaw): the near half.
+  const Vec3 dir(std::cos(yaw), std::sin(yaw), 0.0);
+  const Vec3 near_from = at + 1.1 * dir + Vec3(0, 0, 0.6);
+  std::vector<Vec3f> near_half;
+  for (const Vec3f& p : chair) {
+    if ((p.cast<double>() - at).dot(dir) > 0.0) near_half.push_back(p);
+  }
+  double score[2] = {0, 0};
+  bool valid[2] = {false, false};
+  for (int voxels = 0; voxels < 2; ++voxels) {
+    ObjectModelConfig cfg;
+    cfg.image_score_voxels = voxels == 1;
+    ObjectModel m(0, "chair", cfg, SectorConfig{});
+    // The model as a few views from 3 m around it have made it: the whole chair.
+    for (int k = 0; k < 4; ++k) {
+      const double a = yaw + k * kPi / 2;
+      ASSERT_TRUE(
+          m.addObservation(view(chair, at + Vec3(3 * std::cos(a), 3 * std::sin(a), 0.6), k + 1))
+              .accepted);
+    }
+    const auto u = m.addObservation(view(near_half, near_from, 10));
+    score[voxels] = u.score;
+    valid[voxels] = u.valid;
+  }
+  EXPECT_FALSE(valid[0]) << "box silhouette: " << score[0];
+  EXPECT_LT(score[0], 0.3);
+  EXPECT_TRUE(valid[1]) << "voxel silhouette: " << score[1];
+  EXPECT_GT(score[1], 0.8);
+}
+
+}  // namespace
+}  // namespace vantage::mapping
