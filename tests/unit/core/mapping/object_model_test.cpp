@@ -422,20 +422,27 @@ namespace {
 // measurement's box is a sliver of the model's and the volumes of §IV-B score it far below
 // T_score; the detector's mask, though, covers the frame's whole silhouette, and in the image
 // the view is as complete as it gets. It counts as a valid observation of that sector.
+// A measurement of the points `pts` whose mask is the box of the points `silhouette` seen in
+// the default panorama from `from` (padded by `pad` px).
+Measurement withMask(const std::vector<Vec3f>& pts, const std::vector<Vec3f>& silhouette,
+                     const Vec3& from, TimeNs t, const std::string& label, int pad) {
+  const PanoramaModel cam;
+  Measurement z = measurement(pts, from, t, label);
+  const Detection d = synth::boxDetection(silhouette, z.T_W_C, cam, label, pad);
+  z.box = d.box;
+  z.mask = d.mask;
+  z.mask_area_px = d.area();
+  z.camera = cam;
+  return z;
+}
+
 TEST(ObjectModel, AThinObjectSeenEdgeOnIsAValidObservation) {
   const Vec3 lo(1.05, 1.05, 0.05), hi(1.15, 2.35, 1.75);  // 0.1 × 1.3 × 1.7 m
   const Vec3 centre = 0.5 * (lo + hi);
-  const PanoramaModel cam;
   ObjectModel m(0, "window_frame", ObjectModelConfig{}, SectorConfig{});
-  auto withMask = [&](std::vector<Vec3f> pts, const std::vector<Vec3f>& silhouette,
+  auto withMask = [&](const std::vector<Vec3f>& pts, const std::vector<Vec3f>& silhouette,
                       const Vec3& from, TimeNs t) {
-    Measurement z = measurement(std::move(pts), from, t, "window_frame");
-    const Detection d = synth::boxDetection(silhouette, z.T_W_C, cam, "window_frame", 3);
-    z.box = d.box;
-    z.mask = d.mask;
-    z.mask_area_px = d.area();
-    z.camera = cam;
-    return z;
+    return vantage::mapping::withMask(pts, silhouette, from, t, "window_frame", 3);
   };
   const auto frame = surface(lo, hi);
   // Face-on first (sector 0 is +x): the whole frame.
@@ -487,15 +494,8 @@ TEST(ObjectModel, AChairAskewSeenFromCloseByIsACompleteViewOfItsVoxels) {
   const auto back = surface(Vec3(-0.4, -0.41, 0.44), Vec3(-0.22, 0.41, 0.85));
   local.insert(local.end(), back.begin(), back.end());
   const std::vector<Vec3f> chair = place(local);
-  const PanoramaModel cam;
   auto view = [&](const std::vector<Vec3f>& pts, const Vec3& from, TimeNs t) {
-    Measurement z = measurement(pts, from, t);
-    const Detection d = synth::boxDetection(chair, z.T_W_C, cam, "chair", 1);
-    z.box = d.box;
-    z.mask = d.mask;
-    z.mask_area_px = d.area();
-    z.camera = cam;
-    return z;
+    return withMask(pts, chair, from, t, "chair", 1);
   };
   // From the front, 1.2 m off its surface (its seat faces +x turned by yaw): the near half.
   const Vec3 dir(std::cos(yaw), std::sin(yaw), 0.0);
