@@ -35,7 +35,8 @@ struct ObjectModelConfig {
   // stands out of a chair's outline from close by, the more for a chair askew: 0.22 against
   // 0.96 for a whole view from 0.7 m in the unit test). Off: over seeds 1–4 it measured no
   // better (construction 138 of 160 sectors against 139, lobby 286 of 316 against 287; the
-  // lobby's misses are sectors the robot does not get into, not views scored too low).
+  // lobby's misses are sectors the robot does not get into, not views scored too low); the
+  // office (seed 1) took 1361.8 s instead of 1539.3 s but observed 82 of 94 instead of 84.
   bool image_score_voxels = false;
   double t_p = 0.5;     // T_p: a keyframe is kept when valid / all observations of its set > T_p
   double p_hit = 0.7;   // voxel update by an accepted observation's points (Bayes)

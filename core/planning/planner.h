@@ -144,8 +144,9 @@ struct GlobalConfig {
   // With this, a region left with nothing gets a stand-in the tour heads to at once (an
   // abandoned stand-in gives up the region's frontier and sectors). Without it (the default)
   // the region waits until the robot passes by, and gets its stand-in only when nothing else
-  // is left to visit: measured faster (office 1539 s against 1731 s, factory VP 73/88 against
-  // 60/88 at its limit, lobby 413.8 s against 415.3 s; construction and warehouse identical).
+  // is left to visit. Measured when the abandoned viewpoint still stayed in the selection, the
+  // waiting was faster (office 1539 s against 1731 s, factory VP 73/88 against 60/88 at its
+  // limit, lobby 413.8 s against 415.3 s; construction and warehouse identical).
   bool reroute_abandoned_regions = false;
   AtspConfig atsp = plannerAtsp();  // re-solved every cycle: a smaller kick budget suffices
 
