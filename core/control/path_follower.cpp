@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <limits>
 
 namespace vantage::control {
 
@@ -20,6 +21,18 @@ VelocityCommand limitCommand(const VelocityCommand& want, const VelocityCommand&
   return out;
 }
 
+double cornerSpeed(double turn_rad, const FollowerConfig& config, const RobotProfile& robot) {
+  const double inf = std::numeric_limits<double>::infinity();
+  if (!(config.corner_deviation_m > 0.0)) return inf;
+  const double turn = std::abs(turn_rad);
+  if (turn > config.turn_in_place_deg * kPi / 180.0) return 0.5 * robot.linear_speed_min_mps;
+  // An arc of radius R tangent to both legs passes its vertex at R (1 / cos(turn / 2) - 1).
+  const double bulge = 1.0 / std::cos(0.5 * turn) - 1.0;
+  if (bulge < 1e-9) return inf;
+  return std::max(0.5 * robot.linear_speed_min_mps,
+                  robot.angular_speed_max_radps * config.corner_deviation_m / bulge);
+}
+
 PathFollower::PathFollower(const FollowerConfig& config, const RobotProfile& robot)
     : config_(config), robot_(robot) {}
 
@@ -31,11 +44,20 @@ void PathFollower::setPath(std::vector<Vec2> W_path, bool reverse) {
   for (std::size_t i = 1; i < path_.size(); ++i) {
     cumulative_[i] = cumulative_[i - 1] + (path_[i] - path_[i - 1]).norm();
   }
+  // The bend at each inner waypoint, between the legs either side of it that have a length.
+  corner_mps_.assign(path_.size(), std::numeric_limits<double>::infinity());
+  for (std::size_t i = 1; i + 1 < path_.size(); ++i) {
+    const Vec2 in = path_[i] - path_[i - 1], out = path_[i + 1] - path_[i];
+    if (in.norm() < 1e-6 || out.norm() < 1e-6) continue;
+    const double turn = std::atan2(in.x() * out.y() - in.y() * out.x(), in.dot(out));
+    corner_mps_[i] = cornerSpeed(turn, config_, robot_);
+  }
 }
 
 void PathFollower::clear() {
   path_.clear();
   cumulative_.clear();
+  corner_mps_.clear();
   segment_ = 0;
 }
 
@@ -123,6 +145,18 @@ FollowResult PathFollower::step(const Pose2& W_pose, const VelocityCommand& last
     const double ramp = std::clamp(r.remaining_m / config_.slow_down_distance_m, 0.0, 1.0);
     v = std::min(v, std::max(robot_.linear_speed_min_mps * 0.5, v_cruise * ramp));
     v = std::min(v, std::sqrt(2.0 * robot_.linear_accel_mps2 * r.remaining_m));
+    // Bends ahead: never faster than what slows to each one's corner speed in time. Pure
+    // pursuit starts turning when the lookahead point passes the vertex, so that is where the
+    // corner speed must be reached.
+    const double a = robot_.linear_accel_mps2;
+    const double horizon = v * v / (2.0 * a) + L;
+    for (std::size_t i = segment_ + 1; i + 1 < path_.size(); ++i) {
+      const double d = cumulative_[i] - best_s;
+      if (d > horizon) break;
+      if (d < 0.0 || !std::isfinite(corner_mps_[i])) continue;
+      const double vc = corner_mps_[i];
+      v = std::min(v, std::sqrt(vc * vc + 2.0 * a * std::max(0.0, d - L)));
+    }
     want.v_mps = dir * v;
     want.w_radps = std::clamp(kappa * v, -wmax, wmax);
   }

@@ -1,6 +1,8 @@
 // Path following for the safety task: pure pursuit on the planned polyline with heading control,
 // turning in place where the heading error is large, within the robot profile's speed and
-// acceleration limits. Forwards, or backwards along a path for backward recovery (SAESM).
+// acceleration limits, and slowing before each bend to the speed it can be driven through at
+// (cornerSpeed) so that the robot stays on the path the SAESM verified. Forwards, or backwards
+// along a path for backward recovery (SAESM).
 #pragma once
 
 #include <string>
@@ -20,6 +22,13 @@ struct FollowerConfig {
   double turn_in_place_deg = 50;      // heading errors above this turn on the spot first
   double heading_gain = 2.0;          // yaw rate per rad of heading error when turning in place
   double slow_down_distance_m = 1.0;  // ramp down over this distance before the goal
+  // A bend of the path is taken no faster than an arc at the yaw-rate limit that stays this
+  // close to its vertex; a bend sharper than turn_in_place_deg is reached at a creep and turned
+  // on the spot. The SAESM verified the path with a turning circle at every vertex; a Husky at
+  // 2.2 m/s overshoots a 90° vertex by a metre and leaves that corridor (with lookahead_m 1.2
+  // and 0.1 here it keeps within 0.17 m, see the tests). 0 = no corner speeds, the default: on
+  // the missions it measured no better (README, "Known gaps").
+  double corner_deviation_m = 0.0;
 
   template <class V>
   void visit(V& v) {
@@ -31,6 +40,9 @@ struct FollowerConfig {
     v.field("heading_gain", heading_gain, "yaw rate per heading error", cfg::Range{0.1, 20}, "1/s");
     v.field("slow_down_distance_m", slow_down_distance_m, "deceleration distance before goal",
             cfg::Range{0.05, 10}, "m");
+    v.field("corner_deviation_m", corner_deviation_m,
+            "a bend is driven no faster than an arc this close to its vertex (0 = off)",
+            cfg::Range{0, 5}, "m");
   }
   std::string validate() const {
     return min_lookahead_m <= lookahead_m ? "" : "min_lookahead_m must not exceed lookahead_m";
@@ -68,9 +80,15 @@ class PathFollower {
   RobotProfile robot_;
   std::vector<Vec2> path_;
   std::vector<double> cumulative_;  // arc length at each waypoint
+  std::vector<double> corner_mps_;  // the speed each waypoint may be passed at (inf: any)
   std::size_t segment_ = 0;
   bool reverse_ = false;
 };
+
+// The speed at which a path bending by `turn_rad` at a vertex may be driven through it: the
+// yaw-rate limit's arc of radius v / w_max then stays within `deviation_m` of the vertex. Above
+// turn_in_place_deg the robot creeps up (half its slowest speed) and turns on the spot.
+double cornerSpeed(double turn_rad, const FollowerConfig& config, const RobotProfile& robot);
 
 // Clamps a command to the profile's limits and the acceleration limits over dt_s.
 VelocityCommand limitCommand(const VelocityCommand& want, const VelocityCommand& last,

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 namespace vantage::control {
 namespace {
 
@@ -110,6 +113,87 @@ TEST(PathFollower, SpeedLimitCapsForwardSpeed) {
     pose.x += last.v_mps * 0.01;
   }
   EXPECT_NEAR(vmax, 0.7, 1e-9);
+}
+
+// The largest distance of the robot from the path while it drives a bend of `turn_deg` between
+// two 10 m legs at the Husky's cruise speed, and the time it takes.
+struct BendDrive {
+  double deviation_m = 0;
+  double time_s = 0;
+  bool reached = false;
+};
+BendDrive driveBend(const FollowerConfig& config, double turn_deg) {
+  const RobotProfile r = husky();
+  PathFollower f(config, r);
+  const double a = turn_deg * kPi / 180.0;
+  const Vec2 v(10, 0), e = v + 10.0 * Vec2(std::cos(a), std::sin(a));
+  f.setPath({Vec2(0, 0), v, e});
+  auto distance = [](const Vec2& q, const Vec2& p0, const Vec2& p1) {
+    const Vec2 ab = p1 - p0;
+    const double t = std::clamp((q - p0).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+    return (p0 + t * ab - q).norm();
+  };
+  BendDrive out;
+  Pose2 pose;
+  VelocityCommand last;
+  const double dt = 0.01;
+  for (int n = 0; n < 6000; ++n) {
+    last = f.step(pose, last, dt).cmd;
+    if (!f.active() || (std::abs(last.v_mps) < 1e-9 && (Vec2(pose.x, pose.y) - e).norm() < 0.2)) {
+      out.reached = true;
+      out.time_s = n * dt;
+      break;
+    }
+    pose.x += last.v_mps * std::cos(pose.yaw) * dt;
+    pose.y += last.v_mps * std::sin(pose.yaw) * dt;
+    pose.yaw = wrapAngle(pose.yaw + last.w_radps * dt);
+    const Vec2 q(pose.x, pose.y);
+    out.deviation_m =
+        std::max(out.deviation_m, std::min(distance(q, Vec2(0, 0), v), distance(q, v, e)));
+  }
+  return out;
+}
+
+TEST(CornerSpeed, GentleBendsAreFreeSharpOnesAreTurnedOnTheSpot) {
+  const RobotProfile r = husky();
+  FollowerConfig c;  // turn_in_place_deg 50
+  c.corner_deviation_m = 0.1;
+  EXPECT_TRUE(std::isinf(cornerSpeed(0.0, c, r)));
+  // 20°: an arc at 1.2 rad/s through 0.1 m of the vertex allows 7.8 m/s, beyond cruise.
+  EXPECT_NEAR(cornerSpeed(20 * kPi / 180, c, r), 1.2 * 0.1 / (1 / std::cos(10 * kPi / 180) - 1),
+              1e-9);
+  EXPECT_GT(cornerSpeed(20 * kPi / 180, c, r), 2.2);
+  // 45°: about 1.5 m/s; the same bend the other way round is the same.
+  EXPECT_NEAR(cornerSpeed(45 * kPi / 180, c, r), 1.45, 0.05);
+  EXPECT_DOUBLE_EQ(cornerSpeed(-45 * kPi / 180, c, r), cornerSpeed(45 * kPi / 180, c, r));
+  // Above turn_in_place_deg: a creep at half the slowest speed.
+  EXPECT_DOUBLE_EQ(cornerSpeed(90 * kPi / 180, c, r), 0.25);
+  FollowerConfig off = c;
+  off.corner_deviation_m = 0.0;
+  EXPECT_TRUE(std::isinf(cornerSpeed(90 * kPi / 180, off, r)));
+}
+
+TEST(PathFollower, StaysOnThePathThroughSharpBendsAtCruiseSpeed) {
+  // The SAESM verified a path with a turning circle at each vertex: a robot at 2.2 m/s that
+  // overshoots a 90° bend by a metre has left what was verified. With corner speeds it slows
+  // down in time and turns at the vertex.
+  FollowerConfig c;  // the settings measured on the Husky missions (README, "Known gaps")
+  c.lookahead_m = 1.2;
+  c.corner_deviation_m = 0.1;
+  FollowerConfig before = c;
+  before.corner_deviation_m = 0.0;
+  for (const double turn : {45.0, 60.0, 90.0, 135.0, 170.0}) {
+    SCOPED_TRACE(turn);
+    const BendDrive now = driveBend(c, turn);
+    const BendDrive old = driveBend(before, turn);
+    ASSERT_TRUE(now.reached);
+    ASSERT_TRUE(old.reached);
+    EXPECT_LT(now.deviation_m, 0.18);
+    if (turn >= 90.0) {
+      EXPECT_GT(old.deviation_m, 0.6);  // what it was without corner speeds
+    }
+    EXPECT_LT(now.time_s, old.time_s + 4.0);  // a few seconds per sharp bend at most
+  }
 }
 
 TEST(LimitCommand, ClampsToProfileAndAcceleration) {
