@@ -44,7 +44,10 @@ void PathFollower::setPath(std::vector<Vec2> W_path, bool reverse) {
   for (std::size_t i = 1; i < path_.size(); ++i) {
     cumulative_[i] = cumulative_[i - 1] + (path_[i] - path_[i - 1]).norm();
   }
-  // The bend at each inner waypoint, between the legs either side of it that have a length.
+  // The bend at each inner waypoint, between the legs either side of it that have a length
+  // (none without corner speeds: step() then has no bends to look at).
+  corner_mps_.clear();
+  if (!(config_.corner_deviation_m > 0.0)) return;
   corner_mps_.assign(path_.size(), std::numeric_limits<double>::infinity());
   for (std::size_t i = 1; i + 1 < path_.size(); ++i) {
     const Vec2 in = path_[i] - path_[i - 1], out = path_[i + 1] - path_[i];
@@ -150,7 +153,7 @@ FollowResult PathFollower::step(const Pose2& W_pose, const VelocityCommand& last
     // corner speed must be reached.
     const double a = robot_.linear_accel_mps2;
     const double horizon = v * v / (2.0 * a) + L;
-    for (std::size_t i = segment_ + 1; i + 1 < path_.size(); ++i) {
+    for (std::size_t i = segment_ + 1; i + 1 < corner_mps_.size(); ++i) {
       const double d = cumulative_[i] - best_s;
       if (d > horizon) break;
       if (d < 0.0 || !std::isfinite(corner_mps_[i])) continue;

@@ -80,7 +80,8 @@ class PathFollower {
   RobotProfile robot_;
   std::vector<Vec2> path_;
   std::vector<double> cumulative_;  // arc length at each waypoint
-  std::vector<double> corner_mps_;  // the speed each waypoint may be passed at (inf: any)
+  std::vector<double> corner_mps_;  // the speed each waypoint may be passed at (inf: any; empty:
+                                    // no corner speeds)
   std::size_t segment_ = 0;
   bool reverse_ = false;
 };
