@@ -469,7 +469,8 @@ std::int64_t Planner::keyOf(const Vec2& p) const {
   return (q(p.x()) << 32) ^ (q(p.y()) & 0xffffffff);
 }
 
-void Planner::abandon(const Target& t, TimeNs stamp, Plan& plan, const std::string& why) {
+void Planner::abandon(const Target& t, TimeNs stamp, Plan& plan, const std::string& why,
+                      bool stalled) {
   const auto give_up = [](SectorState& s) {
     s.vp.reset();
     s.attempts = -1000000;
@@ -483,15 +484,21 @@ void Planner::abandon(const Target& t, TimeNs stamp, Plan& plan, const std::stri
     // put it back next cycle. Its sectors are given up too (tried again, as every abandoned
     // sector, before exploration is complete) with global.reroute_abandoned_regions, or when
     // it was the stand-in of a region that had waited; else the region waits.
+    // A stand-in the robot stalled on keeps its region's frontier the first time: the region
+    // waits (for the robot to pass by, or for nothing else to be left) and only its stand-in
+    // from waiting gives everything up.
     Region& r = regions_[static_cast<std::size_t>(t.vp.region)];
+    const bool keep_frontier = stalled && !r.revisit;
     std::vector<FrontierBin> frontier;
     liveFrontier(t.vp.region, frontier);
-    for (const FrontierBin& f : frontier) {
-      bin_attempts_[static_cast<std::size_t>(f.bin)] =
-          static_cast<std::uint8_t>(std::min(255, config_.geometric.frontier_max_attempts));
+    if (!keep_frontier) {
+      for (const FrontierBin& f : frontier) {
+        bin_attempts_[static_cast<std::size_t>(f.bin)] =
+            static_cast<std::uint8_t>(std::min(255, config_.geometric.frontier_max_attempts));
+      }
     }
     int sectors = 0;
-    if (config_.global.reroute_abandoned_regions || r.revisit) {
+    if (!keep_frontier && (config_.global.reroute_abandoned_regions || r.revisit)) {
       for (const SemanticTarget& st : semanticTargets()) {
         if (regionOf(st.p) != t.vp.region) continue;
         for (const SemanticViewpoint& v : st.members) {
@@ -500,9 +507,13 @@ void Planner::abandon(const Target& t, TimeNs stamp, Plan& plan, const std::stri
         }
       }
     }
-    stood_for = format(" (it stood for region %.0f: %.0f frontier bins and %.0f sectors given up)",
-                       t.vp.region, static_cast<double>(frontier.size()), sectors);
-    r.waiting = !config_.global.reroute_abandoned_regions && !r.revisit;
+    stood_for =
+        keep_frontier
+            ? format(" (it stood for region %.0f: its %.0f frontier bins wait to be tried again)",
+                     t.vp.region, static_cast<double>(frontier.size()))
+            : format(" (it stood for region %.0f: %.0f frontier bins and %.0f sectors given up)",
+                     t.vp.region, static_cast<double>(frontier.size()), sectors);
+    r.waiting = keep_frontier || (!config_.global.reroute_abandoned_regions && !r.revisit);
     r.revisit = false;
     r.selection.clear();
     r.sampled = false;
@@ -1157,7 +1168,8 @@ void Planner::chaseFirst(const Target& t, const std::vector<Vec2>& path, TimeNs 
   if (stamp - c.since < fromSec(config_.global.chase_timeout_s)) return;
   chase_.erase(it);
   abandon(t, stamp, plan,
-          format("its path got no shorter in %.0f s", config_.global.chase_timeout_s));
+          format("its path got no shorter in %.0f s", config_.global.chase_timeout_s),
+          /*stalled=*/true);
 }
 
 bool Planner::reverseAlongPath(const PlanInput& in, Plan& plan, bool cannot_turn) {

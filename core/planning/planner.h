@@ -376,7 +376,10 @@ class Planner {
   // plan.path from a polyline, split where it enters or leaves verified free space.
   void setPath(Plan& plan, const std::vector<Vec2>& raw) const;
   std::int64_t keyOf(const Vec2& p) const;
-  void abandon(const Target& t, TimeNs stamp, Plan& plan, const std::string& why = "");
+  // `stalled`: the robot kept driving towards it without getting closer (a braking loop, a body
+  // pressed against something), which is not evidence that it cannot be reached.
+  void abandon(const Target& t, TimeNs stamp, Plan& plan, const std::string& why = "",
+               bool stalled = false);
   std::vector<Vec2> pathToTarget(const Target& t, const PrmTree& tree) const;
 
   PlannerConfig config_;

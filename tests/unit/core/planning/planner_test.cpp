@@ -702,6 +702,58 @@ TEST_F(FarRegionRerouteTest, AViewpointAbandonedOutsideTheLphIsNotAbandonedOverA
   EXPECT_EQ(revisits_, 0);  // rerouted at once: no region waits
 }
 
+// A region's stand-in whose path stops getting shorter (the robot held still: a braking loop,
+// a body pressed against something) is abandoned after chase_timeout_s, but its region keeps
+// its frontier and waits: with nothing else left it gets a stand-in again, and only that one,
+// abandoned in turn, gives the frontier up. (It used to be given up at the first stall, which
+// lost whole rooms.)
+TEST_F(PlannerTest, AStallOnAFarRegionsStandInDoesNotGiveItsFrontierUp) {
+  // A closed corridor room along x, open at its +x end: all the frontier is there, in a region
+  // outside the LPH of a robot at x = -3 (the LPH reaches x = 5).
+  planner_.applyChanges(box(Vec3(-9.5, -3, 0.1), Vec3(9.5, 3, 2.0), Occupancy::Free));
+  planner_.applyChanges(box(Vec3(-9.5, -3, 0.0), Vec3(9.5, 3, 0.1), Occupancy::Occupied));
+  planner_.applyChanges(box(Vec3(-9.6, -3.1, 0.0), Vec3(9.6, -3.0, 2.1), Occupancy::Occupied));
+  planner_.applyChanges(box(Vec3(-9.6, 3.0, 0.0), Vec3(9.6, 3.1, 2.1), Occupancy::Occupied));
+  planner_.applyChanges(box(Vec3(-9.6, -3.0, 0.0), Vec3(-9.5, 3.0, 2.1), Occupancy::Occupied));
+  planner_.applyChanges(box(Vec3(-9.5, -3, 2.0), Vec3(9.5, 3, 2.1), Occupancy::Occupied));
+  const double timeout = planner_.config().global.chase_timeout_s;
+  ASSERT_GT(timeout, 0.0);
+  std::vector<std::string> abandoned;
+  int revisits = 0;
+  Plan p;
+  TimeNs t = 0;
+  for (int i = 0; i < 1000 && p.status != PlanStatus::Complete; ++i, t += 500 * kNsPerMs) {
+    p = cycle(Pose2{-3, 0, 0}, t);
+    for (const auto& e : p.events) {
+      if (e.what == "regions_revisited") ++revisits;
+      if (e.what == "viewpoint_abandoned") abandoned.push_back(e.reason);
+    }
+    if (abandoned.empty()) {
+      ASSERT_EQ(p.status, PlanStatus::Path) << "at " << toSec(t) << " s";
+      EXPECT_GT(p.path.back().p.x(), 3.0);
+    }
+  }
+  ASSERT_EQ(p.status, PlanStatus::Complete);
+  // The frontier spans two regions (y < 0 and y > 0): each stand-in stalls twice, first
+  // keeping its frontier, then, after the regions were revisited, giving it up.
+  std::map<int, std::vector<std::string>> by_region;
+  for (const auto& a : abandoned) {
+    EXPECT_NE(a.find("no shorter"), std::string::npos) << a;
+    const auto at = a.find("stood for region ");
+    ASSERT_NE(at, std::string::npos) << a;
+    by_region[std::atoi(a.c_str() + at + 17)].push_back(a);
+  }
+  EXPECT_EQ(by_region.size(), 2u);
+  for (const auto& [region, why] : by_region) {
+    ASSERT_EQ(why.size(), 2u) << "region " << region;
+    EXPECT_NE(why[0].find("wait to be tried again"), std::string::npos) << why[0];
+    EXPECT_NE(why[1].find("given up"), std::string::npos) << why[1];
+  }
+  EXPECT_EQ(revisits, 1);
+  // Two chases of chase_timeout_s each, not one.
+  EXPECT_GE(toSec(t), 2.0 * timeout);
+}
+
 TEST_F(PlannerTest, NoPathWhenTheRobotIsWalledIn) {
   openRoom();
   // A tight box of walls around the robot's position, viewpoints outside.
