@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <utility>
 
 namespace vantage {
 
@@ -18,6 +19,55 @@ MappingPipeline::MappingPipeline(const MappingSettings& settings, const RobotPro
       dense_(settings.dense),
       objects_(settings.objects, sectors) {}
 
+MappingPipeline::~MappingPipeline() = default;
+
+MappingPipeline::Helper::~Helper() {
+  if (!thread_.joinable()) return;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+  }
+  cv_.notify_all();
+  thread_.join();
+}
+
+void MappingPipeline::Helper::start(std::function<void()> job) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    job_ = std::move(job);
+    busy_ = true;
+  }
+  if (!thread_.joinable()) thread_ = std::thread([this] { loop(); });
+  cv_.notify_all();
+}
+
+void MappingPipeline::Helper::wait() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  cv_.wait(lock, [this] { return !busy_; });
+  if (error_) std::rethrow_exception(std::exchange(error_, nullptr));
+}
+
+void MappingPipeline::Helper::loop() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  for (;;) {
+    cv_.wait(lock, [this] { return stop_ || job_; });
+    if (stop_) return;
+    std::function<void()> job = std::move(job_);
+    job_ = nullptr;
+    lock.unlock();
+    std::exception_ptr error;
+    try {
+      job();
+    } catch (...) {
+      error = std::current_exception();
+    }
+    lock.lock();
+    error_ = error;
+    busy_ = false;
+    cv_.notify_all();
+  }
+}
+
 void MappingPipeline::addOdometry(const Odometry& odom) {
   if (!poses_.push(odom.stamp, odom.T_W_B)) ++counters_.odometry_rejected;
 }
@@ -30,9 +80,23 @@ void MappingPipeline::addScan(const LidarScan& scan) {
   counters_.columns_without_pose += reg->columns_without_pose;
   counters_.points += reg->size();
   if (!reg->empty()) {
-    occupancy_.insertScan(reg->W_origins, reg->W_points);
-    low_.integrate(reg->W_origins, reg->W_points);
-    dense_.insert(*reg);
+    const auto others = [this, &reg] {
+      low_.integrate(reg->W_origins, reg->W_points);
+      dense_.insert(*reg);
+    };
+    if (settings_.parallel_insert) {
+      helper_.start(others);
+      try {
+        occupancy_.insertScan(reg->W_origins, reg->W_points);
+      } catch (...) {
+        helper_.wait();  // the helper still uses the scan
+        throw;
+      }
+      helper_.wait();
+    } else {
+      occupancy_.insertScan(reg->W_origins, reg->W_points);
+      others();
+    }
     recent_.push_back(reg);
     // Held for the frames still to come (max_frame_wait_ms late at most) and their windows.
     const auto keep_ns =

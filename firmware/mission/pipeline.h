@@ -3,10 +3,15 @@
 // frames it covers into the object models. Owned by the mapping task; others see snapshots.
 #pragma once
 
+#include <condition_variable>
 #include <deque>
+#include <exception>
+#include <functional>
 #include <memory>
+#include <mutex>
 #include <span>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "core/common/config_fields.h"
@@ -41,6 +46,10 @@ struct MappingSettings {
   // false-positive models (construction: 21 → 53 models, office coverage at 1500 s 92 % → 46 %,
   // from the semantic viewpoints they bring), so only the lobby mission turns it on for now.
   double fusion_window_ms = 0;
+  // The low-obstacle layer and the dense cloud take each scan on a helper thread while the
+  // mapping thread inserts it into the occupancy map (the three are independent: the same maps
+  // come out either way). false = all three in turn on the mapping thread.
+  bool parallel_insert = true;
 
   template <class V>
   void visit(V& v) {
@@ -55,6 +64,8 @@ struct MappingSettings {
     v.field("fusion_window_ms", fusion_window_ms,
             "earlier sweeps that ended within this before a camera frame are fused with it too",
             cfg::Range{0, 2000}, "ms");
+    v.field("parallel_insert", parallel_insert,
+            "low obstacles and the dense cloud take a scan on a helper thread meanwhile");
   }
 };
 
@@ -85,6 +96,9 @@ class MappingPipeline {
  public:
   MappingPipeline(const MappingSettings& settings, const RobotProfile& robot,
                   const SectorConfig& sectors);
+  ~MappingPipeline();
+  MappingPipeline(const MappingPipeline&) = delete;
+  MappingPipeline& operator=(const MappingPipeline&) = delete;
 
   // Pose of the body; out-of-order stamps are rejected and counted.
   void addOdometry(const Odometry& odom);
@@ -130,6 +144,24 @@ class MappingPipeline {
   std::vector<mapping::Measurement> measurements_;
   std::vector<std::string> notes_;
   PipelineCounters counters_;
+  // One job at a time on a helper thread, started by the first job (so that it inherits the
+  // scheduling policy and priority of the thread that runs the pipeline: the mapping thread).
+  class Helper {
+   public:
+    ~Helper();
+    void start(std::function<void()> job);
+    void wait();  // rethrows what the job threw
+
+   private:
+    void loop();
+    std::thread thread_;
+    std::mutex mutex_;
+    std::condition_variable cv_;
+    std::function<void()> job_;
+    bool busy_ = false, stop_ = false;
+    std::exception_ptr error_;
+  };
+  Helper helper_;  // last: it stops before the maps its job uses go
 };
 
 }  // namespace vantage
