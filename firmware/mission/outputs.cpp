@@ -366,7 +366,8 @@ nlohmann::json writeOutputs(const OutputInputs& in) {
                   {"frames", c.frames},
                   {"frames_fused", c.frames_fused},
                   {"measurements", c.measurements},
-                  {"models_rejected", c.models_rejected}};
+                  {"models_rejected", c.models_rejected},
+                  {"helper_cpu_s", c.helper_cpu_s}};
   s["wall_s"] = in.wall_s;
   s["realtime_factor"] = in.wall_s > 0 ? toSec(in.end) / in.wall_s : 0.0;
   s["trajectory_sha256"] = out::sha256Hex(csv);

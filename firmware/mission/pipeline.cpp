@@ -2,11 +2,22 @@
 
 #include <spdlog/spdlog.h>
 
+#include <time.h>
+
 #include <algorithm>
 #include <limits>
 #include <utility>
 
 namespace vantage {
+namespace {
+
+double threadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+}  // namespace
 
 MappingPipeline::MappingPipeline(const MappingSettings& settings, const RobotProfile& robot,
                                  const SectorConfig& sectors)
@@ -85,7 +96,11 @@ void MappingPipeline::addScan(const LidarScan& scan) {
       dense_.insert(*reg);
     };
     if (settings_.parallel_insert) {
-      helper_.start(others);
+      helper_.start([this, &others] {
+        const double t0 = threadCpuSeconds();
+        others();
+        counters_.helper_cpu_s += threadCpuSeconds() - t0;
+      });
       try {
         occupancy_.insertScan(reg->W_origins, reg->W_points);
       } catch (...) {

@@ -90,6 +90,9 @@ struct PipelineCounters {
   std::uint64_t measurements = 0;
   std::uint64_t odometry_rejected = 0;
   std::uint64_t models_rejected = 0;  // object models rejected on negative evidence
+  // CPU time of the helper thread's part of the inserts (mapping.parallel_insert), which the
+  // mapping task's own figures (its thread's CPU time) leave out.
+  double helper_cpu_s = 0.0;
 };
 
 class MappingPipeline {
