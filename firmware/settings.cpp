@@ -146,6 +146,16 @@ VantageConfig loadVantageConfig(const std::string& file, const std::vector<std::
                      ": mapping.low_obstacles.max_height_m and floor_z_m must equal "
                      "planning.grid.obstacle_min_height_m and floor_z_m");
   }
+  // The follower stops within its own goal tolerance: a path end the SAESM waits for closer
+  // than that would never be reached.
+  const double sector_tol = cfg.planning.semantic.goal_tolerance_m;
+  const double follower_tol = cfg.safety.follower.goal_tolerance_m;
+  if (sector_tol > 0.0 && sector_tol < follower_tol) {
+    std::ostringstream o;
+    o << file << ": planning.semantic.goal_tolerance_m (" << sector_tol
+      << " m) must not be below safety.follower.goal_tolerance_m (" << follower_tol << " m)";
+    throw cfg::Error(o.str());
+  }
   if (effective_yaml) *effective_yaml = cfg::dump(cfg);
   return cfg;
 }

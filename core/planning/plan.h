@@ -86,7 +86,10 @@ struct Plan {
   bool exit = false;
   bool reverse = false;
   double path_length_m = 0.0;
-  double unknown_length_m = 0.0;          // of path_length_m, over unverified columns
+  double unknown_length_m = 0.0;  // of path_length_m, over unverified columns
+  // > 0: the path's end counts as reached only this close (a sector viewpoint, whose view is
+  // scored where it stands); 0: the SAESM's own goal tolerance.
+  double goal_tolerance_m = 0.0;
   std::vector<PlanViewpoint> viewpoints;  // every viewpoint the global planner routed through
   std::vector<int> order;                 // ATSP visiting order (indices into viewpoints)
   bool exploration_complete = false;

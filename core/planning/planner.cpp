@@ -457,7 +457,8 @@ std::vector<SemanticTarget> Planner::semanticTargets() const {
       const auto it = objects_.find(v.object_id);
       if (it == objects_.end()) return false;
       const auto m = static_cast<std::size_t>(v.sector);
-      if (m >= it->second.sectors.size() || !it->second.sectors[m].revived) return true;
+      if (m >= it->second.sectors.size()) return true;
+      if (!config_.semantic.centre_in_sector && !it->second.sectors[m].revived) return true;
       return observationSector(it->second.box, c, inner) == v.sector;
     });
   };
@@ -1142,6 +1143,21 @@ Plan Planner::plan(const PlanInput& in) {
   plan.status = PlanStatus::Path;
   setPath(plan, raw);
   maybeExit(in, plan);
+  // Standing near a sector viewpoint, the robot may still be outside the observation space it
+  // was scored in (the SAESM's goal tolerance short of it, over the space's edge): then the
+  // path there ends within semantic.goal_tolerance_m.
+  const Target& goal = reachable[static_cast<std::size_t>(first)];
+  if (!plan.exit && config_.semantic.goal_tolerance_m > 0.0 && !goal.vp.object_ids.empty() &&
+      (goal.vp.p - robot).norm() <= config_.semantic.reach_m) {
+    const SectorConfig inner = innerSectors(config_.semantic.sectors, grid_.resolution());
+    for (std::size_t i = 0; i < goal.vp.object_ids.size(); ++i) {
+      const auto it = objects_.find(goal.vp.object_ids[i]);
+      if (it != objects_.end() &&
+          observationSector(it->second.box, robot, inner) != goal.vp.sectors[i]) {
+        plan.goal_tolerance_m = config_.semantic.goal_tolerance_m;
+      }
+    }
+  }
   return plan;
 }
 

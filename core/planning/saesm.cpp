@@ -311,6 +311,7 @@ bool Saesm::acceptPlan(const Plan& plan, const mapping::OccupancyMap& map, const
     return false;
   }
   corridor_ = std::move(c);
+  corridor_.goal_tolerance_m = plan.goal_tolerance_m;
   reverse_ = plan.reverse;
   accepted_seq_ = plan.sequence;
   return true;
@@ -481,7 +482,9 @@ SaesmOutput Saesm::update(TimeNs now, const Pose2& robot, const mapping::Occupan
                                 : "path unsafe: occupied cell within the safe margin %.1f m ahead",
                      occ - progress),
                  out);
-    } else if ((corridor_.path.back() - r).norm() <= config_.goal_tolerance_m ||
+    } else if ((corridor_.path.back() - r).norm() <= (corridor_.goal_tolerance_m > 0.0
+                                                          ? corridor_.goal_tolerance_m
+                                                          : config_.goal_tolerance_m) ||
                progress >= length - 1e-3) {
       transition(SaesmState::Exploring, now,
                  recovering

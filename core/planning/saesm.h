@@ -150,6 +150,7 @@ class Saesm {
     std::uint64_t map_version = 0;
     std::uint64_t low_version = 0;
     bool valid = false;
+    double goal_tolerance_m = 0.0;  // > 0: the plan's (Plan::goal_tolerance_m), else the config's
   };
 
   void transition(SaesmState to, TimeNs now, std::string reason, SaesmOutput& out);

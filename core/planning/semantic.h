@@ -33,6 +33,13 @@ struct SemanticConfig {
   double reach_m = 0.5;                  // the robot has visited a viewpoint this close
   double dwell_s = 3.0;  // at a viewpoint this long without the observation: every attempt failed
   double retry_s = 2.0;  // sectors without a usable candidate are sampled again this often
+  // A robot within reach_m of a sector viewpoint but outside its observation space is sent on
+  // to within this of it (0: the SAESM's goal tolerance, always). The follower must stop no
+  // farther (safety.follower.goal_tolerance_m is not larger).
+  double goal_tolerance_m = 0.0;
+  // A registration cell's centre stands in for its viewpoints only where it is in each one's
+  // observation space (false: only for sectors tried again, semantic_revived).
+  bool centre_in_sector = false;
 
   template <class V>
   void visit(V& v) {
@@ -60,6 +67,11 @@ struct SemanticConfig {
             cfg::Range{0.1, 600}, "s");
     v.field("retry_s", retry_s, "period of re-sampling sectors without a viewpoint",
             cfg::Range{0.1, 600}, "s");
+    v.field("goal_tolerance_m", goal_tolerance_m,
+            "a robot near a sector viewpoint but outside its sector goes this close (0: off)",
+            cfg::Range{0, 5}, "m");
+    v.field("centre_in_sector", centre_in_sector,
+            "a registration cell's centre stands in only inside its viewpoints' sectors");
   }
 };
 

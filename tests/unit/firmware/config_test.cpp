@@ -222,6 +222,21 @@ TEST_F(MissionFiles, UnknownRobotIsNamed) {
   }
 }
 
+TEST_F(MissionFiles, ASectorGoalToleranceBelowTheFollowersIsRefused) {
+  write("config/missions/m.yaml", "robot: bot\n");
+  const std::string m = path("config/missions/m.yaml");
+  EXPECT_DOUBLE_EQ(loadVantageConfig(m, {"planning.semantic.goal_tolerance_m=0.15"})
+                       .planning.semantic.goal_tolerance_m,
+                   0.15);
+  try {
+    loadVantageConfig(m, {"planning.semantic.goal_tolerance_m=0.1"});
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), m + ": planning.semantic.goal_tolerance_m (0.1 m) must not "
+                                         "be below safety.follower.goal_tolerance_m (0.15 m)");
+  }
+}
+
 TEST(RobotProfiles, ShippedProfilesCarryThePapersSpeeds) {
   const std::string dir = std::string(VANTAGE_SOURCE_DIR) + "/config/robots/";
   const auto spot = loadFile<RobotProfile>(dir + "spot.yaml");

@@ -524,6 +524,84 @@ TEST_F(PlannerTest, SemanticViewpointsAreRemovedOnceTheirSectorIsObservedAboveTO
   EXPECT_EQ(removed, 8);
 }
 
+// A closed 10 × 6 m room with a crate off the 0.5 m registration grid, so that cell centres
+// fall near its sectors' edges.
+class SectorTargetTest : public PlannerTest {
+ protected:
+  static PlannerConfig strict(bool on) {
+    PlannerConfig c = config();
+    c.semantic.centre_in_sector = on;
+    c.semantic.goal_tolerance_m = on ? 0.15 : 0.0;
+    return c;
+  }
+  explicit SectorTargetTest(bool on = true) : PlannerTest(strict(on)) {
+    openRoom();
+    closeRoom();
+    objs_ = {object(4)};
+    objs_[0].W_box = Aabb3::fromMinMax(Vec3(1.3, -0.2, 0.0), Vec3(2.1, 0.6, 0.8));
+    for (auto& v : objs_[0].W_voxels) v += Vec3f(0.3f, 0.2f, 0.0f);
+    planner_.applyChanges(box(Vec3(1.3, -0.2, 0.1), Vec3(2.1, 0.6, 0.8), Occupancy::Occupied));
+  }
+  // Semantic viewpoints of the plan whose target stands outside a sector it is for.
+  int outsideTheirSectors(const Plan& p) const {
+    const SectorConfig inner = innerSectors(planner_.config().semantic.sectors, kRes);
+    int outside = 0;
+    for (const auto& vp : p.viewpoints) {
+      if (vp.kind != ViewpointKind::Semantic) continue;
+      for (const int m : vp.sectors) outside += observationSector(objs_[0].W_box, vp.p, inner) != m;
+    }
+    return outside;
+  }
+  std::vector<mapping::ObjectSummary> objs_;
+};
+
+class SectorTargetLooseTest : public SectorTargetTest {
+ protected:
+  SectorTargetLooseTest() : SectorTargetTest(false) {}
+};
+
+// By default a registration cell's centre stands in for its viewpoints wherever it is usable;
+// with semantic.centre_in_sector only inside each one's observation space (the space the model
+// counts a view in).
+TEST_F(SectorTargetLooseTest, ACellCentreMayStandOverItsSectorsEdge) {
+  const Plan p = cycle(Pose2{-3, 0, 0}, 0, objs_);
+  ASSERT_EQ(p.status, PlanStatus::Path);
+  EXPECT_EQ(outsideTheirSectors(p), 4);  // what the option is for: half of the eight
+}
+
+TEST_F(SectorTargetTest, ACellCentreStandsInOnlyInsideItsViewpointsSectors) {
+  const Plan p = cycle(Pose2{-3, 0, 0}, 0, objs_);
+  ASSERT_EQ(p.status, PlanStatus::Path);
+  int semantic = 0;
+  for (const auto& vp : p.viewpoints) semantic += vp.kind == ViewpointKind::Semantic;
+  EXPECT_EQ(semantic, 8);
+  EXPECT_EQ(outsideTheirSectors(p), 0);
+}
+
+// A robot that stopped the SAESM's goal tolerance short of a sector viewpoint, outside the
+// sector's observation space, is sent on to within semantic.goal_tolerance_m of it; anywhere
+// else a path ends at the SAESM's tolerance (Plan::goal_tolerance_m 0).
+TEST_F(SectorTargetTest, ARobotNearASectorViewpointButOutsideItsSectorIsSentCloser) {
+  // Only sector 0 (towards +x) is left to observe.
+  for (std::size_t m = 1; m < 8; ++m) {
+    objs_[0].sectors[m].observed = true;
+    objs_[0].sectors[m].best_score = 5000;
+  }
+  Plan p = cycle(Pose2{-3, 0, 0}, 0, objs_);
+  ASSERT_EQ(p.status, PlanStatus::Path);
+  EXPECT_EQ(p.goal_tolerance_m, 0.0);  // far from it
+  const Vec2 vp = p.path.back().p;
+  const SectorConfig inner = innerSectors(planner_.config().semantic.sectors, kRes);
+  ASSERT_EQ(observationSector(objs_[0].W_box, vp, inner), 0);
+  // 0.25 m short of it towards the crate: too close to count a view in sector 0.
+  const Vec2 near = vp - Vec2(0.25, 0.0);
+  ASSERT_EQ(observationSector(objs_[0].W_box, near, inner), -1);
+  p = cycle(Pose2{near.x(), near.y(), 0}, 100 * kNsPerMs, objs_);
+  ASSERT_EQ(p.status, PlanStatus::Path);
+  EXPECT_LT((p.path.back().p - vp).norm(), 1e-9);
+  EXPECT_DOUBLE_EQ(p.goal_tolerance_m, 0.15);
+}
+
 TEST_F(PlannerTest, AViewpointWhoseCellBecomesOccupiedIsReselected) {
   openRoom();
   closeRoom();

@@ -227,6 +227,29 @@ TEST_F(SaesmTest, ExecutingToExploringAtThePathEnd) {
   EXPECT_EQ(out.events[0].reason, "path end reached");
 }
 
+// A sector viewpoint's path carries its own, tighter tolerance: the view was scored where the
+// viewpoint stands, and 0.3 m short of it may be outside the sector's observation space.
+TEST_F(SaesmTest, APlansOwnGoalToleranceDecidesWhenItsEndIsReached) {
+  Plan tight = pathPlan(1, 0, {Vec2(0, 0), Vec2(2, 0)});
+  tight.goal_tolerance_m = 0.15;
+  saesm_.onPlan(tight);
+  ASSERT_EQ(saesm_.update(ms(10), Pose2{0, 0, 0}, map_).state, SaesmState::Executing);
+  // 0.22 m short: within the SAESM's 0.3 m, not within the plan's 0.15 m.
+  SaesmOutput out = saesm_.update(ms(20), Pose2{1.78, 0, 0}, map_);
+  EXPECT_TRUE(out.events.empty());
+  EXPECT_EQ(out.state, SaesmState::Executing);
+  EXPECT_FALSE(out.hold);
+  out = saesm_.update(ms(30), Pose2{1.88, 0, 0}, map_);
+  ASSERT_EQ(out.events.size(), 1u);
+  EXPECT_EQ(out.events[0].reason, "path end reached");
+  // A plan without one ends at the SAESM's tolerance again.
+  saesm_.onPlan(pathPlan(2, ms(40), {Vec2(1.88, 0), Vec2(4, 0)}));
+  ASSERT_EQ(saesm_.update(ms(50), Pose2{1.88, 0, 0}, map_).state, SaesmState::Executing);
+  out = saesm_.update(ms(60), Pose2{3.78, 0, 0}, map_);
+  ASSERT_EQ(out.events.size(), 1u);
+  EXPECT_EQ(out.events[0].reason, "path end reached");
+}
+
 TEST_F(SaesmTest, ExploringToRecoveringOnNoPathRetracesTheTrailBackwards) {
   // Drive from x = 0 to x = 4 so that there is a last valid path.
   saesm_.onPlan(pathPlan(1, 0, {Vec2(0, 0), Vec2(4.5, 0)}));
