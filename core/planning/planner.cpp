@@ -58,6 +58,7 @@ Planner::Planner(const PlannerConfig& config, const RobotProfile& robot, const P
   rny_ = std::max(
       1, static_cast<int>(std::ceil((b.max_y_m - b.min_y_m) / config_.regions.grid_size_m)));
   regions_.resize(static_cast<std::size_t>(rnx_) * rny_);
+  region_stalls_.assign(regions_.size(), 0);
   bin_attempts_.assign(static_cast<std::size_t>(grid_.numBins()), 0);
   if (camera_z_ <= config_.grid.floor_z_m) camera_z_ = sensor_z_;
 }
@@ -486,10 +487,14 @@ void Planner::abandon(const Target& t, TimeNs stamp, Plan& plan, const std::stri
     // sector, before exploration is complete) with global.reroute_abandoned_regions, or when
     // it was the stand-in of a region that had waited; else the region waits.
     // A stand-in the robot stalled on keeps its region's frontier the first time: the region
-    // waits (for the robot to pass by, or for nothing else to be left) and only its stand-in
-    // from waiting gives everything up.
+    // waits (for the robot to pass by, or for nothing else to be left). Its stand-in from
+    // waiting, or any later stall of a stand-in of that region, gives everything up (else a
+    // region the robot passes by, sampled afresh, could put back a stand-in it stalls on
+    // again, and again).
     Region& r = regions_[static_cast<std::size_t>(t.vp.region)];
-    const bool keep_frontier = stalled && !r.revisit;
+    std::uint8_t& stalls = region_stalls_[static_cast<std::size_t>(t.vp.region)];
+    const bool keep_frontier = stalled && !r.revisit && stalls == 0;
+    if (stalled && stalls < 255) ++stalls;
     std::vector<FrontierBin> frontier;
     liveFrontier(t.vp.region, frontier);
     if (!keep_frontier) {

@@ -417,6 +417,9 @@ class Planner {
   std::map<int, ObjectState> objects_;
   int rnx_ = 0, rny_ = 0;
   std::vector<Region> regions_;
+  // Per region: stand-ins abandoned for a stall so far (kept across the region's resets, so that
+  // only the first one keeps its frontier).
+  std::vector<std::uint8_t> region_stalls_;
   Vec2 previous_first_ = Vec2::Constant(1e300);
   std::unordered_map<std::int64_t, int> unreachable_;  // viewpoint position → cycles unreachable
   std::unordered_map<std::int64_t, int> refused_;      // viewpoint position → plans refused

@@ -832,6 +832,47 @@ TEST_F(PlannerTest, AStallOnAFarRegionsStandInDoesNotGiveItsFrontierUp) {
   EXPECT_GE(toSec(t), 2.0 * timeout);
 }
 
+// Only a region's first stall keeps its frontier: a region the robot passes by is sampled
+// afresh (and forgets that it waited), and its next stand-in, stalled on again, gives the
+// frontier up. (Before, each such stand-in kept it, and a mission went round in circles.)
+TEST_F(PlannerTest, OnlyARegionsFirstStallKeepsItsFrontier) {
+  planner_.applyChanges(box(Vec3(-9.5, -3, 0.1), Vec3(9.5, 3, 2.0), Occupancy::Free));
+  planner_.applyChanges(box(Vec3(-9.5, -3, 0.0), Vec3(9.5, 3, 0.1), Occupancy::Occupied));
+  planner_.applyChanges(box(Vec3(-9.6, -3.1, 0.0), Vec3(9.6, -3.0, 2.1), Occupancy::Occupied));
+  planner_.applyChanges(box(Vec3(-9.6, 3.0, 0.0), Vec3(9.6, 3.1, 2.1), Occupancy::Occupied));
+  planner_.applyChanges(box(Vec3(-9.6, -3.0, 0.0), Vec3(-9.5, 3.0, 2.1), Occupancy::Occupied));
+  planner_.applyChanges(box(Vec3(-9.5, -3, 2.0), Vec3(9.5, 3, 2.1), Occupancy::Occupied));
+  std::vector<std::string> abandoned;
+  Plan p;
+  TimeNs t = 0;
+  const auto step = [&](double x) {
+    p = cycle(Pose2{x, 0, 0}, t);
+    t += 500 * kNsPerMs;
+    for (const auto& e : p.events) {
+      if (e.what == "viewpoint_abandoned") abandoned.push_back(e.reason);
+    }
+  };
+  while (abandoned.empty() && t < fromSec(200)) step(-3.0);
+  ASSERT_EQ(abandoned.size(), 1u);
+  ASSERT_NE(abandoned[0].find("wait to be tried again"), std::string::npos) << abandoned[0];
+  // The robot passes by: the far regions are inside its LPH (which reaches x = 5.1) and
+  // sampled afresh.
+  for (int i = 0; i < 3; ++i) step(-2.9);
+  do {
+    step(-3.0);
+  } while (p.status != PlanStatus::Complete && t < fromSec(600));
+  ASSERT_EQ(p.status, PlanStatus::Complete);
+  // Per region (two): one stall keeps the frontier, whatever happened in between.
+  std::map<int, int> kept;
+  for (const auto& a : abandoned) {
+    const auto at = a.find("stood for region ");
+    ASSERT_NE(at, std::string::npos) << a;
+    kept[std::atoi(a.c_str() + at + 17)] += a.find("wait to be tried again") != std::string::npos;
+  }
+  EXPECT_EQ(kept.size(), 2u);
+  for (const auto& [region, n] : kept) EXPECT_EQ(n, 1) << "region " << region;
+}
+
 TEST_F(PlannerTest, NoPathWhenTheRobotIsWalledIn) {
   openRoom();
   // A tight box of walls around the robot's position, viewpoints outside.
