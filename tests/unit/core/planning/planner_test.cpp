@@ -368,6 +368,16 @@ class PlannerTest : public ::testing::Test {
     planner_.applyChanges(box(Vec3(0, -0.75, 0.1), Vec3(3, -0.65, 1.0), Occupancy::Occupied));
     planner_.applyChanges(box(Vec3(3, -0.75, 0.1), Vec3(3.1, 0.75, 1.0), Occupancy::Occupied));
   }
+  // A corridor room along x, closed but for its +x end: all the frontier is there, in regions
+  // outside the LPH of a robot at x = -3 (the LPH reaches x = 5).
+  void openEndedCorridor() {
+    planner_.applyChanges(box(Vec3(-9.5, -3, 0.1), Vec3(9.5, 3, 2.0), Occupancy::Free));
+    planner_.applyChanges(box(Vec3(-9.5, -3, 0.0), Vec3(9.5, 3, 0.1), Occupancy::Occupied));
+    planner_.applyChanges(box(Vec3(-9.6, -3.1, 0.0), Vec3(9.6, -3.0, 2.1), Occupancy::Occupied));
+    planner_.applyChanges(box(Vec3(-9.6, 3.0, 0.0), Vec3(9.6, 3.1, 2.1), Occupancy::Occupied));
+    planner_.applyChanges(box(Vec3(-9.6, -3.0, 0.0), Vec3(-9.5, 3.0, 2.1), Occupancy::Occupied));
+    planner_.applyChanges(box(Vec3(-9.5, -3, 2.0), Vec3(9.5, 3, 2.1), Occupancy::Occupied));
+  }
   void closeRoom() {
     planner_.applyChanges(box(Vec3(-5.1, -3.1, 0.0), Vec3(5.1, -3.0, 3.0), Occupancy::Occupied));
     planner_.applyChanges(box(Vec3(-5.1, 3.0, 0.0), Vec3(5.1, 3.1, 3.0), Occupancy::Occupied));
@@ -786,14 +796,7 @@ TEST_F(FarRegionRerouteTest, AViewpointAbandonedOutsideTheLphIsNotAbandonedOverA
 // abandoned in turn, gives the frontier up. (It used to be given up at the first stall, which
 // lost whole rooms.)
 TEST_F(PlannerTest, AStallOnAFarRegionsStandInDoesNotGiveItsFrontierUp) {
-  // A closed corridor room along x, open at its +x end: all the frontier is there, in a region
-  // outside the LPH of a robot at x = -3 (the LPH reaches x = 5).
-  planner_.applyChanges(box(Vec3(-9.5, -3, 0.1), Vec3(9.5, 3, 2.0), Occupancy::Free));
-  planner_.applyChanges(box(Vec3(-9.5, -3, 0.0), Vec3(9.5, 3, 0.1), Occupancy::Occupied));
-  planner_.applyChanges(box(Vec3(-9.6, -3.1, 0.0), Vec3(9.6, -3.0, 2.1), Occupancy::Occupied));
-  planner_.applyChanges(box(Vec3(-9.6, 3.0, 0.0), Vec3(9.6, 3.1, 2.1), Occupancy::Occupied));
-  planner_.applyChanges(box(Vec3(-9.6, -3.0, 0.0), Vec3(-9.5, 3.0, 2.1), Occupancy::Occupied));
-  planner_.applyChanges(box(Vec3(-9.5, -3, 2.0), Vec3(9.5, 3, 2.1), Occupancy::Occupied));
+  openEndedCorridor();
   const double timeout = planner_.config().global.chase_timeout_s;
   ASSERT_GT(timeout, 0.0);
   std::vector<std::string> abandoned;
@@ -836,12 +839,7 @@ TEST_F(PlannerTest, AStallOnAFarRegionsStandInDoesNotGiveItsFrontierUp) {
 // afresh (and forgets that it waited), and its next stand-in, stalled on again, gives the
 // frontier up. (Before, each such stand-in kept it, and a mission went round in circles.)
 TEST_F(PlannerTest, OnlyARegionsFirstStallKeepsItsFrontier) {
-  planner_.applyChanges(box(Vec3(-9.5, -3, 0.1), Vec3(9.5, 3, 2.0), Occupancy::Free));
-  planner_.applyChanges(box(Vec3(-9.5, -3, 0.0), Vec3(9.5, 3, 0.1), Occupancy::Occupied));
-  planner_.applyChanges(box(Vec3(-9.6, -3.1, 0.0), Vec3(9.6, -3.0, 2.1), Occupancy::Occupied));
-  planner_.applyChanges(box(Vec3(-9.6, 3.0, 0.0), Vec3(9.6, 3.1, 2.1), Occupancy::Occupied));
-  planner_.applyChanges(box(Vec3(-9.6, -3.0, 0.0), Vec3(-9.5, 3.0, 2.1), Occupancy::Occupied));
-  planner_.applyChanges(box(Vec3(-9.5, -3, 2.0), Vec3(9.5, 3, 2.1), Occupancy::Occupied));
+  openEndedCorridor();
   std::vector<std::string> abandoned;
   Plan p;
   TimeNs t = 0;
