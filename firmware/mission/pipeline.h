@@ -48,8 +48,10 @@ struct MappingSettings {
   double fusion_window_ms = 0;
   // The low-obstacle layer and the dense cloud take each scan on a helper thread while the
   // mapping thread inserts it into the occupancy map (the three are independent: the same maps
-  // come out either way). false = all three in turn on the mapping thread.
-  bool parallel_insert = true;
+  // come out either way). Off: on this 2-core machine it shortened the mapping thread's part
+  // (p50 23.1 → 16.3 ms per sweep) but not the office mission's real-time factor (2.82× against
+  // 2.86× over its first 450 s), the cores being busy anyway.
+  bool parallel_insert = false;
 
   template <class V>
   void visit(V& v) {
