@@ -2,22 +2,13 @@
 
 #include <spdlog/spdlog.h>
 
-#include <time.h>
-
 #include <algorithm>
 #include <limits>
 #include <utility>
 
+#include "scheduler/clock.h"
+
 namespace vantage {
-namespace {
-
-double threadCpuSeconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
-}  // namespace
 
 MappingPipeline::MappingPipeline(const MappingSettings& settings, const RobotProfile& robot,
                                  const SectorConfig& sectors)
@@ -97,9 +88,9 @@ void MappingPipeline::addScan(const LidarScan& scan) {
     };
     if (settings_.parallel_insert) {
       helper_.start([this, &others] {
-        const double t0 = threadCpuSeconds();
+        const TimeNs t0 = sched::threadCpuNs();
         others();
-        counters_.helper_cpu_s += threadCpuSeconds() - t0;
+        counters_.helper_cpu_s += toSec(sched::threadCpuNs() - t0);
       });
       try {
         occupancy_.insertScan(reg->W_origins, reg->W_points);
