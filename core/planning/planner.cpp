@@ -826,6 +826,20 @@ Plan Planner::plan(const PlanInput& in) {
       return;
     }
   };
+  // A region sampled through a sliver of the LPH may have frontier beyond it, which no
+  // viewpoint sees (they are sampled inside the LPH only): that is not explored for want of a
+  // viewpoint, and the region's stand-in heads for it as an unsampled region's does.
+  const auto beyond_horizon = [&](int r, const std::vector<FrontierBin>& bins) {
+    std::vector<FrontierBin> beyond;
+    for (const FrontierBin& f : bins) {
+      const Vec2 c = grid_.binCenter2(f.bin);
+      if (c.x() < lph_lo.x() || c.x() >= lph_hi.x() || c.y() < lph_lo.y() || c.y() >= lph_hi.y())
+        beyond.push_back(f);
+    }
+    if (beyond.empty()) return;
+    stand_in(r, beyond);
+    ++plan.stats.beyond_horizon_regions;
+  };
   std::vector<int> waiting;
   for (int r = 0; r < static_cast<int>(regions_.size()); ++r) {
     Region& region = regions_[static_cast<std::size_t>(r)];
@@ -928,11 +942,13 @@ Plan Planner::plan(const PlanInput& in) {
         }
       }
       if (pick) region.selection.push_back(*pick);
+      if (region.selection.empty()) beyond_horizon(r, frontier);
       continue;
     }
     const PdlsResult pd = runPdls(frontier, sem_c, geo_c, config_.pdls);
     for (int id : pd.semantic) region.selection.push_back(sem_t[static_cast<std::size_t>(id)]);
     for (int id : pd.geometric) region.selection.push_back(geo_t[static_cast<std::size_t>(id)]);
+    if (region.selection.empty()) beyond_horizon(r, frontier);
   }
 
   // 6. Global planner: ATSP from the robot through the selected viewpoints of every active

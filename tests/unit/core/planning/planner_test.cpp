@@ -835,6 +835,24 @@ TEST_F(PlannerTest, AStallOnAFarRegionsStandInDoesNotGiveItsFrontierUp) {
   EXPECT_GE(toSec(t), 2.0 * timeout);
 }
 
+// A robot at x = -2.99 has an LPH reaching x = 5.01: the regions x 5..10 are sampled through a
+// 1 cm sliver, where no viewpoint sees their frontier at x = 9.5. They are not explored for
+// that: their stand-ins head there. (Before, the plan said the exploration was complete, and a
+// mission would have ended there.)
+TEST_F(PlannerTest, ARegionSampledThroughASliverOfTheLphHeadsForItsFrontierBeyond) {
+  openEndedCorridor();
+  Plan p = cycle(Pose2{-2.99, 0, 0}, 0);
+  ASSERT_EQ(p.status, PlanStatus::Path) << (p.events.empty() ? "" : p.events.back().reason);
+  EXPECT_FALSE(p.exploration_complete);
+  EXPECT_GT(p.path.back().p.x(), 4.0);
+  EXPECT_EQ(p.stats.beyond_horizon_regions, 2);  // y < 0 and y > 0
+  // Nearer, the frontier is inside the LPH and its viewpoints are sampled as usual.
+  for (int i = 1; i < 4; ++i) p = cycle(Pose2{2.0, 0, 0}, i * 500 * kNsPerMs);
+  ASSERT_EQ(p.status, PlanStatus::Path);
+  EXPECT_EQ(p.stats.beyond_horizon_regions, 0);
+  EXPECT_GT(p.path.back().p.x(), 4.0);
+}
+
 // Only a region's first stall keeps its frontier: a region the robot passes by is sampled
 // afresh (and forgets that it waited), and its next stand-in, stalled on again, gives the
 // frontier up. (Before, each such stand-in kept it, and a mission went round in circles.)
