@@ -192,6 +192,7 @@ void Planner::bookkeepVisits(const Vec2& robot, TimeNs stamp, Plan& plan) {
                            format("geometric viewpoint (%.1f, %.1f) reached, IG %.0f",
                                   prm_.node(vp.node).p.x(), prm_.node(vp.node).p.y(), vp.ig)});
   }
+  const SectorConfig inner = innerSectors(config_.semantic.sectors, grid_.resolution());
   for (auto& [id, obj] : objects_) {
     for (std::size_t m = 0; m < obj.sectors.size(); ++m) {
       SectorState& s = obj.sectors[m];
@@ -206,6 +207,13 @@ void Planner::bookkeepVisits(const Vec2& robot, TimeNs stamp, Plan& plan) {
       if (inside && !s.inside) {
         ++s.attempts;
         s.inside_since = stamp;
+        s.in_space = false;
+      }
+      // Whether the visit ever stood where the view counts (for the give-up's reason).
+      if (inside && !s.in_space &&
+          observationSector(obj.box, robot, inner) == static_cast<int>(m)) {
+        s.in_space = true;
+        ++s.visits_in_space;
       }
       // Standing there for long without the detection firing: no point in coming back.
       if (inside && toSec(stamp - s.inside_since) > config_.semantic.dwell_s) {
@@ -395,9 +403,11 @@ void Planner::updateSemantic(std::span<const mapping::ObjectSummary> objects, co
         s.attempts = -1000000;
       } else if (s.attempts >= sc.max_attempts && !s.inside) {
         s.vp.reset();
-        plan.events.push_back({stamp, "semantic_given_up",
-                               format("object %.0f sector %.0f: not observed after %.0f visits",
-                                      o.id, m, s.attempts)});
+        plan.events.push_back(
+            {stamp, "semantic_given_up",
+             format("object %.0f sector %.0f: not observed after %.0f visits", o.id, m,
+                    s.attempts) +
+                 format(" (%.0f of them inside its observation space)", s.visits_in_space)});
         s.attempts = -1000000;  // never again
       }
     }
@@ -827,18 +837,17 @@ Plan Planner::plan(const PlanInput& in) {
     }
   };
   // A region sampled through a sliver of the LPH may have frontier beyond it, which no
-  // viewpoint sees (they are sampled inside the LPH only): that is not explored for want of a
-  // viewpoint, and the region's stand-in heads for it as an unsampled region's does.
+  // viewpoint sees (they are sampled inside the LPH only): when nothing else is left, that is
+  // not explored for want of a viewpoint, and the region's stand-in heads for it (below).
+  std::vector<std::pair<int, std::vector<FrontierBin>>> beyond;
   const auto beyond_horizon = [&](int r, const std::vector<FrontierBin>& bins) {
-    std::vector<FrontierBin> beyond;
+    std::vector<FrontierBin> out;
     for (const FrontierBin& f : bins) {
       const Vec2 c = grid_.binCenter2(f.bin);
       if (c.x() < lph_lo.x() || c.x() >= lph_hi.x() || c.y() < lph_lo.y() || c.y() >= lph_hi.y())
-        beyond.push_back(f);
+        out.push_back(f);
     }
-    if (beyond.empty()) return;
-    stand_in(r, beyond);
-    ++plan.stats.beyond_horizon_regions;
+    if (!out.empty()) beyond.emplace_back(r, std::move(out));
   };
   std::vector<int> waiting;
   for (int r = 0; r < static_cast<int>(regions_.size()); ++r) {
@@ -973,6 +982,39 @@ Plan Planner::plan(const PlanInput& in) {
          format("nothing else left: %.0f regions whose viewpoints were abandoned get stand-ins "
                 "(%.0f found)",
                 static_cast<double>(waiting.size()), static_cast<double>(targets.size()))});
+  }
+  if (targets.empty() && !beyond.empty()) {
+    // A stand-in the robot stands at already brings nothing nearer: the frontier it stood for
+    // counts a visit, as a geometric viewpoint's does (and is given up after as many).
+    int visited = 0;
+    std::vector<int> regions;
+    for (const auto& [r, bins] : beyond) {
+      regions.push_back(r);
+      stand_in(r, bins);
+      Region& region = regions_[static_cast<std::size_t>(r)];
+      if (!region.selection.empty() &&
+          (region.selection.front().vp.p - robot).norm() <= config_.geometric.reach_m) {
+        ++visited;
+        region.selection.clear();
+        for (const FrontierBin& f : bins) {
+          auto& a = bin_attempts_[static_cast<std::size_t>(f.bin)];
+          if (a < 255) ++a;
+        }
+      }
+      for (const Target& t : region.selection) targets.push_back(t);
+    }
+    plan.stats.beyond_horizon_regions = static_cast<int>(beyond.size());
+    if (regions != beyond_regions_) {
+      plan.events.push_back(
+          {in.stamp, "beyond_horizon",
+           format("nothing else left: %.0f regions with frontier only beyond the LPH get "
+                  "stand-ins (%.0f found, %.0f reached)",
+                  static_cast<double>(beyond.size()), static_cast<double>(targets.size()),
+                  visited)});
+    }
+    beyond_regions_ = std::move(regions);
+  } else {
+    beyond_regions_.clear();
   }
   int active = 0;
   for (const Region& region : regions_) active += !region.selection.empty();

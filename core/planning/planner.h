@@ -307,9 +307,11 @@ class Planner {
     int attempts = 0;
     bool inside = false;  // robot currently within reach (attempts count on entry)
     TimeNs inside_since = 0;
-    bool announced = false;  // removal reported
-    int abandoned = 0;       // times its viewpoint was abandoned
-    int revived = 0;         // times it was tried again since (global.revive_abandoned)
+    bool in_space = false;    // this visit stood inside the sector's observation space
+    int visits_in_space = 0;  // visits that did
+    bool announced = false;   // removal reported
+    int abandoned = 0;        // times its viewpoint was abandoned
+    int revived = 0;          // times it was tried again since (global.revive_abandoned)
   };
   struct ObjectState {
     int observations = -1;
@@ -420,6 +422,8 @@ class Planner {
   // Per region: stand-ins abandoned for a stall so far (kept across the region's resets, so that
   // only the first one keeps its frontier).
   std::vector<std::uint8_t> region_stalls_;
+  // The regions whose frontier beyond the LPH got stand-ins last cycle (reported on change).
+  std::vector<int> beyond_regions_;
   Vec2 previous_first_ = Vec2::Constant(1e300);
   std::unordered_map<std::int64_t, int> unreachable_;  // viewpoint position → cycles unreachable
   std::unordered_map<std::int64_t, int> refused_;      // viewpoint position → plans refused

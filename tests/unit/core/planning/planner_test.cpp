@@ -853,6 +853,47 @@ TEST_F(PlannerTest, ARegionSampledThroughASliverOfTheLphHeadsForItsFrontierBeyon
   EXPECT_GT(p.path.back().p.x(), 4.0);
 }
 
+// A short-sighted robot (2.5 m LPH and sensor) in the open-ended corridor, walled off at
+// x = 6.2: the frontier at x = 9.5 stays beyond the LPH from every node the robot can reach. Its
+// stand-in takes the robot as near as the roadmap goes (the node nearest the wall), where the
+// frontier counts visits until it is given up, and the exploration is complete.
+class ShortSightedTest : public PlannerTest {
+ protected:
+  static PlannerConfig shortSighted() {
+    PlannerConfig c = config();
+    c.sensor.range_m = 2.5;
+    c.regions.lph_half_m = 2.5;
+    return c;
+  }
+  ShortSightedTest() : PlannerTest(shortSighted()) {}
+};
+
+TEST_F(ShortSightedTest, AStandInForFrontierBeyondTheLphEndsWhereTheRoadmapEnds) {
+  ASSERT_EQ(shortSighted().validate(), "");
+  openEndedCorridor();
+  planner_.applyChanges(box(Vec3(6.2, -3.0, 0.0), Vec3(6.3, 3.0, 2.1), Occupancy::Occupied));
+  Pose2 robot{2.55, 0, 0};
+  Plan p;
+  std::vector<std::string> beyond;
+  double furthest = robot.x;
+  for (int i = 0; i < 200 && p.status != PlanStatus::Complete; ++i) {
+    p = cycle(robot, i * 500 * kNsPerMs);
+    for (const auto& e : p.events) {
+      if (e.what == "beyond_horizon") beyond.push_back(e.reason);
+    }
+    if (p.status == PlanStatus::Path) {
+      robot = Pose2{p.path.back().p.x(), p.path.back().p.y(), 0};  // a perfect follower
+      furthest = std::max(furthest, robot.x);
+    }
+  }
+  ASSERT_EQ(p.status, PlanStatus::Complete);
+  ASSERT_FALSE(beyond.empty());
+  EXPECT_NE(beyond.back().find("1 reached"), std::string::npos) << beyond.back();
+  // As near the wall as the body goes (0.4 m clearance).
+  EXPECT_GT(furthest, 5.3);
+  EXPECT_LT(furthest, 5.9);
+}
+
 // Only a region's first stall keeps its frontier: a region the robot passes by is sampled
 // afresh (and forgets that it waited), and its next stand-in, stalled on again, gives the
 // frontier up. (Before, each such stand-in kept it, and a mission went round in circles.)
