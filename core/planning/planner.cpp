@@ -204,19 +204,28 @@ void Planner::bookkeepVisits(const Vec2& robot, TimeNs stamp, Plan& plan) {
                         (std::floor(s.vp->p.y() / g) + 0.5) * g);
       bool inside = (s.vp->p - robot).norm() <= config_.semantic.reach_m ||
                     (centre - robot).norm() <= config_.semantic.reach_m;
+      const bool in_space = config_.semantic.visit_in_space;
       if (inside && !s.inside) {
-        ++s.attempts;
+        if (!in_space) ++s.attempts;
         s.inside_since = stamp;
         s.in_space = false;
       }
-      // Whether the visit ever stood where the view counts (for the give-up's reason).
+      // Whether the visit stood where the view counts (for the give-up's reason; with
+      // visit_in_space, the visit counts from then).
       if (inside && !s.in_space &&
           observationSector(obj.box, robot, inner) == static_cast<int>(m)) {
         s.in_space = true;
         ++s.visits_in_space;
+        if (in_space) {
+          ++s.attempts;
+          s.inside_since = stamp;
+        }
       }
-      // Standing there for long without the detection firing: no point in coming back.
-      if (inside && toSec(stamp - s.inside_since) > config_.semantic.dwell_s) {
+      // Standing there for long without the detection firing: no point in coming back. (With
+      // visit_in_space, held outside the space for twice as long: it does not get in.)
+      const double dwell =
+          in_space && !s.in_space ? 2.0 * config_.semantic.dwell_s : config_.semantic.dwell_s;
+      if (inside && toSec(stamp - s.inside_since) > dwell) {
         s.attempts = std::max(s.attempts, config_.semantic.max_attempts);
         inside = false;
       }

@@ -40,6 +40,10 @@ struct SemanticConfig {
   // A registration cell's centre stands in for its viewpoints only where it is in each one's
   // observation space (false: only for sectors tried again, semantic_revived).
   bool centre_in_sector = false;
+  // A visit counts (towards max_attempts, and dwell_s runs) from when the robot stands inside
+  // the sector's observation space; near the viewpoint but outside the space, it counts only
+  // after 2 · dwell_s there (false: every time the robot comes within reach_m).
+  bool visit_in_space = false;
 
   template <class V>
   void visit(V& v) {
@@ -72,6 +76,8 @@ struct SemanticConfig {
             cfg::Range{0, 5}, "m");
     v.field("centre_in_sector", centre_in_sector,
             "a registration cell's centre stands in only inside its viewpoints' sectors");
+    v.field("visit_in_space", visit_in_space,
+            "a visit to a sector viewpoint counts from inside the sector's observation space");
   }
 };
 

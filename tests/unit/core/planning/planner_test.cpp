@@ -544,7 +544,8 @@ class SectorTargetTest : public PlannerTest {
     c.semantic.goal_tolerance_m = on ? 0.15 : 0.0;
     return c;
   }
-  explicit SectorTargetTest(bool on = true) : PlannerTest(strict(on)) {
+  explicit SectorTargetTest(bool on = true) : SectorTargetTest(strict(on)) {}
+  explicit SectorTargetTest(const PlannerConfig& c) : PlannerTest(c) {
     openRoom();
     closeRoom();
     objs_ = {object(4)};
@@ -610,6 +611,75 @@ TEST_F(SectorTargetTest, ARobotNearASectorViewpointButOutsideItsSectorIsSentClos
   ASSERT_EQ(p.status, PlanStatus::Path);
   EXPECT_LT((p.path.back().p - vp).norm(), 1e-9);
   EXPECT_DOUBLE_EQ(p.goal_tolerance_m, 0.15);
+}
+
+// Two visits near a sector viewpoint, both outside the sector's observation space (0.25 m
+// short of it towards the crate), then two inside it. By default the first two give the sector
+// up; with semantic.visit_in_space only the last two count.
+class SectorVisitTest : public SectorTargetTest {
+ protected:
+  static PlannerConfig visits(bool on) {
+    PlannerConfig c = strict(true);
+    c.semantic.visit_in_space = on;
+    return c;
+  }
+  explicit SectorVisitTest(bool on = true) : SectorTargetTest(visits(on)) {}
+  // The reasons of the sector's give-ups after each pair of visits (outside, then inside).
+  std::vector<std::string> visitTwiceOutsideThenTwiceInside() {
+    for (std::size_t m = 1; m < 8; ++m) {
+      objs_[0].sectors[m].observed = true;
+      objs_[0].sectors[m].best_score = 5000;
+    }
+    TimeNs t = 0;
+    std::vector<std::string> given_up;
+    Plan p;
+    const auto at = [&](const Vec2& q) {
+      p = cycle(Pose2{q.x(), q.y(), 0}, t, objs_);
+      t += 500 * kNsPerMs;
+      for (const auto& e : p.events) {
+        if (e.what == "semantic_given_up") given_up.push_back(e.reason);
+      }
+    };
+    at(Vec2(-3, 0));
+    EXPECT_EQ(p.status, PlanStatus::Path);
+    const Vec2 vp = p.path.back().p;
+    const SectorConfig inner = innerSectors(planner_.config().semantic.sectors, kRes);
+    EXPECT_EQ(observationSector(objs_[0].W_box, vp, inner), 0);
+    const Vec2 near = vp - Vec2(0.25, 0.0);
+    EXPECT_EQ(observationSector(objs_[0].W_box, near, inner), -1);
+    std::vector<std::string> out;
+    for (const Vec2& q : {near, vp}) {
+      for (int visit = 0; visit < 2; ++visit) {
+        at(q);
+        at(q);
+        at(Vec2(-3, 0));
+      }
+      out.push_back(given_up.empty() ? "" : given_up.back());
+      given_up.clear();
+    }
+    return out;
+  }
+};
+
+class SectorVisitDefaultTest : public SectorVisitTest {
+ protected:
+  SectorVisitDefaultTest() : SectorVisitTest(false) {}
+};
+
+TEST_F(SectorVisitDefaultTest, EveryVisitWithinReachCounts) {
+  const auto why = visitTwiceOutsideThenTwiceInside();
+  EXPECT_NE(why[0].find("not observed after 2 visits (0 of them inside its observation space)"),
+            std::string::npos)
+      << why[0];
+  EXPECT_EQ(why[1], "");  // given up already
+}
+
+TEST_F(SectorVisitTest, OnlyVisitsInsideTheObservationSpaceCount) {
+  const auto why = visitTwiceOutsideThenTwiceInside();
+  EXPECT_EQ(why[0], "");
+  EXPECT_NE(why[1].find("not observed after 2 visits (2 of them inside its observation space)"),
+            std::string::npos)
+      << why[1];
 }
 
 TEST_F(PlannerTest, AViewpointWhoseCellBecomesOccupiedIsReselected) {
