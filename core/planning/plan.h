@@ -47,7 +47,6 @@ struct PlanStats {
   std::size_t frontier_cells = 0;
   int active_regions = 0;
   int sampled_regions = 0;
-  int beyond_horizon_regions = 0;  // sampled, frontier only beyond the LPH: a stand-in instead
   int prm_nodes = 0;
   std::size_t prm_edges = 0;
   int prm_added = 0;

@@ -845,19 +845,6 @@ Plan Planner::plan(const PlanInput& in) {
       return;
     }
   };
-  // A region sampled through a sliver of the LPH may have frontier beyond it, which no
-  // viewpoint sees (they are sampled inside the LPH only): when nothing else is left, that is
-  // not explored for want of a viewpoint, and the region's stand-in heads for it (below).
-  std::vector<std::pair<int, std::vector<FrontierBin>>> beyond;
-  const auto beyond_horizon = [&](int r, const std::vector<FrontierBin>& bins) {
-    std::vector<FrontierBin> out;
-    for (const FrontierBin& f : bins) {
-      const Vec2 c = grid_.binCenter2(f.bin);
-      if (c.x() < lph_lo.x() || c.x() >= lph_hi.x() || c.y() < lph_lo.y() || c.y() >= lph_hi.y())
-        out.push_back(f);
-    }
-    if (!out.empty()) beyond.emplace_back(r, std::move(out));
-  };
   std::vector<int> waiting;
   for (int r = 0; r < static_cast<int>(regions_.size()); ++r) {
     Region& region = regions_[static_cast<std::size_t>(r)];
@@ -960,13 +947,11 @@ Plan Planner::plan(const PlanInput& in) {
         }
       }
       if (pick) region.selection.push_back(*pick);
-      if (region.selection.empty()) beyond_horizon(r, frontier);
       continue;
     }
     const PdlsResult pd = runPdls(frontier, sem_c, geo_c, config_.pdls);
     for (int id : pd.semantic) region.selection.push_back(sem_t[static_cast<std::size_t>(id)]);
     for (int id : pd.geometric) region.selection.push_back(geo_t[static_cast<std::size_t>(id)]);
-    if (region.selection.empty()) beyond_horizon(r, frontier);
   }
 
   // 6. Global planner: ATSP from the robot through the selected viewpoints of every active
@@ -991,39 +976,6 @@ Plan Planner::plan(const PlanInput& in) {
          format("nothing else left: %.0f regions whose viewpoints were abandoned get stand-ins "
                 "(%.0f found)",
                 static_cast<double>(waiting.size()), static_cast<double>(targets.size()))});
-  }
-  if (targets.empty() && !beyond.empty()) {
-    // A stand-in the robot stands at already brings nothing nearer: the frontier it stood for
-    // counts a visit, as a geometric viewpoint's does (and is given up after as many).
-    int visited = 0;
-    std::vector<int> regions;
-    for (const auto& [r, bins] : beyond) {
-      regions.push_back(r);
-      stand_in(r, bins);
-      Region& region = regions_[static_cast<std::size_t>(r)];
-      if (!region.selection.empty() &&
-          (region.selection.front().vp.p - robot).norm() <= config_.geometric.reach_m) {
-        ++visited;
-        region.selection.clear();
-        for (const FrontierBin& f : bins) {
-          auto& a = bin_attempts_[static_cast<std::size_t>(f.bin)];
-          if (a < 255) ++a;
-        }
-      }
-      for (const Target& t : region.selection) targets.push_back(t);
-    }
-    plan.stats.beyond_horizon_regions = static_cast<int>(beyond.size());
-    if (regions != beyond_regions_) {
-      plan.events.push_back(
-          {in.stamp, "beyond_horizon",
-           format("nothing else left: %.0f regions with frontier only beyond the LPH get "
-                  "stand-ins (%.0f found, %.0f reached)",
-                  static_cast<double>(beyond.size()), static_cast<double>(targets.size()),
-                  visited)});
-    }
-    beyond_regions_ = std::move(regions);
-  } else {
-    beyond_regions_.clear();
   }
   int active = 0;
   for (const Region& region : regions_) active += !region.selection.empty();

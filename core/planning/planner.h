@@ -422,8 +422,6 @@ class Planner {
   // Per region: stand-ins abandoned for a stall so far (kept across the region's resets, so that
   // only the first one keeps its frontier).
   std::vector<std::uint8_t> region_stalls_;
-  // The regions whose frontier beyond the LPH got stand-ins last cycle (reported on change).
-  std::vector<int> beyond_regions_;
   Vec2 previous_first_ = Vec2::Constant(1e300);
   std::unordered_map<std::int64_t, int> unreachable_;  // viewpoint position → cycles unreachable
   std::unordered_map<std::int64_t, int> refused_;      // viewpoint position → plans refused

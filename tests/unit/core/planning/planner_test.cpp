@@ -905,65 +905,6 @@ TEST_F(PlannerTest, AStallOnAFarRegionsStandInDoesNotGiveItsFrontierUp) {
   EXPECT_GE(toSec(t), 2.0 * timeout);
 }
 
-// A robot at x = -2.99 has an LPH reaching x = 5.01: the regions x 5..10 are sampled through a
-// 1 cm sliver, where no viewpoint sees their frontier at x = 9.5. They are not explored for
-// that: their stand-ins head there. (Before, the plan said the exploration was complete, and a
-// mission would have ended there.)
-TEST_F(PlannerTest, ARegionSampledThroughASliverOfTheLphHeadsForItsFrontierBeyond) {
-  openEndedCorridor();
-  Plan p = cycle(Pose2{-2.99, 0, 0}, 0);
-  ASSERT_EQ(p.status, PlanStatus::Path) << (p.events.empty() ? "" : p.events.back().reason);
-  EXPECT_FALSE(p.exploration_complete);
-  EXPECT_GT(p.path.back().p.x(), 4.0);
-  EXPECT_EQ(p.stats.beyond_horizon_regions, 2);  // y < 0 and y > 0
-  // Nearer, the frontier is inside the LPH and its viewpoints are sampled as usual.
-  for (int i = 1; i < 4; ++i) p = cycle(Pose2{2.0, 0, 0}, i * 500 * kNsPerMs);
-  ASSERT_EQ(p.status, PlanStatus::Path);
-  EXPECT_EQ(p.stats.beyond_horizon_regions, 0);
-  EXPECT_GT(p.path.back().p.x(), 4.0);
-}
-
-// A short-sighted robot (2.5 m LPH and sensor) in the open-ended corridor, walled off at
-// x = 6.2: the frontier at x = 9.5 stays beyond the LPH from every node the robot can reach. Its
-// stand-in takes the robot as near as the roadmap goes (the node nearest the wall), where the
-// frontier counts visits until it is given up, and the exploration is complete.
-class ShortSightedTest : public PlannerTest {
- protected:
-  static PlannerConfig shortSighted() {
-    PlannerConfig c = config();
-    c.sensor.range_m = 2.5;
-    c.regions.lph_half_m = 2.5;
-    return c;
-  }
-  ShortSightedTest() : PlannerTest(shortSighted()) {}
-};
-
-TEST_F(ShortSightedTest, AStandInForFrontierBeyondTheLphEndsWhereTheRoadmapEnds) {
-  ASSERT_EQ(shortSighted().validate(), "");
-  openEndedCorridor();
-  planner_.applyChanges(box(Vec3(6.2, -3.0, 0.0), Vec3(6.3, 3.0, 2.1), Occupancy::Occupied));
-  Pose2 robot{2.55, 0, 0};
-  Plan p;
-  std::vector<std::string> beyond;
-  double furthest = robot.x;
-  for (int i = 0; i < 200 && p.status != PlanStatus::Complete; ++i) {
-    p = cycle(robot, i * 500 * kNsPerMs);
-    for (const auto& e : p.events) {
-      if (e.what == "beyond_horizon") beyond.push_back(e.reason);
-    }
-    if (p.status == PlanStatus::Path) {
-      robot = Pose2{p.path.back().p.x(), p.path.back().p.y(), 0};  // a perfect follower
-      furthest = std::max(furthest, robot.x);
-    }
-  }
-  ASSERT_EQ(p.status, PlanStatus::Complete);
-  ASSERT_FALSE(beyond.empty());
-  EXPECT_NE(beyond.back().find("1 reached"), std::string::npos) << beyond.back();
-  // As near the wall as the body goes (0.4 m clearance).
-  EXPECT_GT(furthest, 5.3);
-  EXPECT_LT(furthest, 5.9);
-}
-
 // Only a region's first stall keeps its frontier: a region the robot passes by is sampled
 // afresh (and forgets that it waited), and its next stand-in, stalled on again, gives the
 // frontier up. (Before, each such stand-in kept it, and a mission went round in circles.)
