@@ -305,7 +305,9 @@ class Planner {
   struct SectorState {
     std::optional<SemanticViewpoint> vp;
     int attempts = 0;
-    bool inside = false;  // robot currently within reach (attempts count on entry)
+    // Robot currently within reach (attempts count on entry; with semantic.visit_in_space on
+    // entering the observation space, or after 2 · dwell_s outside it).
+    bool inside = false;
     TimeNs inside_since = 0;
     bool in_space = false;    // this visit stood inside the sector's observation space
     int visits_in_space = 0;  // visits that did
