@@ -192,7 +192,6 @@ void Planner::bookkeepVisits(const Vec2& robot, TimeNs stamp, Plan& plan) {
                            format("geometric viewpoint (%.1f, %.1f) reached, IG %.0f",
                                   prm_.node(vp.node).p.x(), prm_.node(vp.node).p.y(), vp.ig)});
   }
-  const SectorConfig inner = innerSectors(config_.semantic.sectors, grid_.resolution());
   for (auto& [id, obj] : objects_) {
     for (std::size_t m = 0; m < obj.sectors.size(); ++m) {
       SectorState& s = obj.sectors[m];
@@ -204,19 +203,18 @@ void Planner::bookkeepVisits(const Vec2& robot, TimeNs stamp, Plan& plan) {
                         (std::floor(s.vp->p.y() / g) + 0.5) * g);
       bool inside = (s.vp->p - robot).norm() <= config_.semantic.reach_m ||
                     (centre - robot).norm() <= config_.semantic.reach_m;
-      const bool in_space = config_.semantic.visit_in_space;
+      const bool count_in_space = config_.semantic.visit_in_space;
       if (inside && !s.inside) {
-        if (!in_space) ++s.attempts;
+        if (!count_in_space) ++s.attempts;
         s.inside_since = stamp;
         s.in_space = false;
       }
       // Whether the visit stood where the view counts (for the give-up's reason; with
       // visit_in_space, the visit counts from then).
-      if (inside && !s.in_space &&
-          observationSector(obj.box, robot, inner) == static_cast<int>(m)) {
+      if (inside && !s.in_space && inSectorSpace(obj.box, robot, static_cast<int>(m))) {
         s.in_space = true;
         ++s.visits_in_space;
-        if (in_space) {
+        if (count_in_space) {
           ++s.attempts;
           s.inside_since = stamp;
         }
@@ -224,7 +222,7 @@ void Planner::bookkeepVisits(const Vec2& robot, TimeNs stamp, Plan& plan) {
       // Standing there for long without the detection firing: no point in coming back. (With
       // visit_in_space, held outside the space for twice as long: it does not get in.)
       const double dwell =
-          in_space && !s.in_space ? 2.0 * config_.semantic.dwell_s : config_.semantic.dwell_s;
+          count_in_space && !s.in_space ? 2.0 * config_.semantic.dwell_s : config_.semantic.dwell_s;
       if (inside && toSec(stamp - s.inside_since) > dwell) {
         s.attempts = std::max(s.attempts, config_.semantic.max_attempts);
         inside = false;
@@ -470,7 +468,6 @@ std::vector<SemanticTarget> Planner::semanticTargets() const {
   // The cell centre stands in for its members; for a sector tried again only where it is in
   // that sector: a robot sent to a centre over the sector's edge looks from the next sector
   // and fails there (what had it abandoned in the first place, often).
-  const SectorConfig inner = innerSectors(config_.semantic.sectors, grid_.resolution());
   auto usable = [&](const Vec2& c, const std::vector<SemanticViewpoint>& members) {
     if (!viewpointValid(c)) return false;
     return std::all_of(members.begin(), members.end(), [&](const SemanticViewpoint& v) {
@@ -479,10 +476,14 @@ std::vector<SemanticTarget> Planner::semanticTargets() const {
       const auto m = static_cast<std::size_t>(v.sector);
       if (m >= it->second.sectors.size()) return true;
       if (!config_.semantic.centre_in_sector && !it->second.sectors[m].revived) return true;
-      return observationSector(it->second.box, c, inner) == v.sector;
+      return inSectorSpace(it->second.box, c, v.sector);
     });
   };
   return registerOnGrid(vps, config_.semantic.grid_m, usable);
+}
+
+bool Planner::inSectorSpace(const Aabb3& box, const Vec2& p, int m) const {
+  return observationSector(box, p, innerSectors(config_.semantic.sectors, grid_.resolution())) == m;
 }
 
 std::int64_t Planner::keyOf(const Vec2& p) const {
@@ -1173,11 +1174,9 @@ Plan Planner::plan(const PlanInput& in) {
   const Target& goal = reachable[static_cast<std::size_t>(first)];
   if (!plan.exit && config_.semantic.goal_tolerance_m > 0.0 && !goal.vp.object_ids.empty() &&
       (goal.vp.p - robot).norm() <= config_.semantic.reach_m) {
-    const SectorConfig inner = innerSectors(config_.semantic.sectors, grid_.resolution());
     for (std::size_t i = 0; i < goal.vp.object_ids.size(); ++i) {
       const auto it = objects_.find(goal.vp.object_ids[i]);
-      if (it != objects_.end() &&
-          observationSector(it->second.box, robot, inner) != goal.vp.sectors[i]) {
+      if (it != objects_.end() && !inSectorSpace(it->second.box, robot, goal.vp.sectors[i])) {
         plan.goal_tolerance_m = config_.semantic.goal_tolerance_m;
       }
     }

@@ -349,6 +349,9 @@ class Planner {
   // Gives abandoned sectors their next try (global.revive_abandoned); true when any.
   bool reviveAbandoned(TimeNs stamp, Plan& plan);
   std::vector<SemanticTarget> semanticTargets() const;
+  // p stands in sector m's observation space of an object with this model box, narrowed by a
+  // voxel at both radii (innerSectors): where a view counts for the model, so for the object.
+  bool inSectorSpace(const Aabb3& box, const Vec2& p, int m) const;
   std::uint64_t knownSumAround(const Vec2& p) const;
   double computeIg(const Vec2& p, std::vector<int>* bins) const;
   int regionOf(const Vec2& p) const;
