@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -14,6 +15,7 @@
 #include "core/metrics/cloud_metrics.h"
 #include "core/metrics/map_completeness.h"
 #include "core/metrics/object_metrics.h"
+#include "core/metrics/sector_approach.h"
 #include "firmware/output/atomic_file.h"
 #include "firmware/output/cloud_render.h"
 #include "firmware/output/report.h"
@@ -173,6 +175,56 @@ std::vector<metrics::GtObject> gtObjects(const sim::GroundTruth& gt) {
   return out;
 }
 
+nlohmann::json vpSectors(const sim::GroundTruth& gt, const VpStatus& vp,
+                         const std::vector<TrajectoryRow>& trajectory,
+                         const SectorConfig& sectors) {
+  std::vector<metrics::PathSample> path;
+  path.reserve(trajectory.size());
+  for (const auto& r : trajectory) path.push_back({toSec(r.t), Vec2(r.x, r.y)});
+  // Rounded to 1 / per decimals (printed short: 47.3, not 47.300000000000004).
+  auto round = [](double v, double per) {
+    return std::isfinite(v) ? std::round(v * per) / per : v;
+  };
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& o : gt.objects) {
+    nlohmann::json expected = nlohmann::json::array(), observed = nlohmann::json::array(),
+                   missed = nlohmann::json::array();
+    std::vector<int> todo;
+    for (int m = 0; m < static_cast<int>(o.sector_expected.size()); ++m) {
+      if (!o.sector_expected[m]) continue;
+      expected.push_back(m);
+      if (vp.observed.count({o.instance, m})) {
+        observed.push_back(m);
+      } else {
+        todo.push_back(m);
+      }
+    }
+    if (!todo.empty()) {
+      const auto approach = metrics::sectorApproaches(o.W_box, sectors, path);
+      for (int m : todo) {
+        const metrics::SectorApproach& a = approach[static_cast<std::size_t>(m)];
+        nlohmann::json j = {
+            {"sector", m}, {"entries", a.entries}, {"time_inside_s", round(a.time_inside_s, 10)}};
+        if (std::isfinite(a.closest_m)) {
+          j["closest_m"] = round(a.closest_m, 100);
+          j["closest_t_s"] = round(a.closest_t_s, 10);
+          j["closest_at"] = {round(a.closest_at.x(), 100), round(a.closest_at.y(), 100)};
+        } else {
+          j["closest_m"] = nullptr;
+        }
+        missed.push_back(std::move(j));
+      }
+    }
+    out.push_back({{"name", o.name},
+                   {"label", o.label},
+                   {"instance", o.instance},
+                   {"expected", std::move(expected)},
+                   {"observed", std::move(observed)},
+                   {"missed", std::move(missed)}});
+  }
+  return out;
+}
+
 metrics::GtSurfaces gtSurfaces(const sim::GroundTruth& gt) {
   metrics::GtSurfaces s;
   for (const auto& o : gt.objects) {
@@ -317,6 +369,7 @@ nlohmann::json writeOutputs(const OutputInputs& in) {
     }
     const metrics::VpCompleteness vpm = metrics::vpCompleteness(gto, summaries, match, cfg.sectors);
     s["vp_completeness_mapping"] = vpm.ratio();
+    s["vp_sectors"] = vpSectors(*in.gt, in.vp, *in.trajectory, cfg.sectors);
     const metrics::DenseMapAccuracy dm =
         metrics::denseMapAccuracy(gtSurfaces(*in.gt), scene, summaries, match);
     auto figures = [](const metrics::CloudAccuracy& a) {

@@ -59,4 +59,12 @@ std::string describeCollision(const sim::CollisionEvent& e);
 std::vector<metrics::GtObject> gtObjects(const sim::GroundTruth& gt);
 metrics::GtSurfaces gtSurfaces(const sim::GroundTruth& gt);
 
+// summary.json's "vp_sectors": per ground-truth object its expected and observed sectors (the
+// mission's own record, as vp_observed counts them) and, for each expected sector left
+// unobserved, how near the driven path came to it (metrics::sectorApproaches): entries and time
+// inside (a robot that stood there without a valid detection), else the closest distance, when
+// and where (a sector the robot never got into).
+nlohmann::json vpSectors(const sim::GroundTruth& gt, const VpStatus& vp,
+                         const std::vector<TrajectoryRow>& trajectory, const SectorConfig& sectors);
+
 }  // namespace vantage

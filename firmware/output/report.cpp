@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <iomanip>
 #include <sstream>
 
 #include "firmware/output/atomic_file.h"
@@ -169,6 +170,38 @@ std::string renderReportHtml(const ReportData& d, const std::string& out_dir) {
     }
     h << "</div></div>";
   }
+  // Expected sectors left unobserved (ground truth, simulator only), with how near the path came.
+  if (s.contains("vp_sectors") && s["vp_sectors"].is_array()) {
+    std::ostringstream rows;
+    int n = 0;
+    for (const auto& o : s["vp_sectors"]) {
+      if (!o.contains("missed")) continue;
+      for (const auto& m : o["missed"]) {
+        ++n;
+        std::ostringstream where;
+        where.setf(std::ios::fixed);
+        where.precision(2);
+        if (m.value("entries", 0) > 0) {
+          where.precision(1);
+          where << "inside " << m.value("entries", 0) << "×, " << m.value("time_inside_s", 0.0)
+                << " s";
+        } else if (m.contains("closest_m") && m["closest_m"].is_number()) {
+          where << m["closest_m"].get<double>() << " m away at t = " << std::setprecision(1)
+                << m.value("closest_t_s", 0.0) << " s";
+        } else {
+          where << "no path";
+        }
+        rows << "<tr><td>" << htmlEscape(o.value("name", std::string())) << "</td><td>"
+             << htmlEscape(o.value("label", std::string())) << "</td><td class=\"n\">"
+             << m.value("sector", -1) << "</td><td>" << htmlEscape(where.str()) << "</td></tr>";
+      }
+    }
+    if (n > 0) {
+      h << "<h2>Sectors not observed (" << n << ")</h2><table><tr><th>object</th><th>label</th>"
+        << "<th>sector</th><th>the robot's path</th></tr>" << rows.str() << "</table>";
+    }
+  }
+
   h << "<h2>Events</h2><pre>";
   const std::size_t first = d.events.size() > 200 ? d.events.size() - 200 : 0;
   for (std::size_t i = first; i < d.events.size(); ++i) h << htmlEscape(d.events[i]) << "\n";
