@@ -54,6 +54,23 @@ inline int observationSector(const Aabb3& box, const Vec2& p, const SectorConfig
   return sectorOf(Vec2(c.x(), c.y()), p, s.count);
 }
 
+// How far p lies inside observation space m (its distance to the space's edges: the two radii
+// and the two bounding rays from the box centre), negative when p is outside it. Exact for
+// sectors narrower than 180°: the footprint distance is a distance to a convex set.
+inline double sectorMargin(const Aabb3& box, const Vec2& p, int m, const SectorConfig& s) {
+  const double d = footprintDistance(box, p);
+  const Vec3 c3 = box.center();
+  const Vec2 v = p - Vec2(c3.x(), c3.y());
+  double a = std::atan2(v.y(), v.x());
+  if (a < 0) a += 2.0 * kPi;
+  const double width = 2.0 * kPi / s.count;
+  const double a0 = m * width, a1 = (m + 1) * width;
+  const double rho = v.norm();
+  const double angular =
+      (a < a0 || a >= a1) ? -1.0 : rho * std::sin(std::min({a - a0, a1 - a, 0.5 * kPi}));
+  return std::min({d - s.min_radius_m, s.radius_m - d, angular});
+}
+
 // Centre direction (unit, world x/y) of sector m.
 // The observation spaces narrowed by `margin` at both radii: what a model (whose box may stand a
 // voxel beyond the object's surface) and the planner's viewpoints use, so that a view counted

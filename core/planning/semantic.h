@@ -44,6 +44,12 @@ struct SemanticConfig {
   // the sector's observation space; near the viewpoint but outside the space, it counts only
   // after 2 · dwell_s there (false: every time the robot comes within reach_m).
   bool visit_in_space = false;
+  // A viewpoint at least this far inside its observation space is taken before a better-scoring
+  // one nearer an edge (the best of those only where none is this far in): a robot that stops
+  // within the SAESM's goal tolerance short of it then still stands in the space (0: off).
+  // Off: with 0.3 m, over seeds 1–4 the lobby observed 292 of 316 sectors against 289, but the
+  // construction site 137 of 160 against 139 in 27 % more time.
+  double edge_margin_m = 0.0;
 
   template <class V>
   void visit(V& v) {
@@ -78,6 +84,9 @@ struct SemanticConfig {
             "a registration cell's centre stands in only inside its viewpoints' sectors");
     v.field("visit_in_space", visit_in_space,
             "a visit to a sector viewpoint counts from inside the sector's observation space");
+    v.field("edge_margin_m", edge_margin_m,
+            "prefer sector viewpoints this far inside their observation space (0: off)",
+            cfg::Range{0, 5}, "m");
   }
 };
 
@@ -119,7 +128,11 @@ std::optional<SemanticViewpoint> sampleSector(const mapping::ObjectSummary& obje
   // desk in the way) the sector may still be observable from elsewhere in it: lines turned
   // off the centreline by quarters of the sector's half-angle, nearest first.
   const double half = kPi / config.sectors.count;
-  for (int k = 0; k < 7 && !best; ++k) {
+  // With edge_margin_m: the best candidate that far inside the space, else the best of all.
+  // (`best` stays the best of the first line with a usable candidate, as without a margin.)
+  std::optional<SemanticViewpoint> best_inside;
+  for (int k = 0; k < 7 && !best_inside && (config.edge_margin_m > 0.0 || !best); ++k) {
+    const bool first_line = !best;
     const int side = (k % 2 == 1) ? 1 : -1;
     const double turn = k == 0 ? 0.0 : side * ((k + 1) / 2) * 0.25 * half;
     const Vec2 dir(std::cos(turn) * dir0.x() - std::sin(turn) * dir0.y(),
@@ -135,10 +148,17 @@ std::optional<SemanticViewpoint> sampleSector(const mapping::ObjectSummary& obje
           observationScore(object, Vec3(p.x(), p.y(), camera_z_m), grid, pano, config);
       if (s.occluded_fraction > config.max_occluded_fraction) continue;
       if (s.incomplete_fraction > config.max_incomplete_fraction) continue;
-      if (!best || s.area_px > best->score_px) best = SemanticViewpoint{object.id, m, p, s.area_px};
+      if (first_line && (!best || s.area_px > best->score_px)) {
+        best = SemanticViewpoint{object.id, m, p, s.area_px};
+      }
+      if (config.edge_margin_m > 0.0 &&
+          sectorMargin(object.W_box, p, m, inner) >= config.edge_margin_m &&
+          (!best_inside || s.area_px > best_inside->score_px)) {
+        best_inside = SemanticViewpoint{object.id, m, p, s.area_px};
+      }
     }
   }
-  return best;
+  return best_inside ? best_inside : best;
 }
 
 // Whether sector m of the object still needs a viewpoint: not yet observed above T_obs.

@@ -1323,6 +1323,46 @@ TEST(SemanticViewpoints, DiscardsOccludedCandidatesAndKeepsTheBestOnTheCentrelin
   EXPECT_FALSE(none.has_value());  // every candidate out to r is behind the wall
 }
 
+TEST(SemanticViewpoints, SectorMarginIsTheDistanceToTheSpacesNearestEdge) {
+  const Aabb3 b = Aabb3::fromMinMax(Vec3(0, 0, 0), Vec3(1, 1, 1));
+  SectorConfig s;
+  s.count = 8;
+  s.radius_m = 2.0;
+  s.min_radius_m = 0.5;
+  // (2.0, 0.7): 1.0 m off the footprint (0.5 m to the near radius, 1.0 m to the far one), 0.2 m
+  // above the 0° ray from the centre (0.5, 0.5), 0.92 m below the 45° one.
+  EXPECT_NEAR(sectorMargin(b, Vec2(2.0, 0.7), 0, s), 0.2, 1e-12);
+  // (2.3, 1.2): 1.36 m off the corner (1, 1), so 0.64 m to the far radius; 0.78 m from the 0°
+  // ray and 0.78 m from the 45° one.
+  EXPECT_NEAR(sectorMargin(b, Vec2(2.3, 1.2), 0, s), 2.0 - std::hypot(1.3, 0.2), 1e-12);
+  EXPECT_LT(sectorMargin(b, Vec2(2.0, 0.3), 0, s), 0.0);  // in sector 7
+  EXPECT_LT(sectorMargin(b, Vec2(1.2, 0.6), 0, s), 0.0);  // too close
+  EXPECT_LT(sectorMargin(b, Vec2(3.5, 0.6), 0, s), 0.0);  // too far
+}
+
+TEST(SemanticViewpoints, WithAnEdgeMarginTheViewpointStandsThatFarInsideItsSpace) {
+  PlanningGrid g(smallGrid(), huskyFootprint(), kRes);
+  const PanoramaModel pano;
+  SemanticConfig sc;
+  const auto o = crate();
+  auto usable = [](const Vec2&) { return true; };
+  const SectorConfig inner = innerSectors(sc.sectors, kRes);
+  const auto nearest = sampleSector(o, 0, 0.9, g, pano, sc, usable);
+  ASSERT_TRUE(nearest);
+  // The best view is the nearest, a step or less off the too-close ring.
+  EXPECT_LT(sectorMargin(o.W_box, nearest->p, 0, inner), sc.candidate_step_m);
+  sc.edge_margin_m = 0.3;
+  const auto inside = sampleSector(o, 0, 0.9, g, pano, sc, usable);
+  ASSERT_TRUE(inside);
+  EXPECT_GE(sectorMargin(o.W_box, inside->p, 0, inner), 0.3);
+  EXPECT_LT(inside->score_px, nearest->score_px);  // farther away: a smaller mask
+  // Where no candidate is that far inside, the best of the rest.
+  sc.edge_margin_m = 5.0;
+  const auto fallback = sampleSector(o, 0, 0.9, g, pano, sc, usable);
+  ASSERT_TRUE(fallback);
+  EXPECT_TRUE(fallback->p.isApprox(nearest->p));
+}
+
 TEST(SemanticViewpoints, RegistersViewpointsOnTheGridCentres) {
   std::vector<SemanticViewpoint> vps = {
       {1, 0, Vec2(0.12, 0.13), 5.0}, {2, 4, Vec2(0.31, 0.41), 9.0}, {1, 2, Vec2(1.2, 0.1), 1.0}};
