@@ -198,7 +198,7 @@ std::string renderReportHtml(const ReportData& d, const std::string& out_dir) {
     }
     if (n > 0) {
       h << "<h2>Sectors not observed (" << n << ")</h2><table><tr><th>object</th><th>label</th>"
-        << "<th>sector</th><th>the robot's path</th></tr>" << rows.str() << "</table>";
+        << "<th>sector</th><th>how near the robot came</th></tr>" << rows.str() << "</table>";
     }
   }
 
