@@ -128,8 +128,8 @@ std::optional<SemanticViewpoint> sampleSector(const mapping::ObjectSummary& obje
   // desk in the way) the sector may still be observable from elsewhere in it: lines turned
   // off the centreline by quarters of the sector's half-angle, nearest first.
   const double half = kPi / config.sectors.count;
-  // With edge_margin_m: the best candidate that far inside the space, else the best of all.
-  // (`best` stays the best of the first line with a usable candidate, as without a margin.)
+  // With edge_margin_m: the best candidate that far inside the space on any line; where there is
+  // none, `best`, the best of the first line with a usable candidate (the choice without it).
   std::optional<SemanticViewpoint> best_inside;
   for (int k = 0; k < 7 && !best_inside && (config.edge_margin_m > 0.0 || !best); ++k) {
     const bool first_line = !best;
