@@ -15,6 +15,8 @@ linear_accel_mps2: 1.0
 linear_decel_mps2: 2.5      # braking (emergency stops)
 angular_accel_radps2: 1.5
 can_turn_in_place: true
+lateral_speed_max_mps: 0.5  # Spot steps sideways (its walking gait; well under its limit)
+lateral_accel_mps2: 0.5
 lidar:                     # Ouster sensor frame on the body (Ouster's +x forward here)
   x_m: -0.05
   y_m: 0.0

@@ -18,6 +18,12 @@ VelocityCommand limitCommand(const VelocityCommand& want, const VelocityCommand&
   const double dw = robot.angular_accel_radps2 * dt_s;
   out.v_mps = std::clamp(out.v_mps, last.v_mps - dv, last.v_mps + dv);
   out.w_radps = std::clamp(out.w_radps, last.w_radps - dw, last.w_radps + dw);
+  // Sideways only where the base can step sideways.
+  const double vymax = robot.lateral_speed_max_mps;
+  const double dvy = robot.lateral_accel_mps2 * dt_s;
+  out.vy_mps =
+      std::clamp(std::clamp(out.vy_mps, -vymax, vymax), last.vy_mps - dvy, last.vy_mps + dvy);
+  if (vymax <= 0.0) out.vy_mps = 0.0;
   return out;
 }
 
@@ -36,8 +42,17 @@ double cornerSpeed(double turn_rad, const FollowerConfig& config, const RobotPro
 PathFollower::PathFollower(const FollowerConfig& config, const RobotProfile& robot)
     : config_(config), robot_(robot) {}
 
-void PathFollower::setPath(std::vector<Vec2> W_path, bool reverse) {
+bool sameHeadings(const std::vector<double>& a, const std::vector<double>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (std::isnan(a[i]) != std::isnan(b[i]) || (!std::isnan(a[i]) && a[i] != b[i])) return false;
+  }
+  return true;
+}
+
+void PathFollower::setPath(std::vector<Vec2> W_path, bool reverse, std::vector<double> yaw) {
   path_ = std::move(W_path);
+  yaw_ = yaw.size() == path_.size() ? std::move(yaw) : std::vector<double>{};
   reverse_ = reverse;
   segment_ = 0;
   cumulative_.assign(path_.size(), 0.0);
@@ -59,6 +74,7 @@ void PathFollower::setPath(std::vector<Vec2> W_path, bool reverse) {
 
 void PathFollower::clear() {
   path_.clear();
+  yaw_.clear();
   cumulative_.clear();
   corner_mps_.clear();
   segment_ = 0;
@@ -110,17 +126,43 @@ FollowResult PathFollower::step(const Pose2& W_pose, const VelocityCommand& last
     return r;
   }
 
-  // Lookahead point: arc length best_s + L, shorter when slow.
   const double v_cruise = speed_limit_mps > 0
                               ? std::min(speed_limit_mps, robot_.linear_speed_max_mps)
                               : robot_.linear_speed_max_mps;
+  // A sideways step ahead: its start is where the robot stops and turns. Within a stopping
+  // tolerance of it (or past it), the step begins.
+  std::size_t step_at = path_.size();
+  for (std::size_t i = segment_; i + 1 < path_.size(); ++i) {
+    if (sideways(i)) {
+      step_at = i;
+      break;
+    }
+  }
+  if (step_at < path_.size() && step_at > segment_ &&
+      ((path_[step_at] - p).norm() <= kStepStart_m || best_s >= cumulative_[step_at] - 1e-6)) {
+    segment_ = step_at;
+    r.segment = segment_;
+  }
+  if (sideways(segment_)) {
+    VelocityCommand want = stepSideways(W_pose, best_s, r.remaining_m, v_cruise);
+    want.stamp = last.stamp;
+    r.cmd = limitCommand(want, last, robot_, dt_s);
+    return r;
+  }
+  // Driving towards a step: the leg ends at its start.
+  const double s_end = step_at < path_.size() ? cumulative_[step_at] : total;
+  const double remaining_leg = step_at < path_.size()
+                                   ? std::max(s_end - best_s, (path_[step_at] - p).norm())
+                                   : r.remaining_m;
+
+  // Lookahead point: arc length best_s + L, shorter when slow.
   const double L = std::clamp(
       config_.lookahead_m * std::abs(last.v_mps) / std::max(1e-3, robot_.linear_speed_max_mps) +
           config_.min_lookahead_m,
       config_.min_lookahead_m, config_.lookahead_m);
-  Vec2 target = path_.back();
-  const double s_target = best_s + L;
-  for (std::size_t i = segment_; i + 1 < path_.size(); ++i) {
+  Vec2 target = step_at < path_.size() ? path_[step_at] : path_.back();
+  const double s_target = step_at < path_.size() ? std::min(best_s + L, s_end) : best_s + L;
+  for (std::size_t i = segment_; i + 1 < path_.size() && i < step_at; ++i) {
     if (cumulative_[i + 1] >= s_target) {
       const double seg = cumulative_[i + 1] - cumulative_[i];
       const double t = seg > 1e-12 ? (s_target - cumulative_[i]) / seg : 0.0;
@@ -128,7 +170,7 @@ FollowResult PathFollower::step(const Pose2& W_pose, const VelocityCommand& last
       break;
     }
   }
-  if ((target - p).norm() < 1e-6) target = path_.back();
+  if ((target - p).norm() < 1e-6) target = step_at < path_.size() ? path_[step_at] : path_.back();
   const Vec2 to = target - p;
   const double alpha = wrapAngle(std::atan2(to.y(), to.x()) - heading);
   const double dir = reverse_ ? -1.0 : 1.0;
@@ -145,9 +187,9 @@ FollowResult PathFollower::step(const Pose2& W_pose, const VelocityCommand& last
     double v = v_cruise * std::max(0.2, std::cos(alpha));
     // Respect the yaw-rate limit on curves and slow down before the goal.
     if (std::abs(kappa) > 1e-6) v = std::min(v, wmax / std::abs(kappa));
-    const double ramp = std::clamp(r.remaining_m / config_.slow_down_distance_m, 0.0, 1.0);
+    const double ramp = std::clamp(remaining_leg / config_.slow_down_distance_m, 0.0, 1.0);
     v = std::min(v, std::max(robot_.linear_speed_min_mps * 0.5, v_cruise * ramp));
-    v = std::min(v, std::sqrt(2.0 * robot_.linear_accel_mps2 * r.remaining_m));
+    v = std::min(v, std::sqrt(2.0 * robot_.linear_accel_mps2 * remaining_leg));
     // Bends ahead: never faster than what slows to each one's corner speed in time. Pure
     // pursuit starts turning when the lookahead point passes the vertex, so that is where the
     // corner speed must be reached.
@@ -165,6 +207,51 @@ FollowResult PathFollower::step(const Pose2& W_pose, const VelocityCommand& last
   }
   r.cmd = limitCommand(want, last, robot_, dt_s);
   return r;
+}
+
+VelocityCommand PathFollower::stepSideways(const Pose2& W_pose, double best_s, double remaining_m,
+                                           double v_cruise) const {
+  VelocityCommand want{0, 0.0, 0.0, 0.0};
+  const Vec2 p(W_pose.x, W_pose.y);
+  const std::size_t i = segment_;
+  // The body box is the same either way round: the nearer of the heading and its opposite.
+  double heading = yaw_[i + 1];
+  if (std::abs(wrapAngle(heading - W_pose.yaw)) > 0.5 * kPi) heading = wrapAngle(heading + kPi);
+  const double e = wrapAngle(heading - W_pose.yaw);
+  const double wmax = robot_.angular_speed_max_radps;
+  want.w_radps = std::clamp(config_.heading_gain * e, -wmax, wmax);
+  // At the step's start: turn to the heading first (the robot can turn there).
+  if (std::abs(e) > kStepAlign_rad && best_s - cumulative_[i] < kStepStart_m) return want;
+  // The lookahead point along the step (and the steps that continue it).
+  std::size_t end = i + 1;
+  while (end + 1 < path_.size() && sideways(end)) ++end;
+  const double s_target = std::min(best_s + config_.min_lookahead_m, cumulative_[end]);
+  Vec2 target = path_[end];
+  for (std::size_t k = i; k < end; ++k) {
+    if (cumulative_[k + 1] >= s_target) {
+      const double seg = cumulative_[k + 1] - cumulative_[k];
+      const double t = seg > 1e-12 ? (s_target - cumulative_[k]) / seg : 0.0;
+      target = path_[k] + t * (path_[k + 1] - path_[k]);
+      break;
+    }
+  }
+  const Vec2 to = target - p;
+  const double dist = to.norm();
+  if (dist < 1e-6) return want;
+  const double c = std::cos(W_pose.yaw), s = std::sin(W_pose.yaw);
+  const double bx = (c * to.x() + s * to.y()) / dist, by = (-s * to.x() + c * to.y()) / dist;
+  // The fastest the body's forward and sideways limits allow in that direction, slowing down
+  // to the step's end.
+  const double vy_max = robot_.lateral_speed_max_mps;
+  double v = std::min({v_cruise / std::max(std::abs(bx), 1e-3),
+                       vy_max / std::max(std::abs(by), 1e-3), std::hypot(v_cruise, vy_max)});
+  const double slowest = 0.5 * std::min(robot_.linear_speed_min_mps, vy_max);
+  const double ramp = std::clamp(remaining_m / config_.slow_down_distance_m, 0.0, 1.0);
+  v = std::min(v, std::max(slowest, v * ramp));
+  v = std::min(v, std::sqrt(2.0 * robot_.lateral_accel_mps2 * remaining_m));
+  want.v_mps = v * bx;
+  want.vy_mps = v * by;
+  return want;
 }
 
 }  // namespace vantage::control

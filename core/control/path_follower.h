@@ -5,6 +5,7 @@
 // along a path for backward recovery (SAESM).
 #pragma once
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -63,10 +64,15 @@ class PathFollower {
 
   // Starts a new path (world x/y waypoints). reverse = drive it backwards (body facing away
   // from the direction of travel). A path of one point is a goal to turn towards and reach.
-  void setPath(std::vector<Vec2> W_path, bool reverse = false);
+  // `yaw` (empty, or one per waypoint): a finite yaw[i] makes the segment ending at waypoint i
+  // a sideways step (a base with RobotProfile::lateral_speed_max_mps > 0): the robot stops at
+  // the segment's start, turns to that heading (or the opposite one, the nearer), and
+  // translates along the segment holding it.
+  void setPath(std::vector<Vec2> W_path, bool reverse = false, std::vector<double> yaw = {});
   void clear();
   bool active() const { return !path_.empty(); }
   const std::vector<Vec2>& path() const { return path_; }
+  const std::vector<double>& yaw() const { return yaw_; }
   bool reverse() const { return reverse_; }
 
   // One control step: the command for the next dt_s given the current pose and the command
@@ -76,9 +82,22 @@ class PathFollower {
                     double speed_limit_mps = 0.0);
 
  private:
+  // A sideways step starts within this of its first point; the robot turns to the step's
+  // heading there until within kStepAlign_rad of it.
+  static constexpr double kStepStart_m = 0.1;
+  static constexpr double kStepAlign_rad = 0.1;
+
   FollowerConfig config_;
   RobotProfile robot_;
+  // The command on a sideways segment (segment_ is one): turn to its heading, then translate.
+  VelocityCommand stepSideways(const Pose2& W_pose, double best_s, double remaining_m,
+                               double v_cruise) const;
+  bool sideways(std::size_t segment) const {
+    return segment + 1 < yaw_.size() && std::isfinite(yaw_[segment + 1]);
+  }
+
   std::vector<Vec2> path_;
+  std::vector<double> yaw_;         // per waypoint, NaN: driven along (see setPath)
   std::vector<double> cumulative_;  // arc length at each waypoint
   std::vector<double> corner_mps_;  // the speed each waypoint may be passed at (inf: any; empty:
                                     // no corner speeds)
@@ -90,6 +109,10 @@ class PathFollower {
 // yaw-rate limit's arc of radius v / w_max then stays within `deviation_m` of the vertex. Above
 // turn_in_place_deg the robot creeps up (half its slowest speed) and turns on the spot.
 double cornerSpeed(double turn_rad, const FollowerConfig& config, const RobotProfile& robot);
+
+// Whether two per-waypoint heading lists (PathFollower::setPath's `yaw`) are the same, NaN
+// equal to NaN.
+bool sameHeadings(const std::vector<double>& a, const std::vector<double>& b);
 
 // Clamps a command to the profile's limits and the acceleration limits over dt_s.
 VelocityCommand limitCommand(const VelocityCommand& want, const VelocityCommand& last,

@@ -15,6 +15,11 @@ namespace vantage::planning {
 struct PathPoint {
   Vec2 p = Vec2::Zero();
   bool unknown = false;  // the segment ending here crosses columns not verified free
+  // The segment ending here is stepped sideways (a legged base, RobotProfile::
+  // lateral_speed_max_mps): the body holds heading `yaw` while it translates, having turned to
+  // it at the segment's start. Otherwise the body faces along the segment.
+  bool sideways = false;
+  double yaw = 0.0;
 };
 
 enum class ViewpointKind { Geometric, Semantic };

@@ -359,7 +359,9 @@ void Planner::updateSemantic(std::span<const mapping::ObjectSummary> objects, co
         // it does not reach would leave the robot boxed in, recovering, until abandoned again.)
         auto reached = [&](const Vec2& p) {
           std::optional<Vec2> approach;
-          return usable(p) && linkSemantic(p, tree, &approach) >= 0;
+          std::optional<double> yaw;
+          return usable(p) && (linkSemantic(p, tree, &approach) >= 0 ||
+                               (sidestepping() && linkSidestep(p, tree, &approach, &yaw) >= 0));
         };
         if (s.attempts >= 0) {
           s.vp = sampleSector(o, m, camera_z_, grid_, pano_, sc, reached);
@@ -657,6 +659,68 @@ int Planner::linkSemantic(const Vec2& p, const PrmTree& tree, std::optional<Vec2
   return best_node;
 }
 
+int Planner::linkTarget(Target& t, const PrmTree& tree) const {
+  t.approach.reset();
+  t.sidestep_yaw.reset();
+  const int node = servesRevived(t.vp) ? linkSemantic(t.vp.p, tree, &t.approach)
+                                       : linkNode(t.vp.p, tree, config_.global.semantic_link_m);
+  if (node >= 0 || !sidestepping()) return node;
+  return linkSidestep(t.vp.p, tree, &t.approach, &t.sidestep_yaw);
+}
+
+bool Planner::stepClear(const Vec2& a, const Vec2& b, double yaw) const {
+  return grid_.sweptBoxClear(a, b, yaw, 0.5 * robot_.length_m + config_.safe_distance_m,
+                             0.5 * robot_.width_m + config_.safe_distance_m, !config_.aggressive);
+}
+
+int Planner::linkSidestep(const Vec2& p, const PrmTree& tree, std::optional<Vec2>* approach,
+                          std::optional<double>* yaw) const {
+  approach->reset();
+  yaw->reset();
+  if (!grid_.blockedAt(p, Clearance::Turn) || grid_.blockedAt(p, Clearance::Body)) return -1;
+  // Headings the body may hold at p (the box is the same turned by 180°), and the directions
+  // it may step in from: the first place along each where it can turn is the approach point.
+  constexpr int kHeadings = 8, kDirections = 16;
+  const double res = grid_.resolution();
+  const bool known = !config_.aggressive;
+  // A step sideways is slower than driving: its length counts at the ratio of the speeds.
+  const double slow = std::max(1.0, v_ / robot_.lateral_speed_max_mps);
+  double best = kInf;
+  int best_node = -1;
+  std::vector<int> near;
+  for (int h = 0; h < kHeadings; ++h) {
+    const double psi = kPi * h / kHeadings;
+    if (!stepClear(p, p, psi)) continue;
+    for (int k = 0; k < kDirections; ++k) {
+      const double a = 2.0 * kPi * k / kDirections;
+      const Vec2 d(std::cos(a), std::sin(a));
+      std::optional<Vec2> q;
+      for (double s = res; s <= config_.global.exit_max_m + 1e-9; s += res) {
+        const Vec2 x = p + s * d;
+        if (!stepClear(x - res * d, x, psi)) break;
+        if (!grid_.blockedAt(x, Clearance::Turn) && (!known || grid_.knownFreeAt(x))) {
+          q = x;
+          break;
+        }
+      }
+      if (!q) continue;
+      prm_.nodesNear(*q, prm_.config().connect_radius_m, near);
+      for (int id : near) {
+        if (!tree.reachable(id)) continue;
+        const Vec2 n = prm_.node(id).p;
+        const double cost =
+            tree.dist_m[static_cast<std::size_t>(id)] + (*q - n).norm() + slow * (p - *q).norm();
+        if (cost >= best || !prm_.passes(tree, id, *q) || !prm_.edgeValid(grid_, n, *q)) continue;
+        best = cost;
+        best_node = id;
+        *approach = *q;
+        *yaw = psi;
+      }
+    }
+  }
+  return best_node;
+}
+
 bool Planner::exitPlan(const PlanInput& in, Plan& plan, const Vec2* avoid_dir) {
   const Vec2 robot(in.robot.x, in.robot.y);
   // Pressed close to something, the robot leaves keeping the clearance it has (as the PRM's
@@ -696,23 +760,63 @@ bool Planner::exitPlan(const PlanInput& in, Plan& plan, const Vec2* avoid_dir) {
     best_reverse = reverse;
     best_avoided = avoided;
   }
+  // A base that steps sideways may also step out holding its heading, the body box swept
+  // along the step checked; a step counts at the ratio of the speeds.
+  bool best_sideways = false;
+  if (sidestepping()) {
+    constexpr int kDirections = 16;
+    const double slow = std::max(1.0, v_ / robot_.lateral_speed_max_mps);
+    for (int k = 0; k < kDirections; ++k) {
+      const double a = in.robot.yaw + 2.0 * kPi * k / kDirections;
+      if (k == 0 || 2 * k == kDirections) continue;  // straight on and straight back: above
+      const Vec2 dir(std::cos(a), std::sin(a));
+      double first = -1.0, last = -1.0;
+      for (double s = step; s <= config_.global.exit_max_m + 1e-9; s += step) {
+        const Vec2 q = robot + s * dir;
+        if (!stepClear(q - step * dir, q, in.robot.yaw)) break;
+        const bool turn_ok = !grid_.blockedAt(q, Clearance::Turn);
+        if (first < 0.0 && turn_ok) first = s;
+        if (first < 0.0) continue;
+        if (!turn_ok) break;
+        last = s;
+        if (s >= std::max(min_m, first + 0.45) - 1e-9) break;
+      }
+      if (last < min_m - 1e-9) continue;
+      const bool avoided = avoid_dir && dir.dot(*avoid_dir) > 0.7;
+      if (!best_avoided && avoided) continue;
+      if (best_avoided == avoided && slow * last >= best) continue;
+      best = slow * last;
+      best_q = robot + last * dir;
+      best_reverse = false;
+      best_avoided = avoided;
+      best_sideways = true;
+    }
+  }
   if (!std::isfinite(best)) return false;
   plan.status = PlanStatus::Path;
   plan.exit = true;
   plan.reverse = best_reverse;
-  setPath(plan, {robot, best_q});
+  if (best_sideways) {
+    setPath(plan, {robot, best_q}, in.robot.yaw);
+    plan.goal_tolerance_m = config_.global.sidestep_tolerance_m;
+  } else {
+    setPath(plan, {robot, best_q});
+    plan.goal_tolerance_m = 0.0;
+  }
   if (!exiting_) {
     plan.events.push_back(
         {in.stamp, "exit",
-         format(best_reverse ? "no room to turn at (%.1f, %.1f): backing out %.1f m"
-                             : "no room to turn at (%.1f, %.1f): driving on %.1f m",
-                robot.x(), robot.y(), best)});
+         format(best_sideways  ? "no room to turn at (%.1f, %.1f): stepping out sideways %.1f m"
+                : best_reverse ? "no room to turn at (%.1f, %.1f): backing out %.1f m"
+                               : "no room to turn at (%.1f, %.1f): driving on %.1f m",
+                robot.x(), robot.y(), (best_q - robot).norm())});
   }
   exiting_ = true;
   return true;
 }
 
-void Planner::setPath(Plan& plan, const std::vector<Vec2>& raw) const {
+void Planner::setPath(Plan& plan, const std::vector<Vec2>& raw,
+                      std::optional<double> last_sideways) const {
   plan.path.clear();
   plan.path_length_m = 0.0;
   plan.unknown_length_m = 0.0;
@@ -738,6 +842,13 @@ void Planner::setPath(Plan& plan, const std::vector<Vec2>& raw) const {
       run = u;
     }
     push(b, run);
+    if (last_sideways && i + 1 == raw.size()) {
+      // The points pushed for this segment (it may have been split): stepped sideways.
+      for (std::size_t k = plan.path.size(); k-- > 1 && (plan.path[k].p - a).norm() > 1e-9;) {
+        plan.path[k].sideways = true;
+        plan.path[k].yaw = *last_sideways;
+      }
+    }
   }
 }
 
@@ -889,8 +1000,7 @@ Plan Planner::plan(const PlanInput& in) {
         t.vp.sectors.push_back(m.sector);
       }
       t.vp.ig = computeIg(st.p, &t.bins);
-      t.node = servesRevived(t.vp) ? linkSemantic(st.p, tree, &t.approach)
-                                   : linkNode(st.p, tree, config_.global.semantic_link_m);
+      t.node = linkTarget(t, tree);
       sem_c.push_back({static_cast<int>(sem_t.size()), 0.0, t.bins});
       sem_t.push_back(std::move(t));
     }
@@ -997,9 +1107,8 @@ Plan Planner::plan(const PlanInput& in) {
   for (Target& t : targets) {
     if (t.node < 0 || !tree.reachable(t.node) || !prm_.node(t.node).alive) {
       t.approach.reset();
-      t.node = t.vp.kind != ViewpointKind::Semantic ? linkNode(t.vp.p, tree)
-               : servesRevived(t.vp)                ? linkSemantic(t.vp.p, tree, &t.approach)
-                                     : linkNode(t.vp.p, tree, config_.global.semantic_link_m);
+      t.sidestep_yaw.reset();
+      t.node = t.vp.kind != ViewpointKind::Semantic ? linkNode(t.vp.p, tree) : linkTarget(t, tree);
     }
     const auto refused = refused_.find(keyOf(t.vp.p));
     if (refused != refused_.end() && refused->second >= config_.global.refused_plans) {
@@ -1158,20 +1267,39 @@ Plan Planner::plan(const PlanInput& in) {
   // was checked for the body's overhang in that direction): shortcuts end at that node.
   std::vector<Vec2> raw;
   // (Standing at it already, the robot goes straight there rather than out to the node and back.)
+  // A viewpoint stepped into sideways keeps its approach point (where the robot turns to the
+  // step's heading) and the step.
+  const Target& goal = reachable[static_cast<std::size_t>(first)];
+  const bool step_in = goal.sidestep_yaw && goal.approach && chosen.size() >= 3 &&
+                       (chosen.back() - goal.vp.p).norm() < 1e-9 &&
+                       (chosen[chosen.size() - 2] - *goal.approach).norm() < 1e-9;
   if (chosen.size() >= 3 && grid_.blockedAt(chosen.back(), Clearance::Turn) &&
-      (chosen.back() - robot).norm() > 0.5) {
+      ((chosen.back() - robot).norm() > 0.5 || step_in)) {
     raw = prm_.shortcut(grid_, std::vector<Vec2>(chosen.begin(), chosen.end() - 1));
     raw.push_back(chosen.back());
   } else {
     raw = prm_.shortcut(grid_, chosen);
   }
   plan.status = PlanStatus::Path;
-  setPath(plan, raw);
+  if (step_in && raw.size() >= 3) {
+    setPath(plan, raw, *goal.sidestep_yaw);
+    plan.goal_tolerance_m = config_.global.sidestep_tolerance_m;
+    if ((goal.vp.p - last_step_in_).norm() > 0.5) {  // (a viewpoint moving a cell: the same)
+      const Vec2 q = *goal.approach;
+      plan.events.push_back(
+          {in.stamp, "step_in",
+           format("viewpoint (%.1f, %.1f) has no straight way in: ", goal.vp.p.x(), goal.vp.p.y()) +
+               format("stepping in sideways from (%.1f, %.1f) at heading %.0f deg", q.x(), q.y(),
+                      *goal.sidestep_yaw * 180.0 / kPi)});
+    }
+    last_step_in_ = goal.vp.p;
+  } else {
+    setPath(plan, raw);
+  }
   maybeExit(in, plan);
   // Standing near a sector viewpoint, the robot may still be outside the observation space it
   // was scored in (the SAESM's goal tolerance short of it, over the space's edge): then the
   // path there ends within semantic.goal_tolerance_m.
-  const Target& goal = reachable[static_cast<std::size_t>(first)];
   if (!plan.exit && config_.semantic.goal_tolerance_m > 0.0 && !goal.vp.object_ids.empty() &&
       (goal.vp.p - robot).norm() <= config_.semantic.reach_m) {
     for (std::size_t i = 0; i < goal.vp.object_ids.size(); ++i) {

@@ -115,10 +115,21 @@ struct GlobalConfig {
   // 262 s against 237 s a mission); with prm.corridor_nodes and safety.saesm.straight_turn_deg
   // 141 against 139, but 318 s a mission.
   bool reverse_along_path = false;
-  int refused_plans = 3;         // a viewpoint whose plans the SAESM refused this often is
-                                 // abandoned (the roadmap and the body check disagree there)
-  int unreachable_cycles = 20;   // a viewpoint unreachable this many cycles is abandoned …
-  int min_component_nodes = 30;  // … while the robot reaches at least this many PRM nodes
+  // A robot that steps sideways (RobotProfile::lateral_speed_max_mps > 0, Spot) reaches a
+  // narrow semantic viewpoint no straight drive gets to — a strip beside an object that the
+  // body fits only lengthwise, open on its long side — by turning where it can (at most
+  // exit_max_m away) and stepping in holding that heading, the body box swept along the step
+  // checked against the map; and it leaves such a place stepping out the same way. Wheeled
+  // bases never do. Over seeds 1–4 Spot observed 140 of 160 sectors on the construction site
+  // (139 without) in 287 s a mission (237 s), and 295 of 316 in the lobby (289) in 604 s
+  // (565 s).
+  bool sidestep = true;
+  double sidestep_tolerance_m = 0.15;  // a sideways step's end is reached this close (the
+                                       // follower's goal tolerance: the strip is narrow)
+  int refused_plans = 3;               // a viewpoint whose plans the SAESM refused this often is
+                                       // abandoned (the roadmap and the body check disagree there)
+  int unreachable_cycles = 20;         // a viewpoint unreachable this many cycles is abandoned …
+  int min_component_nodes = 30;        // … while the robot reaches at least this many PRM nodes
   double pocket_m = 3.0;  // ... and it lies this close to a node the robot reaches (a pocket)
   // Boxed in (no viewpoint reachable) this long in all, through the SAESM's recoveries and
   // exits (time with a path counts back at half the rate), the robot abandons the viewpoints
@@ -176,6 +187,10 @@ struct GlobalConfig {
     v.field("exit_min_m", exit_min_m, "shortest exit drive", cfg::Range{0, 5}, "m");
     v.field("reverse_along_path", reverse_along_path,
             "a robot that cannot turn drives a path leading off behind it backwards");
+    v.field("sidestep", sidestep,
+            "a base that steps sideways reaches narrow viewpoints (and leaves them) sideways");
+    v.field("sidestep_tolerance_m", sidestep_tolerance_m, "a sideways step ends this close",
+            cfg::Range{0.02, 1}, "m");
     v.field("refused_plans", refused_plans,
             "refusals by the safety task after which a viewpoint is abandoned", cfg::Range{1, 1e6},
             "");
@@ -327,6 +342,9 @@ class Planner {
     // A narrow semantic viewpoint far from every node: where the robot can turn on the way in
     // straight from it (node → approach → viewpoint).
     std::optional<Vec2> approach;
+    // With global.sidestep: the heading the robot turns to at the approach point and holds
+    // while it steps from there to the viewpoint.
+    std::optional<double> sidestep_yaw;
     int geo_cell = -1;  // geometric viewpoint cell, or -1
     std::vector<int> bins;
   };
@@ -368,6 +386,20 @@ class Planner {
   // (at most global.exit_max_m long, so that the exit leaves the same way) where the robot can
   // turn, linked to a reachable node, as *approach.
   int linkSemantic(const Vec2& p, const PrmTree& tree, std::optional<Vec2>* approach) const;
+  // With global.sidestep and a base that steps sideways: a place at most exit_max_m from p
+  // where the robot can turn, linked to a reachable node, from which the body holding some
+  // heading (*yaw) steps to p clear of the map; the node, or -1.
+  int linkSidestep(const Vec2& p, const PrmTree& tree, std::optional<Vec2>* approach,
+                   std::optional<double>* yaw) const;
+  bool sidestepping() const {
+    return config_.global.sidestep && config_.global.narrow_viewpoints &&
+           robot_.lateral_speed_max_mps > 0.0;
+  }
+  // A semantic target's node (linkSemantic for one serving a revived sector, else linkNode);
+  // where there is none, linkSidestep's.
+  int linkTarget(Target& t, const PrmTree& tree) const;
+  // The body box (the safe distance included) stepped from a to b holding `yaw` is clear.
+  bool stepClear(const Vec2& a, const Vec2& b, double yaw) const;
   // Whether a semantic viewpoint serves a sector that is being tried again.
   bool servesRevived(const PlanViewpoint& vp) const;
   bool viewpointValid(const Vec2& p) const;
@@ -380,8 +412,10 @@ class Planner {
   // Where the robot cannot turn and the path leads off behind it: drive it backwards. True when
   // it does (the plan is then no exit).
   bool reverseAlongPath(const PlanInput& in, Plan& plan, bool cannot_turn);
-  // plan.path from a polyline, split where it enters or leaves verified free space.
-  void setPath(Plan& plan, const std::vector<Vec2>& raw) const;
+  // plan.path from a polyline, split where it enters or leaves verified free space. With
+  // `last_sideways`, its last segment is stepped sideways holding that heading.
+  void setPath(Plan& plan, const std::vector<Vec2>& raw,
+               std::optional<double> last_sideways = std::nullopt) const;
   std::int64_t keyOf(const Vec2& p) const;
   // `stalled`: the robot kept driving towards it without getting closer (a braking loop, a body
   // pressed against something), which is not evidence that it cannot be reached.
@@ -401,6 +435,7 @@ class Planner {
   bool started_ = false;
   bool exiting_ = false;    // the previous plan was an exit (its event is said once)
   bool reversing_ = false;  // the previous plan was driven backwards (its event is said once)
+  Vec2 last_step_in_ = Vec2::Constant(1e300);  // the viewpoint last stepped into (said once)
   bool has_exit_end_ = false;
   Vec2 exit_end_ = Vec2::Zero();  // where the last exit ended
   // The last exit taken with no path anywhere: where it started and its direction. Needed

@@ -275,6 +275,37 @@ bool PlanningGrid::segmentClear(const Vec2& a, const Vec2& b, Clearance c, bool 
   });
 }
 
+bool PlanningGrid::sweptBoxClear(const Vec2& a, const Vec2& b, double yaw, double half_l,
+                                 double half_w, bool known_only) const {
+  const double len = (b - a).norm();
+  const int samples = std::max(1, static_cast<int>(std::ceil(len / (0.5 * res_))));
+  const double pad = len > 1e-9 ? 0.25 * res_ : 0.0;
+  const double hx = half_l + pad, hy = half_w + pad;
+  const double c = std::cos(yaw), s = std::sin(yaw), ac = std::abs(c), as = std::abs(s);
+  const double ex = ac * hx + as * hy, ey = as * hx + ac * hy;  // the box's axis-aligned extent
+  const double h = 0.5 * res_;
+  const double sq = (ac + as) * h;  // a column square's half extent along either body axis
+  const auto lo = columnOf(a.cwiseMin(b) - Vec2(ex, ey));
+  const auto hi = columnOf(a.cwiseMax(b) + Vec2(ex, ey));
+  for (int iy = lo[1]; iy <= hi[1]; ++iy) {
+    for (int ix = lo[0]; ix <= hi[0]; ++ix) {
+      const Vec2 q = columnCenter(ix, iy);
+      bool touched = false;
+      for (int k = 0; k <= samples && !touched; ++k) {
+        const Vec2 d = q - (a + (b - a) * (static_cast<double>(k) / samples));
+        // Separating axes of the oriented box and the axis-aligned square.
+        touched = std::abs(c * d.x() + s * d.y()) <= hx + sq &&
+                  std::abs(-s * d.x() + c * d.y()) <= hy + sq && std::abs(d.x()) <= ex + h &&
+                  std::abs(d.y()) <= ey + h;
+      }
+      if (!touched) continue;
+      if (!inBounds2(ix, iy) || columnOccupied(ix, iy)) return false;
+      if (known_only && !columnKnownFree(ix, iy)) return false;
+    }
+  }
+  return true;
+}
+
 double PlanningGrid::unknownShare(const Vec2& a, const Vec2& b) const {
   double unknown = 0.0, total = 0.0;
   walkColumns(a, b, res_, ox_, oy_, [&](int ix, int iy, double len) {

@@ -168,6 +168,13 @@ class PlanningGrid {
   // Whether the straight segment a → b keeps the clearance everywhere; with `known_only`, every
   // column on it must also be known free (the conservative, non-AGC assumption).
   bool segmentClear(const Vec2& a, const Vec2& b, Clearance c, bool known_only) const;
+  // Whether the body box (half extents half_l along yaw, half_w across, the safe distance
+  // included) translated from a to b holding heading `yaw` — a legged base stepping sideways —
+  // touches no column with an occupied band cell (or out of bounds); with `known_only`, every
+  // column it touches must also be known free. Conservative: a column counts when its square
+  // meets the box anywhere, and between samples 0.5 cell apart the box is a quarter cell larger.
+  bool sweptBoxClear(const Vec2& a, const Vec2& b, double yaw, double half_l, double half_w,
+                     bool known_only) const;
   // The share of the segment's length over columns that are not known free.
   double unknownShare(const Vec2& a, const Vec2& b) const;
   // Marks columns around p (radius r) as known free in the body band, e.g. the robot's start

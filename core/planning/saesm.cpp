@@ -36,6 +36,8 @@ const char* toString(PlanStatus s) {
 
 namespace {
 
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
 std::string fmt(const char* f, double a, double b = 0.0, double c = 0.0) {
   char buf[160];
   std::snprintf(buf, sizeof buf, f, a, b, c);
@@ -78,7 +80,7 @@ void Saesm::recordTrail(const Vec2& p) {
 
 void Saesm::buildCorridor(Corridor& c, const std::vector<Vec2>& path,
                           const mapping::OccupancyMap& map, const Pose2& robot, bool turns,
-                          double margin_m) {
+                          double margin_m, const std::vector<double>& yaw) {
   if (margin_m < 0.0) margin_m = config_.safe_distance_m;
   const double res = map.resolution();
   res_ = res;
@@ -93,6 +95,9 @@ void Saesm::buildCorridor(Corridor& c, const std::vector<Vec2>& path,
           : std::max(1, static_cast<int>(std::ceil(config_.verified_free_fraction * band - 1e-9)));
   c = Corridor{};
   c.path = path;
+  if (yaw.size() == path.size() &&
+      std::any_of(yaw.begin(), yaw.end(), [](double y) { return std::isfinite(y); }))
+    c.yaw = yaw;
   c.s.assign(path.size(), 0.0);
   for (std::size_t i = 1; i < path.size(); ++i)
     c.s[i] = c.s[i - 1] + (path[i] - path[i - 1]).norm();
@@ -111,6 +116,34 @@ void Saesm::buildCorridor(Corridor& c, const std::vector<Vec2>& path,
     const Vec2 u = len > 1e-9 ? Vec2((b - a) / len) : Vec2(1, 0);
     const Vec2 lo = a.cwiseMin(b) - Vec2::Constant(front + half_w);
     const Vec2 hi = a.cwiseMax(b) + Vec2::Constant(front + half_w);
+    if (!c.yaw.empty() && std::isfinite(c.yaw[i + 1])) {
+      // Stepped sideways: the body box (front and half_w about its centre) holding the heading,
+      // swept from a to b. A column is needed from the first point of the step whose box
+      // holds its centre: in the box frame each axis bounds the step's fraction t.
+      const double cy = std::cos(c.yaw[i + 1]), sy = std::sin(c.yaw[i + 1]);
+      const Vec2 ub(cy * (b - a).x() + sy * (b - a).y(), -sy * (b - a).x() + cy * (b - a).y());
+      for (int y = static_cast<int>(std::floor(lo.y() / res));
+           y <= static_cast<int>(std::floor(hi.y() / res)); ++y) {
+        for (int x = static_cast<int>(std::floor(lo.x() / res));
+             x <= static_cast<int>(std::floor(hi.x() / res)); ++x) {
+          const Vec2 d = Vec2((x + 0.5) * res, (y + 0.5) * res) - a;
+          const Vec2 db(cy * d.x() + sy * d.y(), -sy * d.x() + cy * d.y());
+          double t0 = 0.0, t1 = 1.0;
+          for (int axis = 0; axis < 2 && t0 <= t1; ++axis) {
+            const double half = axis == 0 ? front : half_w;
+            if (std::abs(ub[axis]) < 1e-12) {
+              if (std::abs(db[axis]) > half) t0 = 2.0;
+              continue;
+            }
+            const double ta = (db[axis] - half) / ub[axis], tb = (db[axis] + half) / ub[axis];
+            t0 = std::max(t0, std::min(ta, tb));
+            t1 = std::min(t1, std::max(ta, tb));
+          }
+          if (t0 <= t1) add(x, y, c.s[i] + t0 * len);
+        }
+      }
+      continue;
+    }
     for (int y = static_cast<int>(std::floor(lo.y() / res));
          y <= static_cast<int>(std::floor(hi.y() / res)); ++y) {
       for (int x = static_cast<int>(std::floor(lo.x() / res));
@@ -136,6 +169,8 @@ void Saesm::buildCorridor(Corridor& c, const std::vector<Vec2>& path,
     if (config_.straight_turn_deg > 0.0 && in.norm() > 1e-9 && out.norm() > 1e-9 &&
         in.normalized().dot(out.normalized()) >= straight - 1e-12)
       continue;  // (nearly) straight on: driven through, not turned at
+    if (!c.yaw.empty() && std::isfinite(c.yaw[i]) && std::isfinite(c.yaw[i + 1]))
+      continue;  // between two parts of a sideways step: the heading is held, no turn
     const int r = static_cast<int>(std::ceil(turn / res));
     const int vx = static_cast<int>(std::floor(v.x() / res)),
               vy = static_cast<int>(std::floor(v.y() / res));
@@ -274,10 +309,15 @@ bool Saesm::acceptPlan(const Plan& plan, const mapping::OccupancyMap& map, const
   const Vec2 r(robot.x, robot.y);
   if ((plan.path.front().p - r).norm() > config_.max_plan_offset_m) return false;  // stale
   std::vector<Vec2> pts;
+  std::vector<double> yaw;
   pts.push_back(r);  // from where the robot is now, not where it was when planned
-  for (std::size_t i = 1; i < plan.path.size(); ++i) pts.push_back(plan.path[i].p);
+  yaw.push_back(kNaN);
+  for (std::size_t i = 1; i < plan.path.size(); ++i) {
+    pts.push_back(plan.path[i].p);
+    yaw.push_back(plan.path[i].sideways ? plan.path[i].yaw : kNaN);
+  }
   Corridor c;
-  buildCorridor(c, pts, map, robot);
+  buildCorridor(c, pts, map, robot, true, -1.0, yaw);
   tolerateMarginAtStart(c, robot);
   double occ = 0.0;
   if (!backwardCheck(c, 0.0, &occ, nullptr) && occ > config_.partial_accept_m) {
@@ -285,6 +325,7 @@ bool Saesm::acceptPlan(const Plan& plan, const mapping::OccupancyMap& map, const
     // planner, receding horizon, routes around; stop well before the blocked column.
     const double keep = occ - front_m_ - 0.3;
     std::vector<Vec2> part = {pts.front()};
+    std::vector<double> part_yaw = {kNaN};
     double s_acc = 0.0;
     for (std::size_t i = 1; i < pts.size() && s_acc < keep; ++i) {
       const double len = (pts[i] - pts[i - 1]).norm();
@@ -293,9 +334,10 @@ bool Saesm::acceptPlan(const Plan& plan, const mapping::OccupancyMap& map, const
       } else {
         part.push_back(pts[i - 1] + (keep - s_acc) / len * (pts[i] - pts[i - 1]));
       }
+      part_yaw.push_back(yaw[i]);
       s_acc += len;
     }
-    buildCorridor(c, part, map, robot);
+    buildCorridor(c, part, map, robot, true, -1.0, part_yaw);
     tolerateMarginAtStart(c, robot);
   }
   if (!backwardCheck(c, 0.0, &occ, nullptr)) {
@@ -493,6 +535,7 @@ SaesmOutput Saesm::update(TimeNs now, const Pose2& robot, const mapping::Occupan
                  out);
     } else {
       out.path = corridor_.path;
+      out.yaw = corridor_.yaw;
       out.reverse = recovering || reverse_;
       out.progress_m = progress;
       out.free_distance_m = std::isinf(unverified)
@@ -508,6 +551,7 @@ SaesmOutput Saesm::update(TimeNs now, const Pose2& robot, const mapping::Occupan
                          unverified - progress, config_.stall_timeout_s),
                      out);
           out.path.clear();
+          out.yaw.clear();
           out.hold = true;
         }
       } else {
@@ -521,6 +565,7 @@ SaesmOutput Saesm::update(TimeNs now, const Pose2& robot, const mapping::Occupan
   out.exploration_complete = complete_;
   if (state_ == SaesmState::Exploring) {
     out.path.clear();
+    out.yaw.clear();
     out.hold = true;
   }
   return out;

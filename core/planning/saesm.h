@@ -92,7 +92,10 @@ struct SaesmConfig {
 
 struct SaesmOutput {
   SaesmState state = SaesmState::Exploring;
-  std::vector<Vec2> path;        // what to follow now (recovering: the trail, backwards)
+  std::vector<Vec2> path;  // what to follow now (recovering: the trail, backwards)
+  // Per vertex of `path`: the heading the segment ending there is stepped sideways at, NaN for
+  // one driven along (Plan's PathPoint::sideways); empty when no segment is stepped.
+  std::vector<double> yaw;
   bool reverse = false;          // drive it backwards (recovering)
   double progress_m = 0.0;       // robot's arc length along `path`
   double free_distance_m = 0.0;  // how far the robot may advance along `path` (verified free)
@@ -144,7 +147,8 @@ class Saesm {
   };
   struct Corridor {
     std::vector<Vec2> path;
-    std::vector<double> s;  // cumulative arc length at each vertex
+    std::vector<double> yaw;  // as SaesmOutput::yaw (empty: none stepped)
+    std::vector<double> s;    // cumulative arc length at each vertex
     std::unordered_map<std::uint64_t, Column> columns;
     std::vector<const Column*> backward;  // the columns by arc length, from the path's end
     std::uint64_t map_version = 0;
@@ -157,8 +161,10 @@ class Saesm {
   // `margin_m`: around the body (< 0: the safe distance).
   // `turns`: the robot turns on the spot at the path's vertices (a planned path), as opposed to
   // a driven trail whose vertices it rounded smoothly.
+  // `yaw`: as Corridor::yaw; a segment stepped sideways sweeps the body box holding its heading.
   void buildCorridor(Corridor& c, const std::vector<Vec2>& path, const mapping::OccupancyMap& map,
-                     const Pose2& robot, bool turns = true, double margin_m = -1.0);
+                     const Pose2& robot, bool turns = true, double margin_m = -1.0,
+                     const std::vector<double>& yaw = {});
   void syncCorridor(Corridor& c, const mapping::OccupancyMap& map);
   double progressOn(const Corridor& c, const Vec2& p) const;
   // Backward check: walks the columns from the path's end towards the robot; returns false and

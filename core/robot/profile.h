@@ -46,6 +46,10 @@ struct RobotProfile {
   double linear_decel_mps2 = 2.5;  // braking (emergency stops); at least linear_accel_mps2
   double angular_accel_radps2 = 2.0;
   bool can_turn_in_place = true;
+  // Stepping sideways (a legged base): 0 = the base cannot (a wheeled one). The planner then
+  // may reach a viewpoint in a strip the body fits only lengthwise by stepping into it.
+  double lateral_speed_max_mps = 0.0;
+  double lateral_accel_mps2 = 0.5;
   Mount lidar;
   Mount camera;
 
@@ -72,6 +76,10 @@ struct RobotProfile {
     v.field("angular_accel_radps2", angular_accel_radps2, "angular acceleration limit",
             cfg::Range{0.05, 20}, "rad/s^2");
     v.field("can_turn_in_place", can_turn_in_place, "whether the base can turn on the spot");
+    v.field("lateral_speed_max_mps", lateral_speed_max_mps,
+            "sideways speed limit (0: the base cannot step sideways)", cfg::Range{0, 3}, "m/s");
+    v.field("lateral_accel_mps2", lateral_accel_mps2, "sideways acceleration limit",
+            cfg::Range{0.05, 10}, "m/s^2");
     v.section("lidar", lidar);
     v.section("camera", camera);
   }

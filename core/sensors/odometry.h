@@ -17,12 +17,14 @@ struct Odometry {
   Eigen::Matrix<double, 6, 6> twist_covariance = Eigen::Matrix<double, 6, 6>::Zero();
 };
 
-// Planar velocity command for a unicycle-like base (Husky) or a legged base walking forward
-// and turning (Spot): forward speed and yaw rate in the body frame.
+// Planar velocity command for a unicycle-like base (Husky) or a legged base walking forward,
+// turning and stepping sideways (Spot): forward speed, yaw rate and sideways speed in the body
+// frame. vy_mps is 0 for a base that cannot move sideways (RobotProfile::lateral_speed_max_mps).
 struct VelocityCommand {
   TimeNs stamp = 0;
   double v_mps = 0.0;    // forward, m/s (negative = backwards)
   double w_radps = 0.0;  // yaw rate, rad/s (counter-clockwise positive)
+  double vy_mps = 0.0;   // sideways, m/s (to the body's left positive)
 };
 
 }  // namespace vantage

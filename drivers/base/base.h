@@ -26,6 +26,8 @@ struct VelocityLimits {
   double max_accel_mps2 = 1.0;        // |Δv| / Δt
   double max_yaw_accel_radps2 = 2.0;  // |Δω| / Δt
   double stale_after_s = 0.5;         // a command older than this (no new one) is replaced by stop
+  double max_lateral_mps = 0.0;       // sideways (a legged base); 0: never sent sideways speed
+  double max_lateral_accel_mps2 = 0.5;
 
   template <class V>
   void visit(V& v) {
@@ -38,6 +40,10 @@ struct VelocityLimits {
             cfg::Range{0.01, 50}, "rad/s^2");
     v.field("stale_after_s", stale_after_s, "hold time of a command before stopping",
             cfg::Range{0.01, 10}, "s");
+    v.field("max_lateral_mps", max_lateral_mps, "sideways speed limit (0: none sent)",
+            cfg::Range{0, 5}, "m/s");
+    v.field("max_lateral_accel_mps2", max_lateral_accel_mps2, "sideways acceleration limit",
+            cfg::Range{0.01, 20}, "m/s^2");
   }
   std::string validate() const;
 };

@@ -228,6 +228,7 @@ bool Node::publishCmdVel(const VelocityCommand& cmd, const char* topic) {
   const auto w = impl_->writer(topic, &geometry_msgs_msg_dds__Twist__desc, Qos::Reliable, 10);
   geometry_msgs_msg_dds__Twist_ m{};
   m.linear.x = cmd.v_mps;
+  m.linear.y = cmd.vy_mps;
   m.angular.z = cmd.w_radps;
   return impl_->write(w, &m);
 }
@@ -344,12 +345,14 @@ void Node::onCmdVel(std::function<void(const VelocityCommand&)> fn, const char* 
   impl_->subscribe(topic, &geometry_msgs_msg_dds__Twist__desc, Qos::BestEffort, 10,
                    [this, fn](const void* p) {
                      const auto& m = *static_cast<const geometry_msgs_msg_dds__Twist_*>(p);
-                     if (!std::isfinite(m.linear.x) || !std::isfinite(m.angular.z)) {
+                     if (!std::isfinite(m.linear.x) || !std::isfinite(m.linear.y) ||
+                         !std::isfinite(m.angular.z)) {
                        ++impl_->rejected;
                        return;
                      }
                      VelocityCommand c;
                      c.v_mps = m.linear.x;
+                     c.vy_mps = m.linear.y;
                      c.w_radps = m.angular.z;
                      fn(c);
                    });

@@ -28,17 +28,20 @@ std::optional<Vec3> SafetyController::bodyHits(const MapSnapshot& map, const Pos
 
 std::optional<Vec3> SafetyController::sweepHits(const MapSnapshot& map, const Pose2& pose,
                                                 const VelocityCommand& u, double margin_m) const {
-  if (std::abs(u.v_mps) < 1e-3 && std::abs(u.w_radps) < 1e-3) return std::nullopt;
+  const double speed = std::hypot(u.v_mps, u.vy_mps);
+  if (speed < 1e-3 && std::abs(u.w_radps) < 1e-3) return std::nullopt;
   // At least the time it takes to brake to a stop from this speed, and the distance covered.
-  const double stop_s = std::abs(u.v_mps) / cfg_.robot.linear_decel_mps2;
+  const double stop_s = speed / cfg_.robot.linear_decel_mps2;
   const double horizon = std::max(cfg_.safety.stop_lookahead_s, stop_s + 0.2);
-  const int steps = std::max(6, static_cast<int>(std::ceil(std::abs(u.v_mps) * horizon / 0.1)));
+  const int steps = std::max(6, static_cast<int>(std::ceil(speed * horizon / 0.1)));
   for (int k = 1; k <= steps; ++k) {
     const double t = horizon * k / steps;
     Pose2 q = pose;
     const double yaw = pose.yaw + u.w_radps * t;
-    q.x += u.v_mps * t * std::cos(0.5 * (pose.yaw + yaw));
-    q.y += u.v_mps * t * std::sin(0.5 * (pose.yaw + yaw));
+    const double mid = 0.5 * (pose.yaw + yaw);
+    // Forward and (a legged base) sideways in the body frame at the mean heading.
+    q.x += u.v_mps * t * std::cos(mid) - u.vy_mps * t * std::sin(mid);
+    q.y += u.v_mps * t * std::sin(mid) + u.vy_mps * t * std::cos(mid);
     q.yaw = yaw;
     if (auto hit = bodyHits(map, q, margin_m)) return hit;
   }
@@ -52,6 +55,7 @@ void SafetyController::hold(TimeNs now, const std::string& why, SafetyStatus& st
   if (emergency) {
     braking.linear_accel_mps2 = cfg_.robot.linear_decel_mps2;
     braking.angular_accel_radps2 *= 2.0;
+    braking.lateral_accel_mps2 *= 2.0;
   }
   st.cmd = control::limitCommand({now, 0, 0}, last_cmd_, braking, dt_s_);
   // Each distinct stop once, the same one again at most every 5 s.
@@ -133,11 +137,12 @@ SafetyStatus SafetyController::step(TimeNs now, const Odometry* o, const MapSnap
     st.refused_plan = saesm_.lastRefusedSequence();
     st.path = out.path;
     st.reverse = out.reverse;
-    if (out.path != follower_.path() || out.reverse != follower_.reverse()) {
+    if (out.path != follower_.path() || out.reverse != follower_.reverse() ||
+        !control::sameHeadings(out.yaw, follower_.yaw())) {
       if (out.path.empty()) {
         follower_.clear();
       } else {
-        follower_.setPath(out.path, out.reverse);
+        follower_.setPath(out.path, out.reverse, out.yaw);
       }
     }
     // A robot that keeps moving without getting anywhere (an escape and the follower undoing
@@ -196,7 +201,8 @@ SafetyStatus SafetyController::step(TimeNs now, const Odometry* o, const MapSnap
       if (now < escape_until_ && !sweepHits(*snap, pose, escape_cmd_, margin)) {
         st.cmd = control::limitCommand({now, escape_cmd_.v_mps, escape_cmd_.w_radps}, last_cmd_,
                                        cfg_.robot, dt_s_);
-      } else if (hit && std::abs(last_cmd_.v_mps) > cfg_.robot.linear_speed_min_mps) {
+      } else if (hit &&
+                 std::hypot(last_cmd_.v_mps, last_cmd_.vy_mps) > cfg_.robot.linear_speed_min_mps) {
         // Fast: brake at the emergency deceleration first (the sweep reaches past the braking
         // distance). Turning towards the path or escaping changes the speed at the normal
         // acceleration, which stops a slow robot within the margin but not a fast one.

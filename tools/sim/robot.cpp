@@ -36,6 +36,8 @@ void RobotSim::step(TimeNs t, const VelocityCommand& cmd) {
   const double v_max = profile_.linear_speed_max_mps, w_max = profile_.angular_speed_max_radps;
   const double v_cmd = std::clamp(cmd.v_mps, -v_max, v_max);
   const double w_cmd = std::clamp(cmd.w_radps, -w_max, w_max);
+  const double vy_max = profile_.lateral_speed_max_mps;
+  const double vy_cmd = vy_max > 0.0 ? std::clamp(cmd.vy_mps, -vy_max, vy_max) : 0.0;
   while (t_ + dt_ns_ <= t) {
     // Acceleration-limited velocities, then one unicycle step (midpoint heading).
     // Slowing down may use the (stronger) braking deceleration.
@@ -44,16 +46,18 @@ void RobotSim::step(TimeNs t, const VelocityCommand& cmd) {
                                : profile_.linear_accel_mps2) *
                       dt;
     const double dw = profile_.angular_accel_radps2 * dt;
+    const double dvy = profile_.lateral_accel_mps2 * dt;
     v_ += std::clamp(v_cmd - v_, -dv, dv);
     w_ += std::clamp(w_cmd - w_, -dw, dw);
+    vy_ += std::clamp(vy_cmd - vy_, -dvy, dvy);
     Pose2 next = pose_;
     const double mid = pose_.yaw + 0.5 * w_ * dt;
-    next.x += v_ * std::cos(mid) * dt;
-    next.y += v_ * std::sin(mid) * dt;
+    next.x += v_ * std::cos(mid) * dt - vy_ * std::sin(mid) * dt;
+    next.y += v_ * std::sin(mid) * dt + vy_ * std::cos(mid) * dt;
     next.yaw = wrapAngle(pose_.yaw + w_ * dt);
     t_ += dt_ns_;
     ++steps_;
-    const bool moving = std::abs(v_) > 1e-9 || std::abs(w_) > 1e-9;
+    const bool moving = std::abs(v_) > 1e-9 || std::abs(w_) > 1e-9 || std::abs(vy_) > 1e-9;
     std::optional<Contact> contact = moving ? contactAt(next) : std::nullopt;
     if (contact) {
       // The world pushes back: the base does not enter the obstacle and stops. A base that
@@ -77,6 +81,7 @@ void RobotSim::step(TimeNs t, const VelocityCommand& cmd) {
       in_contact_ = true;
       v_ = 0;
       w_ = 0;
+      vy_ = 0;
     } else {
       in_contact_ = false;
       const double ds = std::hypot(next.x - pose_.x, next.y - pose_.y);
@@ -103,7 +108,7 @@ Odometry RobotSim::odometry() const {
   Odometry o;
   o.stamp = t_;
   o.T_W_B = toPose3(drift_) * T_W_B();
-  o.B_v = Vec3(v_, 0, 0);
+  o.B_v = Vec3(v_, vy_, 0);
   o.B_w = Vec3(0, 0, w_);
   return o;
 }

@@ -1,7 +1,7 @@
-// The simulated base: unicycle kinematics on the floor plane with speed and acceleration limits
-// from the robot profile, integrated at the physics rate; before every step the body box is
-// checked against the world, and a step that would touch it is refused (the base stops) and
-// reported as a collision event.
+// The simulated base: unicycle kinematics on the floor plane (plus sideways steps for a base
+// whose profile allows them) with speed and acceleration limits from the robot profile,
+// integrated at the physics rate; before every step the body box is checked against the world,
+// and a step that would touch it is refused (the base stops) and reported as a collision event.
 #pragma once
 
 #include <cstdint>
@@ -53,6 +53,7 @@ class RobotSim {
   Pose3 T_W_B() const { return toPose3(pose_); }
   double v() const { return v_; }
   double w() const { return w_; }
+  double vy() const { return vy_; }
   // Body pose at time t from the recorded trajectory (interpolated; clamped to its ends).
   Pose3 T_W_B_at(TimeNs t) const;
   Odometry odometry() const;  // ground truth plus drift, stamped now
@@ -72,7 +73,7 @@ class RobotSim {
   std::uint64_t seed_;
   TimeNs t_ = 0;
   Pose2 pose_;
-  double v_ = 0, w_ = 0;
+  double v_ = 0, w_ = 0, vy_ = 0;
   double distance_m_ = 0;
   std::uint64_t steps_ = 0;
   Pose2 drift_;  // odometry error (applied as T_drift · T_W_B)

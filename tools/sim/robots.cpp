@@ -43,6 +43,8 @@ RobotProfile spotProfile() {
   p.linear_decel_mps2 = 2.5;
   p.angular_accel_radps2 = 1.5;
   p.can_turn_in_place = true;
+  p.lateral_speed_max_mps = 0.5;  // steps sideways
+  p.lateral_accel_mps2 = 0.5;
   p.lidar.x_m = -0.05;
   p.lidar.z_m = 0.85;
   p.camera.x_m = 0.05;

@@ -150,6 +150,36 @@ TEST(LimitedBase, ClampsSpeedAndAccelerationBeforeSending) {
   }
 }
 
+// Sideways speed (a legged base) only within max_lateral_mps and its acceleration limit; a
+// base without it (the default, 0) is never sent any.
+TEST(LimitedBase, ClampsSidewaysSpeedAndNeverSendsItToABaseWithoutIt) {
+  RecordingBase inner;
+  base::LimitedBase wheeled(inner, limits());
+  VelocityCommand c = cmd(0, 0.0, 0.0);
+  c.vy_mps = 0.4;
+  wheeled.send(c);
+  EXPECT_DOUBLE_EQ(inner.sent.back().vy_mps, 0.0);
+  EXPECT_EQ(wheeled.counters().speed_limited, 1u);
+  base::VelocityLimits l = limits();
+  l.max_lateral_mps = 0.5;
+  l.max_lateral_accel_mps2 = 0.5;
+  base::LimitedBase legged(inner, l);
+  for (int i = 0; i <= 20; ++i) {
+    c.stamp = i * 100'000'000;
+    c.vy_mps = -2.0;
+    legged.send(c);
+    if (i == 0) {
+      EXPECT_DOUBLE_EQ(inner.sent.back().vy_mps, -0.05);  // 0.5 m/s² × 0.1 s
+    }
+  }
+  EXPECT_DOUBLE_EQ(inner.sent.back().vy_mps, -0.5);
+  c.stamp = 2'100'000'000;
+  c.vy_mps = std::numeric_limits<double>::quiet_NaN();
+  legged.send(c);
+  EXPECT_DOUBLE_EQ(inner.sent.back().vy_mps, -0.45);  // a stop, decelerating
+  EXPECT_EQ(legged.counters().not_finite, 1u);
+}
+
 TEST(LimitedBase, NanCommandBecomesAStop) {
   RecordingBase inner;
   base::LimitedBase b(inner, limits());

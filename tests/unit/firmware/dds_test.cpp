@@ -106,7 +106,7 @@ TEST_F(DdsLoopback, CmdVelStatusAndCommandArrive) {
   st.map_completeness = 0.42;
   st.recoveries = 3;
   ASSERT_TRUE(waitFor([&] {
-    pub_.publishCmdVel({0, 0.5, -0.25});
+    pub_.publishCmdVel({0, 0.5, -0.25, 0.125});  // linear.x, angular.z, linear.y
     pub_.publishStatus(st);
     pub_.publishCommand("abort", 0);
     std::lock_guard<std::mutex> lk(m);
@@ -115,6 +115,7 @@ TEST_F(DdsLoopback, CmdVelStatusAndCommandArrive) {
   std::lock_guard<std::mutex> lk(m);
   EXPECT_DOUBLE_EQ(cmds.front().v_mps, 0.5);
   EXPECT_DOUBLE_EQ(cmds.front().w_radps, -0.25);
+  EXPECT_DOUBLE_EQ(cmds.front().vy_mps, 0.125);  // Spot's sideways step
   EXPECT_EQ(statuses.front().mission_state, "exploring");
   EXPECT_EQ(statuses.front().saesm_state, "executing");
   EXPECT_DOUBLE_EQ(statuses.front().map_completeness, 0.42);

@@ -104,7 +104,8 @@ TEST(SafetyController, HoldsWhileOdometryOrLidarIsStale) {
   EXPECT_GE(events.count("safety", "stop: "), 2u);
 }
 
-// Drives the controller with a perfect unicycle for `seconds`; returns the poses.
+// Drives the controller with a perfect unicycle (that also steps sideways when told) for
+// `seconds`; returns the poses.
 std::vector<Pose2> drive(SafetyController& sc, const MapSnapshot& snap, Pose2 pose,
                          const planning::Plan& plan, double seconds, TimeNs t0) {
   std::vector<Pose2> poses;
@@ -115,8 +116,8 @@ std::vector<Pose2> drive(SafetyController& sc, const MapSnapshot& snap, Pose2 po
     const SafetyStatus st = sc.step(t, &o, &snap, &plan, &scan);
     cmd = st.cmd;
     const double dt = toSec(kTick);
-    pose.x += cmd.v_mps * dt * std::cos(pose.yaw);
-    pose.y += cmd.v_mps * dt * std::sin(pose.yaw);
+    pose.x += (cmd.v_mps * std::cos(pose.yaw) - cmd.vy_mps * std::sin(pose.yaw)) * dt;
+    pose.y += (cmd.v_mps * std::sin(pose.yaw) + cmd.vy_mps * std::cos(pose.yaw)) * dt;
     pose.yaw += cmd.w_radps * dt;
     poses.push_back(pose);
   }
@@ -145,6 +146,32 @@ TEST(SafetyController, NeverDrivesIntoAWallAcrossThePath) {
   const double max_x = maxX(drive(sc, snap, Pose2{0, 0, 0}, plan, 10.0, t0));
   // The body's front (0.55 m ahead of the centre) stays short of the wall's cells (x ≥ 2.0).
   EXPECT_LT(max_x + 0.55, 2.0) << "front reached x = " << max_x + 0.55;
+}
+
+// A plan ending in a sideways step (Spot): the robot drives to the step's start, turns to the
+// step's heading and steps to the end holding it, never facing along the step.
+TEST(SafetyController, DrivesASidewaysStepHoldingItsHeading) {
+  VantageConfig cfg = spotConfig();
+  cfg.robot.lateral_speed_max_mps = 0.5;
+  EventLog events;
+  SafetyController sc(cfg, events);
+  const MapSnapshot snap = mapWith({});
+  const TimeNs t0 = 5 * kNsPerSec;
+  planning::Plan plan = straightPlan(1, t0, Vec2(0, 0), Vec2(1.5, 0));
+  plan.path.push_back({Vec2(1.5, 1.0), false, true, 0.0});
+  plan.path_length_m += 1.0;
+  plan.goal_tolerance_m = 0.15;
+  const std::vector<Pose2> poses = drive(sc, snap, Pose2{0, 0, 0.3}, plan, 20.0, t0);
+  ASSERT_FALSE(poses.empty());
+  EXPECT_NEAR(poses.back().x, 1.5, 0.1);
+  EXPECT_NEAR(poses.back().y, 1.0, 0.15 + 1e-9);
+  EXPECT_NEAR(wrapAngle(poses.back().yaw), 0.0, 0.12);
+  for (const Pose2& p : poses) {
+    if (p.y > 0.3) {
+      EXPECT_LT(std::abs(wrapAngle(p.yaw)), 0.15) << "at y " << p.y;
+    }
+  }
+  EXPECT_EQ(sc.state(), planning::SaesmState::Exploring);  // the path's end was reached
 }
 
 TEST(SafetyController, NeverDrivesOverAFootTooLowForTheMap) {

@@ -44,6 +44,39 @@ TEST(SimRobot, DrivingIntoAWallAt1mpsProducesACollisionEvent) {
   EXPECT_TRUE(robot.takeCollisions().empty());
 }
 
+// A legged base steps sideways within its lateral limits; a wheeled one ignores the command.
+TEST(SimRobot, ALeggedBaseStepsSidewaysAndAWheeledOneDoesNot) {
+  const World world = test::finalized(test::boxRoom(12, 12, 3));
+  RobotSim spot(world, spotProfile(), Pose2{6, 6, 0.5 * kPi}, 200, {}, 1);
+  // Facing +y, stepping to the body's left is -x: 1 s ramp at 0.5 m/s², then 1 s at 0.5 m/s.
+  spot.step(2 * kNsPerSec, VelocityCommand{0, 0.0, 0.0, 2.0});
+  EXPECT_NEAR(spot.vy(), 0.5, 1e-9);
+  EXPECT_NEAR(spot.pose().x, 6.0 - 0.75, 0.01);
+  EXPECT_NEAR(spot.pose().y, 6.0, 1e-6);
+  EXPECT_NEAR(spot.pose().yaw, 0.5 * kPi, 1e-9);
+  EXPECT_NEAR(spot.odometry().B_v.y(), 0.5, 1e-9);
+  EXPECT_NEAR(spot.distanceTravelled(), 0.75, 0.01);
+  RobotSim husky_sim(world, husky(), Pose2{6, 6, 0.0}, 200, {}, 1);
+  husky_sim.step(2 * kNsPerSec, VelocityCommand{0, 0.0, 0.0, 2.0});
+  EXPECT_EQ(husky_sim.vy(), 0.0);
+  EXPECT_NEAR(husky_sim.pose().y, 6.0, 1e-9);
+}
+
+// Stepping sideways into a wall is a collision like driving into it.
+TEST(SimRobot, SteppingSidewaysIntoAWallProducesACollisionEvent) {
+  const World world = test::finalized(test::boxRoom(8, 6, 3));
+  // Facing +x, its left side (0.25 m from the centre) 1 m from the north wall's inner face
+  // (y = 5.925).
+  RobotSim spot(world, spotProfile(), Pose2{4.0, 5.925 - 1.25, 0.0}, 200, {}, 1);
+  for (int k = 1; k <= 600; ++k) spot.step(k * 10 * kNsPerMs, VelocityCommand{0, 0.0, 0.0, 0.5});
+  const auto events = spot.takeCollisions();
+  ASSERT_EQ(events.size(), 1u);
+  EXPECT_EQ(events[0].label, "wall");
+  EXPECT_LE(spot.pose().y + 0.25, 5.925 + 1e-3);  // at the wall, not into it
+  EXPECT_GT(spot.pose().y + 0.25, 5.925 - 0.02);
+  EXPECT_EQ(spot.vy(), 0.0);
+}
+
 TEST(SimRobot, AccelerationLimitsTheSpeedUp) {
   const World world = test::finalized(test::boxRoom(30, 6, 3));
   RobotSim robot(world, husky(), Pose2{2, 3, 0}, 200, {}, 1);

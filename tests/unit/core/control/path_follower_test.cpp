@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace vantage::control {
 namespace {
@@ -204,6 +205,83 @@ TEST(LimitCommand, ClampsToProfileAndAcceleration) {
   const VelocityCommand fast = limitCommand({0, 5.0, 5.0}, {0, 2.2, 1.2}, r, 0.1);
   EXPECT_DOUBLE_EQ(fast.v_mps, 2.2);
   EXPECT_DOUBLE_EQ(fast.w_radps, 1.2);
+}
+
+TEST(LimitCommand, SidewaysSpeedOnlyForABaseThatStepsSidewaysAndWithinItsLimits) {
+  RobotProfile r = husky();
+  // A wheeled base: never sideways.
+  EXPECT_DOUBLE_EQ(limitCommand({0, 0.0, 0.0, 0.3}, {}, r, 0.1).vy_mps, 0.0);
+  r.lateral_speed_max_mps = 0.5;
+  r.lateral_accel_mps2 = 0.5;
+  EXPECT_DOUBLE_EQ(limitCommand({0, 0.0, 0.0, 2.0}, {}, r, 0.1).vy_mps, 0.05);  // 0.5 m/s² × 0.1 s
+  EXPECT_DOUBLE_EQ(limitCommand({0, 0.0, 0.0, 2.0}, {0, 0, 0, 0.48}, r, 0.1).vy_mps, 0.5);
+  EXPECT_DOUBLE_EQ(limitCommand({0, 0.0, 0.0, -2.0}, {0, 0, 0, -0.48}, r, 0.1).vy_mps, -0.5);
+}
+
+// A legged base (Spot) reaches a point in a strip it fits only lengthwise by stepping in from
+// the side: it drives to the step's start, stops, turns to the step's heading, and translates
+// holding it; the body never faces along the step.
+TEST(PathFollower, StepsSidewaysHoldingTheHeadingAfterTurningToItAtTheStepsStart) {
+  RobotProfile r = husky();
+  r.lateral_speed_max_mps = 0.5;
+  r.lateral_accel_mps2 = 0.5;
+  PathFollower f(FollowerConfig{}, r);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  // Drive east to (3, 0), then step north to (3, 1.2) facing east (yaw 0).
+  f.setPath({Vec2(0, 0), Vec2(3, 0), Vec2(3, 1.2)}, false, {nan, nan, 0.0});
+  Pose2 pose{0, 0, 0.4};
+  VelocityCommand last;
+  const double dt = 0.01;
+  bool reached = false;
+  double max_vy = 0.0, max_yaw_off_in_step = 0.0;
+  for (int k = 0; k < 6000 && !reached; ++k) {
+    const FollowResult res = f.step(pose, last, dt);
+    last = res.cmd;
+    max_vy = std::max(max_vy, std::abs(last.vy_mps));
+    if (pose.y > 0.2) max_yaw_off_in_step = std::max(max_yaw_off_in_step, std::abs(pose.yaw));
+    // Sideways speed only on the step (past the turn at its start).
+    if (pose.x < 2.7) {
+      EXPECT_NEAR(last.vy_mps, 0.0, 1e-9) << "at x " << pose.x;
+    }
+    if (res.reached && std::hypot(last.v_mps, last.vy_mps) < 1e-9) reached = true;
+    const double c = std::cos(pose.yaw), s = std::sin(pose.yaw);
+    pose.x += (last.v_mps * c - last.vy_mps * s) * dt;
+    pose.y += (last.v_mps * s + last.vy_mps * c) * dt;
+    pose.yaw = wrapAngle(pose.yaw + last.w_radps * dt);
+  }
+  ASSERT_TRUE(reached);
+  EXPECT_NEAR(pose.x, 3.0, 0.1);
+  EXPECT_NEAR(pose.y, 1.2, FollowerConfig{}.goal_tolerance_m + 1e-9);
+  EXPECT_LT(max_yaw_off_in_step, 0.12);  // faced east (within the alignment tolerance) on it
+  EXPECT_GT(max_vy, 0.3);                // stepped at about the lateral speed
+  EXPECT_LE(max_vy, 0.5 + 1e-9);
+  // The step's heading may be taken either way round (the box is the same): from facing
+  // west it holds west.
+  f.setPath({Vec2(3, 0), Vec2(3, 1.2)}, false, {nan, 0.0});
+  pose = Pose2{3, 0, kPi - 0.05};
+  last = {};
+  reached = false;
+  for (int k = 0; k < 6000 && !reached; ++k) {
+    const FollowResult res = f.step(pose, last, dt);
+    last = res.cmd;
+    if (res.reached && std::hypot(last.v_mps, last.vy_mps) < 1e-9) reached = true;
+    const double c = std::cos(pose.yaw), s = std::sin(pose.yaw);
+    pose.x += (last.v_mps * c - last.vy_mps * s) * dt;
+    pose.y += (last.v_mps * s + last.vy_mps * c) * dt;
+    pose.yaw = wrapAngle(pose.yaw + last.w_radps * dt);
+    EXPECT_GT(std::abs(pose.yaw), kPi - 0.12);
+  }
+  ASSERT_TRUE(reached);
+  EXPECT_NEAR(pose.y, 1.2, FollowerConfig{}.goal_tolerance_m + 1e-9);
+}
+
+TEST(PathFollower, SameHeadingsTreatsNaNAsEqual) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_TRUE(sameHeadings({nan, 0.5}, {nan, 0.5}));
+  EXPECT_FALSE(sameHeadings({nan, 0.5}, {nan, 0.6}));
+  EXPECT_FALSE(sameHeadings({nan, nan}, {nan, 0.5}));
+  EXPECT_FALSE(sameHeadings({nan}, {nan, nan}));
+  EXPECT_TRUE(sameHeadings({}, {}));
 }
 
 TEST(PathFollower, EmptyPathBrakesToAStop) {

@@ -86,6 +86,30 @@ TEST(PlanningGrid, InflatesOccupiedColumnsAtTheThreeClearances) {
   EXPECT_FALSE(g.blockedAt(Vec2(0.05, 0.05), Clearance::Contact));
 }
 
+// The body box stepped sideways (a legged base) against the columns: it meets what its box
+// meets anywhere along the step, held at its heading.
+TEST(PlanningGrid, ASweptBodyBoxMeetsEveryColumnItsBoxTouchesAlongTheStep) {
+  PlanningGrid g(smallGrid(), huskyFootprint(), kRes);
+  g.apply(box(Vec3(-2, -2, 0.1), Vec3(4, 3, 1.0), Occupancy::Free));
+  g.apply(box(Vec3(0, 1.0, 0.1), Vec3(3, 1.1, 1.0), Occupancy::Occupied));  // a wall along x
+  const Vec2 a(1.5, -0.55), b(1.5, 0.55);
+  // Half extents 0.6 × 0.4 (body and safe distance): facing along the wall the box reaches
+  // y 0.95 at the end, facing it 1.15.
+  EXPECT_TRUE(g.sweptBoxClear(a, b, 0.0, 0.6, 0.4, true));
+  EXPECT_TRUE(g.sweptBoxClear(a, b, kPi, 0.6, 0.4, true));
+  EXPECT_FALSE(g.sweptBoxClear(a, b, 0.5 * kPi, 0.6, 0.4, false));
+  // A post only the box in between passes over (x 2.0–2.1, y 0–0.1; the box reaches x 2.1).
+  g.apply(box(Vec3(2.0, 0.0, 0.1), Vec3(2.1, 0.1, 1.0), Occupancy::Occupied));
+  EXPECT_TRUE(g.sweptBoxClear(a, a, 0.0, 0.6, 0.4, true));
+  EXPECT_TRUE(g.sweptBoxClear(b, b, 0.0, 0.6, 0.4, true));
+  EXPECT_FALSE(g.sweptBoxClear(a, b, 0.0, 0.6, 0.4, false));
+  // Unknown columns: clear only without known_only.
+  EXPECT_FALSE(g.sweptBoxClear(Vec2(5.0, 0.0), Vec2(5.0, 0.5), 0.0, 0.6, 0.4, true));
+  EXPECT_TRUE(g.sweptBoxClear(Vec2(5.0, 0.0), Vec2(5.0, 0.5), 0.0, 0.6, 0.4, false));
+  // Out of bounds: blocked.
+  EXPECT_FALSE(g.sweptBoxClear(Vec2(9.8, 0.0), Vec2(9.8, 0.5), 0.0, 0.6, 0.4, false));
+}
+
 TEST(PlanningGrid, ColumnsAreKnownFreeOnlyWithEnoughFreeBandAndNoOccupiedCell) {
   PlanningGrid g(smallGrid(), huskyFootprint(), kRes);
   g.apply(box(Vec3(0, 0, 0.4), Vec3(1, 1, 0.7), Occupancy::Free));  // upper half of the band
@@ -355,7 +379,7 @@ class PlannerTest : public ::testing::Test {
     return c;
   }
   PlannerTest() : planner_(config(), husky()) {}
-  explicit PlannerTest(const PlannerConfig& c) : planner_(c, husky()) {}
+  explicit PlannerTest(const PlannerConfig& c, const RobotProfile& r = husky()) : planner_(c, r) {}
 
   void openRoom() {
     planner_.applyChanges(box(Vec3(-5, -3, 0.1), Vec3(5, 3, 2.0), Occupancy::Free));
@@ -1133,6 +1157,113 @@ TEST_F(NoCorridorTest, ARevivedNarrowViewpointIsApproachedStraightFromWhereTheRo
   EXPECT_TRUE(std::none_of(near.begin(), near.end(), [&](int id) {
     return g.segmentClear(planner_.prm().node(id).p, vp, Clearance::Body, false);
   }));
+}
+
+// A base that steps sideways (Spot), with global.sidestep.
+class SidestepTest : public PlannerTest {
+ protected:
+  static PlannerConfig sidestep() {
+    PlannerConfig c = config();
+    c.prm.corridor_nodes = false;
+    c.global.sidestep = true;
+    return c;
+  }
+  static RobotProfile legged() {
+    RobotProfile r = husky();
+    r.lateral_speed_max_mps = 0.5;
+    return r;
+  }
+  SidestepTest() : PlannerTest(sidestep(), legged()) {}
+  // A crate (x 0–1, y 0–0.8) with a wall 0.3 m above it running east to the room's wall
+  // (y 1.1–1.2, x -0.5–5), like a window frame beside a stack of material. The crate's sector 0
+  // (0°–45° about its centre (0.5, 0.4)) is the strip between the crate's centre line and the
+  // wall, 0.7 m deep: the body (1.0 × 0.6 m and 0.1 m each side) fits there only facing along
+  // it, cannot turn in it, and a straight drive in from the open south puts its front into the
+  // wall. From above the wall the crate is hidden.
+  mapping::ObjectSummary stripBesideCrate() {
+    openRoom();
+    closeRoom();
+    const auto wall = [&](Vec3 lo, Vec3 hi) {
+      planner_.applyChanges(box(lo, hi, Occupancy::Occupied));
+    };
+    wall(Vec3(0.0, 0.0, 0.1), Vec3(1.0, 0.8, 0.8));   // the crate
+    wall(Vec3(-0.5, 1.1, 0.1), Vec3(5.0, 1.2, 1.5));  // the wall
+    mapping::ObjectSummary crate = object(4);
+    crate.W_box = Aabb3::fromMinMax(Vec3(0.0, 0.0, 0.0), Vec3(1.0, 0.8, 0.8));
+    crate.W_voxels.clear();
+    for (double x = 0.05; x < 1.0; x += 0.1) {
+      for (double y = 0.05; y < 0.8; y += 0.1) {
+        for (double z = 0.05; z < 0.8; z += 0.1) crate.W_voxels.emplace_back(x, y, z);
+      }
+    }
+    for (int m = 1; m < 8; ++m) {  // only sector 0 is left
+      crate.sectors[static_cast<std::size_t>(m)].observed = true;
+      crate.sectors[static_cast<std::size_t>(m)].best_score = 5000;
+    }
+    return crate;
+  }
+};
+
+// The robot drives to below the strip, turns to face along it and steps in sideways: the
+// plan's last segment is a step whose swept body box the map clears, from a place where the
+// robot can turn; and it leaves the same way.
+TEST_F(SidestepTest, AViewpointInAStripTheBodyFitsOnlyLengthwiseIsSteppedIntoSideways) {
+  const std::vector<mapping::ObjectSummary> objs = {stripBesideCrate()};
+  Plan p;
+  int i = 0;
+  for (; i < 100 && (p.status != PlanStatus::Path || !p.path.back().sideways); ++i) {
+    p = cycle(Pose2{3, -1.5, 0}, i * 100 * kNsPerMs, objs);
+  }
+  ASSERT_EQ(p.status, PlanStatus::Path);
+  ASSERT_GE(p.path.size(), 3u);
+  const PathPoint& end = p.path.back();
+  ASSERT_TRUE(end.sideways) << "ends at (" << end.p.x() << ", " << end.p.y() << ")";
+  const Vec2 q = p.path[p.path.size() - 2].p;
+  const PlanningGrid& g = planner_.grid();
+  EXPECT_EQ(observationSector(objs[0].W_box, end.p, planner_.config().semantic.sectors), 0);
+  EXPECT_GT(end.p.y(), 0.4);  // in the strip
+  EXPECT_TRUE(g.blockedAt(end.p, Clearance::Turn));
+  EXPECT_FALSE(g.blockedAt(q, Clearance::Turn));  // turns where the step starts
+  EXPECT_TRUE(g.sweptBoxClear(q, end.p, end.yaw, 0.6, 0.4, false));
+  EXPECT_LE((end.p - q).norm(), planner_.config().global.exit_max_m + 1e-9);
+  // Facing along the strip (east or west); the rest of the path driven along.
+  EXPECT_LT(std::abs(std::sin(end.yaw)), 0.4);
+  for (std::size_t k = 0; k + 1 < p.path.size(); ++k) EXPECT_FALSE(p.path[k].sideways) << k;
+  EXPECT_DOUBLE_EQ(p.goal_tolerance_m, planner_.config().global.sidestep_tolerance_m);
+  // Standing there it cannot turn: it steps out, holding its heading, to where it can.
+  const Plan out = cycle(Pose2{end.p.x(), end.p.y(), end.yaw}, (i + 1) * 100 * kNsPerMs, objs);
+  ASSERT_EQ(out.status, PlanStatus::Path);
+  ASSERT_TRUE(out.exit);
+  ASSERT_TRUE(out.path.back().sideways);
+  EXPECT_DOUBLE_EQ(out.path.back().yaw, end.yaw);
+  EXPECT_FALSE(g.blockedAt(out.path.back().p, Clearance::Turn));
+  EXPECT_TRUE(g.sweptBoxClear(end.p, out.path.back().p, end.yaw, 0.6, 0.4, false));
+}
+
+// Without global.sidestep, or for a base that cannot step sideways, no path ends in the strip.
+TEST_F(SidestepTest, WithoutSidestepNoPathEndsInTheStrip) {
+  for (const bool lateral : {true, false}) {
+    PlannerConfig c = sidestep();
+    RobotProfile r = legged();
+    if (lateral) {
+      c.global.sidestep = false;
+    } else {
+      r.lateral_speed_max_mps = 0.0;
+    }
+    Planner planner(c, r);
+    std::swap(planner_, planner);
+    const std::vector<mapping::ObjectSummary> objs = {stripBesideCrate()};
+    for (int i = 0; i < 100; ++i) {
+      const Plan p = cycle(Pose2{3, -1.5, 0}, i * 100 * kNsPerMs, objs);
+      if (p.status != PlanStatus::Path) continue;
+      EXPECT_FALSE(p.path.back().sideways);
+      EXPECT_NE(
+          observationSector(objs[0].W_box, p.path.back().p, planner_.config().semantic.sectors), 0)
+          << "lateral " << lateral << " at (" << p.path.back().p.x() << ", " << p.path.back().p.y()
+          << ")";
+    }
+    std::swap(planner_, planner);
+  }
 }
 
 // Boxed in, the robot leaves a corridor too narrow to turn in by the shorter way; brought

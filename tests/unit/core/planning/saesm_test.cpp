@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <memory>
 
 #include "core/planning/footprint.h"
@@ -83,6 +84,34 @@ TEST_F(SaesmTest, ExploringToExecutingWhenAPathArrives) {
   EXPECT_FALSE(out.hold);
   ASSERT_EQ(out.path.size(), 2u);
   EXPECT_NEAR(out.free_distance_m, 3.0, 1e-6);
+}
+
+// A legged base steps sideways into the strip below a wall (y 1.0–1.1, x 2–4): facing east it
+// fits (its box reaches y 0.9 at the step's end), driven in facing north its front would reach
+// the wall. The corridor of a sideways segment is the body box swept holding the heading.
+TEST_F(SaesmTest, ASidewaysStepIsCheckedAsTheBodyBoxSweptHoldingItsHeading) {
+  for (double x1 = 4.0; x1 >= 2.0 - 1e-9; x1 -= 0.1) {
+    rays(map_, x1 - 1.0, x1, 1.0, 1.04, 0.12, 0.9, true);
+  }
+  ASSERT_EQ(map_.state(map_.keyOf(Vec3(3.05, 1.05, 0.5))), mapping::Occupancy::Occupied);
+  Plan step = pathPlan(1, 0, {Vec2(2, 0), Vec2(3, 0), Vec2(3, 0.5)});
+  step.path.back().sideways = true;
+  step.path.back().yaw = 0.0;
+  saesm_.onPlan(step);
+  const SaesmOutput out = saesm_.update(ms(10), Pose2{2, 0, 0}, map_);
+  ASSERT_EQ(out.state, SaesmState::Executing) << (out.events.empty() ? "" : out.events[0].reason);
+  ASSERT_EQ(out.yaw.size(), out.path.size());
+  EXPECT_TRUE(std::isnan(out.yaw[0]) && std::isnan(out.yaw[1]));
+  EXPECT_EQ(out.yaw[2], 0.0);
+  // The same path driven along (facing north, its front 0.6 m past the end): refused.
+  Saesm along(SaesmConfig{}, husky());
+  along.onPlan(pathPlan(1, 0, {Vec2(2, 0), Vec2(3, 0), Vec2(3, 0.5)}));
+  EXPECT_EQ(along.update(ms(10), Pose2{2, 0, 0}, map_).state, SaesmState::Exploring);
+  // A post the box passes over on the way (x 3.5–3.6, y 0.3–0.4) refuses the step.
+  rays(map_, 3.0, 3.5, 0.3, 0.34, 0.12, 0.6, true);
+  Saesm post(SaesmConfig{}, husky());
+  post.onPlan(step);
+  EXPECT_EQ(post.update(ms(10), Pose2{2, 0, 0}, map_).state, SaesmState::Exploring);
 }
 
 TEST_F(SaesmTest, RejectsAPathThroughAnOccupiedCell) {
