@@ -761,14 +761,14 @@ bool Planner::exitPlan(const PlanInput& in, Plan& plan, const Vec2* avoid_dir) {
     best_avoided = avoided;
   }
   // A base that steps sideways may also step out holding its heading, the body box swept
-  // along the step checked; a step counts at the ratio of the speeds.
+  // along the step checked (straight on and back too: the box fits where the clearance disc
+  // above may not, e.g. the way a step came in); a step counts at the ratio of the speeds.
   bool best_sideways = false;
   if (sidestepping()) {
     constexpr int kDirections = 16;
     const double slow = std::max(1.0, v_ / robot_.lateral_speed_max_mps);
     for (int k = 0; k < kDirections; ++k) {
       const double a = in.robot.yaw + 2.0 * kPi * k / kDirections;
-      if (k == 0 || 2 * k == kDirections) continue;  // straight on and straight back: above
       const Vec2 dir(std::cos(a), std::sin(a));
       double first = -1.0, last = -1.0;
       for (double s = step; s <= config_.global.exit_max_m + 1e-9; s += step) {

@@ -120,8 +120,8 @@ struct GlobalConfig {
   // body fits only lengthwise, open on its long side — by turning where it can (at most
   // exit_max_m away) and stepping in holding that heading, the body box swept along the step
   // checked against the map; and it leaves such a place stepping out the same way. Wheeled
-  // bases never do. Over seeds 1–4 Spot observed 140 of 160 sectors on the construction site
-  // (139 without) in 287 s a mission (237 s), and 295 of 316 in the lobby (289) in 604 s
+  // bases never do. Over seeds 1–4 Spot observed 142 of 160 sectors on the construction site
+  // (139 without) in 299 s a mission (237 s), and 296 of 316 in the lobby (289) in 594 s
   // (565 s).
   bool sidestep = true;
   double sidestep_tolerance_m = 0.15;  // a sideways step's end is reached this close (the

@@ -70,12 +70,25 @@ void Saesm::transition(SaesmState to, TimeNs now, std::string reason, SaesmOutpu
   reject_reported_ = false;
 }
 
-void Saesm::recordTrail(const Vec2& p) {
+void Saesm::recordTrail(const Pose2& robot) {
+  const Vec2 p(robot.x, robot.y);
   if (!trail_.empty() && (trail_.back() - p).norm() < config_.trail_spacing_m) return;
+  // A legged base that moved across its heading (more than 45° off it either way) stepped
+  // sideways; a wheeled one always moves along it.
+  double yaw = kNaN;
+  if (!trail_.empty() && robot_.lateral_speed_max_mps > 0.0) {
+    const Vec2 d = p - trail_.back();
+    const double off = std::abs(wrapAngle(std::atan2(d.y(), d.x()) - robot.yaw));
+    if (off > 0.25 * kPi && off < 0.75 * kPi) yaw = robot.yaw;
+  }
   trail_.push_back(p);
+  trail_yaw_.push_back(yaw);
   const std::size_t keep =
       static_cast<std::size_t>(config_.trail_length_m / config_.trail_spacing_m) + 1;
-  while (trail_.size() > keep) trail_.pop_front();
+  while (trail_.size() > keep) {
+    trail_.pop_front();
+    trail_yaw_.pop_front();
+  }
 }
 
 void Saesm::buildCorridor(Corridor& c, const std::vector<Vec2>& path,
@@ -383,21 +396,32 @@ void Saesm::startRecovery(const mapping::OccupancyMap& map, const Pose2& pose) {
   const Vec2 robot(pose.x, pose.y);
   // The last valid path, backwards from the robot, until it is T_back long; the part retraced
   // is taken off the trail so that a further recovery extends farther back.
+  // Where it stepped sideways (a legged base) it steps back the same way, holding the heading
+  // it had: each retraced segment takes the heading of the motion it undoes.
   std::vector<Vec2> back = {robot};
+  std::vector<double> back_yaw = {kNaN};
+  double undone = trail_yaw_.empty() ? kNaN : trail_yaw_.back();  // robot → the newest point
   double len = 0.0;
   while (!trail_.empty() && len < config_.t_back_m) {
     const Vec2 p = trail_.back();
+    const double yaw = trail_yaw_.back();  // of the motion that ended at p
     trail_.pop_back();
+    trail_yaw_.pop_back();
     const double step = (p - back.back()).norm();
     if (step < 1e-6) continue;
     len += step;
     back.push_back(p);
+    back_yaw.push_back(undone);
+    undone = yaw;
   }
   // Keep the point reached as the trail's newest so that the trail stays connected.
-  if (back.size() >= 2) trail_.push_back(back.back());
+  if (back.size() >= 2) {
+    trail_.push_back(back.back());
+    trail_yaw_.push_back(undone);
+  }
   // The robot drove this way, so the body fitted: the retrace is checked against the body
   // itself, not the safe margin (a low obstacle seen late beside the trail must not trap it).
-  buildCorridor(corridor_, back, map, pose, /*turns=*/false, /*margin_m=*/0.0);
+  buildCorridor(corridor_, back, map, pose, /*turns=*/false, /*margin_m=*/0.0, back_yaw);
   for (auto& [key, col] : corridor_.columns) col.driven = true;  // all of it was driven
   recovery_start_progress_ = 0.0;
 }
@@ -513,7 +537,7 @@ SaesmOutput Saesm::update(TimeNs now, const Pose2& robot, const mapping::Occupan
     double occ = 0.0, unverified = 0.0;
     const bool safe = backwardCheck(corridor_, progress, &occ, &unverified);
     const bool recovering = state_ == SaesmState::Recovering;
-    if (!recovering) recordTrail(r);
+    if (!recovering) recordTrail(robot);
     if (!safe) {
       // A driven path found unsafe counts as refused for the planner too: a viewpoint whose
       // paths keep turning unsafe on the way (a gap the map narrows as the robot nears it) is
@@ -559,7 +583,7 @@ SaesmOutput Saesm::update(TimeNs now, const Pose2& robot, const mapping::Occupan
       }
     }
   } else if (state_ == SaesmState::Exploring) {
-    recordTrail(r);
+    recordTrail(robot);
   }
   out.state = state_;
   out.exploration_complete = complete_;

@@ -174,7 +174,7 @@ class Saesm {
                      double* first_unverified) const;
   bool acceptPlan(const Plan& plan, const mapping::OccupancyMap& map, const Pose2& robot,
                   TimeNs now, SaesmOutput& out);
-  void recordTrail(const Vec2& p);
+  void recordTrail(const Pose2& robot);
   // Marks the corridor's occupied columns the robot is already within the safe margin of, and
   // that the path's first segment does not head towards (see Column::tolerated).
   void tolerateMarginAtStart(Corridor& c, const Pose2& robot) const;
@@ -210,6 +210,8 @@ class Saesm {
   TimeNs recovery_started_ = 0;
   double recovery_start_progress_ = 0.0;
   std::deque<Vec2> trail_;
+  std::deque<double> trail_yaw_;  // per trail point: the heading held while stepping sideways to
+                                  // it (a legged base), NaN where the robot moved along it
   bool has_start_ = false;
   Vec2 start_ = Vec2::Zero();
   std::size_t recoveries_ = 0;

@@ -304,6 +304,47 @@ TEST_F(SaesmTest, ExploringToRecoveringOnNoPathRetracesTheTrailBackwards) {
   EXPECT_EQ(saesm_.recoveries(), 1u);
 }
 
+// A legged base that stepped sideways retraces that part stepping back, holding the heading it
+// had; what it drove along it retraces driving backwards.
+TEST_F(SaesmTest, ARecoveryStepsBackWhereTheRobotSteppedSideways) {
+  RobotProfile legged = husky();
+  legged.lateral_speed_max_mps = 0.5;
+  SaesmConfig c;
+  c.trail_spacing_m = 0.05;  // every 0.1 m pose below is a trail point
+  Saesm saesm(c, legged);
+  // Drive east to x = 2 facing east, then step north to y = 1 still facing east.
+  Plan step = pathPlan(1, 0, {Vec2(0, 0), Vec2(2, 0), Vec2(2, 1.2)});
+  step.path.back().sideways = true;
+  step.path.back().yaw = 0.0;
+  saesm.onPlan(step);
+  ASSERT_EQ(saesm.update(ms(10), Pose2{0, 0, 0}, map_).state, SaesmState::Executing);
+  int k = 1;
+  for (int i = 1; i <= 20; ++i) saesm.update(ms(10 + 10 * k++), Pose2{0.1 * i, 0, 0}, map_);
+  for (int i = 1; i <= 10; ++i) saesm.update(ms(10 + 10 * k++), Pose2{2.0, 0.1 * i, 0}, map_);
+  saesm.pathBlocked(ms(10 + 10 * k), "test", map_, Pose2{2.0, 1.0, 0});
+  const SaesmOutput out = saesm.update(ms(20 + 10 * k), Pose2{2.0, 1.0, 0}, map_);
+  ASSERT_EQ(out.state, SaesmState::Recovering);
+  ASSERT_EQ(out.yaw.size(), out.path.size());
+  // T_back = 2 m: 1 m stepped back south holding heading 0, then 1 m driven back west.
+  EXPECT_NEAR(out.path.back().x(), 1.0, 0.11);
+  EXPECT_NEAR(out.path.back().y(), 0.0, 1e-9);
+  for (std::size_t i = 1; i < out.path.size(); ++i) {
+    const bool in_step = out.path[i - 1].x() > 2.0 - 1e-9 && out.path[i].x() > 2.0 - 1e-9;
+    if (in_step) {
+      EXPECT_EQ(out.yaw[i], 0.0) << i;
+    } else {
+      EXPECT_TRUE(std::isnan(out.yaw[i])) << i;
+    }
+  }
+  // A wheeled base's trail never has sideways parts (it cannot move across its heading).
+  Saesm wheeled(SaesmConfig{}, husky());
+  wheeled.onPlan(pathPlan(1, 0, {Vec2(0, 0), Vec2(2, 0)}));
+  ASSERT_EQ(wheeled.update(ms(10), Pose2{0, 0, 0}, map_).state, SaesmState::Executing);
+  for (int i = 1; i <= 15; ++i) wheeled.update(ms(10 + 10 * i), Pose2{0.1 * i, 0, 0}, map_);
+  wheeled.pathBlocked(ms(200), "test", map_, Pose2{1.5, 0, 0});
+  EXPECT_TRUE(wheeled.update(ms(210), Pose2{1.5, 0, 0}, map_).yaw.empty());
+}
+
 TEST_F(SaesmTest, RecoveringToExploringAfterRetracingTBack) {
   for (int i = 0; i <= 40; ++i) saesm_.update(ms(i * 10), Pose2{0.1 * i, 0, 0}, map_);
   saesm_.onPlan(statusPlan(1, ms(500), PlanStatus::NoPath));
