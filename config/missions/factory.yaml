@@ -17,6 +17,15 @@ planning:
   regions:
     grid_size_m: 15
     lph_half_m: 10
+  # Late in the mission the frontier left is mostly inside machines and behind fences, where no
+  # view resolves it: a frontier bin that one visit left unresolved is dropped (default: two),
+  # and a geometric viewpoint is worth a visit only for 60 new frontier cells (default 15).
+  # Measured (seed 1): complete at 2045.3 s, VP 75/88, map 99.89 %, against not complete by the
+  # 2400 s limit (VP 73/88, map 99.97 %); either alone did not finish (VP 71/88 and 72/88).
+  geometric:
+    frontier_max_attempts: 1
+  pdls:
+    min_new_coverage_cells: 60
 sim:
   scene: factory
   camera:
