@@ -737,13 +737,13 @@ bool Planner::exitPlan(const PlanInput& in, Plan& plan, const Vec2* avoid_dir) {
   // counts it reached 0.3 m short). The shorter way out wins, except that a way to avoid (one
   // that led into a dead end) is taken only when it is the only one.
   const double min_m = config_.global.exit_min_m;
-  for (const bool reverse : {false, true}) {
-    const double yaw = in.robot.yaw + (reverse ? kPi : 0.0);
-    const Vec2 dir(std::cos(yaw), std::sin(yaw));
+  // Where along `dir` the exit ends (-1: nowhere); clear(q) says whether the body gets from the
+  // robot to q clear.
+  auto exitLength = [&](const Vec2& dir, const auto& clear) {
     double first = -1.0, last = -1.0;
     for (double s = step; s <= config_.global.exit_max_m + 1e-9; s += step) {
       const Vec2 q = robot + s * dir;
-      if (!grid_.segmentClear(robot, q, along, !config_.aggressive)) break;
+      if (!clear(q)) break;
       const bool turn_ok = !grid_.blockedAt(q, Clearance::Turn);
       if (first < 0.0 && turn_ok) first = s;
       if (first < 0.0) continue;
@@ -751,6 +751,14 @@ bool Planner::exitPlan(const PlanInput& in, Plan& plan, const Vec2* avoid_dir) {
       last = s;
       if (s >= std::max(min_m, first + 0.45) - 1e-9) break;
     }
+    return last;
+  };
+  for (const bool reverse : {false, true}) {
+    const double yaw = in.robot.yaw + (reverse ? kPi : 0.0);
+    const Vec2 dir(std::cos(yaw), std::sin(yaw));
+    const double last = exitLength(dir, [&](const Vec2& q) {
+      return grid_.segmentClear(robot, q, along, !config_.aggressive);
+    });
     if (last < min_m - 1e-9) continue;
     const bool avoided = avoid_dir && dir.dot(*avoid_dir) > 0.7;
     if (!best_avoided && avoided) continue;
@@ -770,17 +778,8 @@ bool Planner::exitPlan(const PlanInput& in, Plan& plan, const Vec2* avoid_dir) {
     for (int k = 0; k < kDirections; ++k) {
       const double a = in.robot.yaw + 2.0 * kPi * k / kDirections;
       const Vec2 dir(std::cos(a), std::sin(a));
-      double first = -1.0, last = -1.0;
-      for (double s = step; s <= config_.global.exit_max_m + 1e-9; s += step) {
-        const Vec2 q = robot + s * dir;
-        if (!stepClear(q - step * dir, q, in.robot.yaw)) break;
-        const bool turn_ok = !grid_.blockedAt(q, Clearance::Turn);
-        if (first < 0.0 && turn_ok) first = s;
-        if (first < 0.0) continue;
-        if (!turn_ok) break;
-        last = s;
-        if (s >= std::max(min_m, first + 0.45) - 1e-9) break;
-      }
+      const double last = exitLength(
+          dir, [&](const Vec2& q) { return stepClear(q - step * dir, q, in.robot.yaw); });
       if (last < min_m - 1e-9) continue;
       const bool avoided = avoid_dir && dir.dot(*avoid_dir) > 0.7;
       if (!best_avoided && avoided) continue;
