@@ -628,7 +628,6 @@ int Planner::linkSemantic(const Vec2& p, const PrmTree& tree, std::optional<Vec2
   constexpr int kDirections = 32;
   double best = kInf;
   int best_node = -1;
-  std::vector<int> near;
   for (int k = 0; k < kDirections; ++k) {
     const double a = 2.0 * kPi * k / kDirections;
     const Vec2 d(std::cos(a), std::sin(a));
@@ -644,17 +643,25 @@ int Planner::linkSemantic(const Vec2& p, const PrmTree& tree, std::optional<Vec2
       }
     }
     if (!q || !grid_.segmentClear(p, *q, Clearance::Body, known)) continue;
-    prm_.nodesNear(*q, prm_.config().connect_radius_m, near);
-    for (int id : near) {
-      if (!tree.reachable(id)) continue;
-      const Vec2 n = prm_.node(id).p;
-      const double cost =
-          tree.dist_m[static_cast<std::size_t>(id)] + (*q - n).norm() + (p - *q).norm();
-      if (cost >= best || !prm_.passes(tree, id, *q) || !prm_.edgeValid(grid_, n, *q)) continue;
-      best = cost;
-      best_node = id;
-      *approach = *q;
-    }
+    const int node = cheapestLink(*q, tree, (p - *q).norm(), &best);
+    if (node < 0) continue;
+    best_node = node;
+    *approach = *q;
+  }
+  return best_node;
+}
+
+int Planner::cheapestLink(const Vec2& q, const PrmTree& tree, double leg_m, double* best) const {
+  std::vector<int> near;
+  prm_.nodesNear(q, prm_.config().connect_radius_m, near);
+  int best_node = -1;
+  for (int id : near) {
+    if (!tree.reachable(id)) continue;
+    const Vec2 n = prm_.node(id).p;
+    const double cost = tree.dist_m[static_cast<std::size_t>(id)] + (q - n).norm() + leg_m;
+    if (cost >= *best || !prm_.passes(tree, id, q) || !prm_.edgeValid(grid_, n, q)) continue;
+    *best = cost;
+    best_node = id;
   }
   return best_node;
 }
@@ -687,7 +694,6 @@ int Planner::linkSidestep(const Vec2& p, const PrmTree& tree, std::optional<Vec2
   const double slow = std::max(1.0, v_ / robot_.lateral_speed_max_mps);
   double best = kInf;
   int best_node = -1;
-  std::vector<int> near;
   for (int h = 0; h < kHeadings; ++h) {
     const double psi = kPi * h / kHeadings;
     if (!stepClear(p, p, psi)) continue;
@@ -704,18 +710,11 @@ int Planner::linkSidestep(const Vec2& p, const PrmTree& tree, std::optional<Vec2
         }
       }
       if (!q) continue;
-      prm_.nodesNear(*q, prm_.config().connect_radius_m, near);
-      for (int id : near) {
-        if (!tree.reachable(id)) continue;
-        const Vec2 n = prm_.node(id).p;
-        const double cost =
-            tree.dist_m[static_cast<std::size_t>(id)] + (*q - n).norm() + slow * (p - *q).norm();
-        if (cost >= best || !prm_.passes(tree, id, *q) || !prm_.edgeValid(grid_, n, *q)) continue;
-        best = cost;
-        best_node = id;
-        *approach = *q;
-        *yaw = psi;
-      }
+      const int node = cheapestLink(*q, tree, slow * (p - *q).norm(), &best);
+      if (node < 0) continue;
+      best_node = node;
+      *approach = *q;
+      *yaw = psi;
     }
   }
   return best_node;

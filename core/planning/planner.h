@@ -386,6 +386,9 @@ class Planner {
   // (at most global.exit_max_m long, so that the exit leaves the same way) where the robot can
   // turn, linked to a reachable node, as *approach.
   int linkSemantic(const Vec2& p, const PrmTree& tree, std::optional<Vec2>* approach) const;
+  // Of the reachable nodes a valid edge links to q, the one whose roadmap path to q plus leg_m
+  // costs less than *best, which it then lowers; -1 when none does.
+  int cheapestLink(const Vec2& q, const PrmTree& tree, double leg_m, double* best) const;
   // With global.sidestep and a base that steps sideways: a place at most exit_max_m from p
   // where the robot can turn, linked to a reachable node, from which the body holding some
   // heading (*yaw) steps to p clear of the map; the node, or -1.
