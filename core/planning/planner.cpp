@@ -304,6 +304,11 @@ void Planner::updateSemantic(std::span<const mapping::ObjectSummary> objects, co
   const SemanticConfig& sc = config_.semantic;
   const int M = sc.sectors.count;
   auto usable = [&](const Vec2& p) { return viewpointValid(p); };
+  const bool roomy_first = sc.prefer_turn_room && config_.global.narrow_viewpoints;
+  auto roomy = [&](const Vec2& p) {
+    return usable(p) && !grid_.blockedAt(p, Clearance::Turn) &&
+           linkNode(p, tree, config_.global.semantic_link_m) >= 0;
+  };
   // Which objects need their sector viewpoints (re)sampled, nearest first.
   struct Job {
     double d2;
@@ -375,7 +380,8 @@ void Planner::updateSemantic(std::span<const mapping::ObjectSummary> objects, co
         }
         continue;
       }
-      s.vp = sampleSector(o, m, camera_z_, grid_, pano_, sc, usable);
+      if (roomy_first) s.vp = sampleSector(o, m, camera_z_, grid_, pano_, sc, roomy);
+      if (!s.vp) s.vp = sampleSector(o, m, camera_z_, grid_, pano_, sc, usable);
       if (was_blocked) {
         plan.events.push_back(
             {stamp, "semantic_reselected",
@@ -472,6 +478,12 @@ std::vector<SemanticTarget> Planner::semanticTargets() const {
   // and fails there (what had it abandoned in the first place, often).
   auto usable = [&](const Vec2& c, const std::vector<SemanticViewpoint>& members) {
     if (!viewpointValid(c)) return false;
+    // Nor where the robot cannot turn for members where it can (prefer_turn_room).
+    if (config_.semantic.prefer_turn_room && grid_.blockedAt(c, Clearance::Turn) &&
+        std::any_of(members.begin(), members.end(), [&](const SemanticViewpoint& v) {
+          return !grid_.blockedAt(v.p, Clearance::Turn);
+        }))
+      return false;
     return std::all_of(members.begin(), members.end(), [&](const SemanticViewpoint& v) {
       const auto it = objects_.find(v.object_id);
       if (it == objects_.end()) return false;

@@ -50,6 +50,12 @@ struct SemanticConfig {
   // Off: with 0.3 m, over seeds 1–4 the lobby observed 292 of 316 sectors against 289, but the
   // construction site 137 of 160 against 139 in 27 % more time.
   double edge_margin_m = 0.0;
+  // A sector's viewpoint is first looked for where the robot can turn (a PRM node's clearance)
+  // and the roadmap already links to; only where the sector has no such place, anywhere the body
+  // fits (global.narrow_viewpoints: a gap reached driving straight in, or stepping sideways).
+  // Any observation above T_obs completes a sector, so the larger mask of a nearer spot in a gap
+  // is worth less than a way in and out. Off: the best-scoring usable candidate (§IV-C1).
+  bool prefer_turn_room = false;
 
   template <class V>
   void visit(V& v) {
@@ -87,6 +93,8 @@ struct SemanticConfig {
     v.field("edge_margin_m", edge_margin_m,
             "prefer sector viewpoints this far inside their observation space (0: off)",
             cfg::Range{0, 5}, "m");
+    v.field("prefer_turn_room", prefer_turn_room,
+            "look for sector viewpoints where the robot can turn before narrow ones");
   }
 };
 

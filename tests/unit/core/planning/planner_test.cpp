@@ -1266,6 +1266,77 @@ TEST_F(SidestepTest, WithoutSidestepNoPathEndsInTheStrip) {
   }
 }
 
+// A crate (x 1.0–1.8, y −0.4–0.4) with a table edge north of it (x 0.6–2.2, y 1.7–1.8), like a
+// robot arm and its work table in a factory cell. Sector 2 (90°–135°) is, near the crate, the
+// 1.3 m gap between the two: the Husky's body fits there (0.43 m each side) but not its turning
+// circle (0.7 m), and the gap is closed at its ends only by the sector's edges. Farther out, west
+// of the table's end, the sector has room to turn.
+class TurnRoomTest : public PlannerTest {
+ protected:
+  static PlannerConfig prefer(bool on) {
+    PlannerConfig c = config();
+    c.prm.corridor_nodes = false;
+    c.semantic.prefer_turn_room = on;
+    return c;
+  }
+  explicit TurnRoomTest(bool on = true) : PlannerTest(prefer(on)) {
+    openRoom();
+    closeRoom();
+    planner_.applyChanges(box(Vec3(1.0, -0.4, 0.1), Vec3(1.8, 0.4, 0.8), Occupancy::Occupied));
+    planner_.applyChanges(box(Vec3(0.6, 1.7, 0.1), Vec3(2.2, 1.8, 0.9), Occupancy::Occupied));
+    objs_ = {object(4)};
+    for (int m = 0; m < 8; ++m) {  // only sector 2 is left
+      if (m == 2) continue;
+      objs_[0].sectors[static_cast<std::size_t>(m)].observed = true;
+      objs_[0].sectors[static_cast<std::size_t>(m)].best_score = 5000;
+    }
+  }
+  // The sector-2 viewpoint of the first plan with a path (and the plan).
+  std::optional<Vec2> sectorViewpoint(Plan* plan) {
+    for (int i = 0; i < 20; ++i) {
+      *plan = cycle(Pose2{-3, 0, 0}, i * 100 * kNsPerMs, objs_);
+      for (const auto& vp : plan->viewpoints) {
+        if (vp.kind == ViewpointKind::Semantic && plan->status == PlanStatus::Path) return vp.p;
+      }
+    }
+    return std::nullopt;
+  }
+  std::vector<mapping::ObjectSummary> objs_;
+};
+
+class TurnRoomOffTest : public TurnRoomTest {
+ protected:
+  TurnRoomOffTest() : TurnRoomTest(false) {}
+};
+
+// With semantic.prefer_turn_room the sector's viewpoint is where the robot can turn (and the
+// roadmap reaches it): west of the table, not in the gap.
+TEST_F(TurnRoomTest, ASectorViewpointIsWhereTheRobotCanTurnWhenTheSectorHasSuchAPlace) {
+  Plan p;
+  const std::optional<Vec2> vp = sectorViewpoint(&p);
+  ASSERT_TRUE(vp);
+  const PlanningGrid& g = planner_.grid();
+  EXPECT_FALSE(g.blockedAt(*vp, Clearance::Turn)) << "(" << vp->x() << ", " << vp->y() << ")";
+  EXPECT_EQ(observationSector(objs_[0].W_box, *vp, planner_.config().semantic.sectors), 2);
+  EXPECT_LT(vp->x(), 0.6);  // beyond the table's end
+  EXPECT_LT((p.path.back().p - *vp).norm(), 1e-9);
+}
+
+// Without it the best-scoring candidate is kept: the nearest, in the gap where the robot
+// cannot turn.
+TEST_F(TurnRoomOffTest, ASectorViewpointIsTheNearestUsableCandidateEvenWhereTheRobotCannotTurn) {
+  Plan p;
+  const std::optional<Vec2> vp = sectorViewpoint(&p);
+  ASSERT_TRUE(vp);
+  const PlanningGrid& g = planner_.grid();
+  EXPECT_TRUE(g.blockedAt(*vp, Clearance::Turn)) << "(" << vp->x() << ", " << vp->y() << ")";
+  EXPECT_FALSE(g.blockedAt(*vp, Clearance::Body));
+  EXPECT_EQ(observationSector(objs_[0].W_box, *vp, planner_.config().semantic.sectors), 2);
+  EXPECT_GT(vp->y(), 0.4);  // between the crate and the table
+  EXPECT_LT(vp->y(), 1.7);
+  EXPECT_GT(vp->x(), 0.6);
+}
+
 // Boxed in, the robot leaves a corridor too narrow to turn in by the shorter way; brought
 // back to where it started (a retrace), it takes the other way out: the first led into a dead
 // end. (Without that, exit and retrace take turns until the mission's time runs out.)
