@@ -19,13 +19,19 @@ planning:
     lph_half_m: 10
   # Late in the mission the frontier left is mostly inside machines and behind fences, where no
   # view resolves it: a frontier bin that one visit left unresolved is dropped (default: two),
-  # and a geometric viewpoint is worth a visit only for 60 new frontier cells (default 15).
-  # Measured (seed 1): complete at 2045.3 s, VP 75/88, map 99.89 %, against not complete by the
-  # 2400 s limit (VP 73/88, map 99.97 %); either alone did not finish (VP 71/88 and 72/88).
+  # and a geometric viewpoint is worth a visit only for 200 new frontier cells (default 15).
+  # The robot arms' north sides lie between the arm and its work table, a gap the Husky fits in
+  # but cannot turn in: their viewpoints are looked for where it can turn first.
+  # Measured (seed 1): complete at 2026.3 s, VP 82/88, map 99.8 %. Without prefer_turn_room, with
+  # 60 cells: complete at 2045.3 s, VP 75/88; with prefer_turn_room and 60 cells: VP 85/88 but not
+  # complete by the 2400 s limit; with prefer_turn_room and 120 cells: complete at 2372.3 s, VP
+  # 85/88 (too close to the limit); with the defaults: not complete, VP 73/88.
   geometric:
     frontier_max_attempts: 1
   pdls:
-    min_new_coverage_cells: 60
+    min_new_coverage_cells: 200
+  semantic:
+    prefer_turn_room: true
 sim:
   scene: factory
   camera:
