@@ -442,6 +442,16 @@ bool Planner::servesRevived(const PlanViewpoint& vp) const {
   return false;
 }
 
+bool Planner::anyRevivable() const {
+  for (const auto& [id, obj] : objects_) {
+    for (const SectorState& s : obj.sectors) {
+      if (s.attempts < 0 && s.abandoned > s.revived && s.revived < config_.global.revive_abandoned)
+        return true;
+    }
+  }
+  return false;
+}
+
 bool Planner::reviveAbandoned(TimeNs stamp, Plan& plan) {
   bool any = false;
   for (auto& [id, obj] : objects_) {
@@ -1101,7 +1111,30 @@ Plan Planner::plan(const PlanInput& in) {
   int active = 0;
   for (const Region& region : regions_) active += !region.selection.empty();
   plan.stats.active_regions = active;
+  if (targets.empty() && config_.global.revive_wait_s > 0.0 && anyRevivable()) {
+    // Tried again from a boxed-in robot, every sector would find no viewpoint the roadmap
+    // reaches and be given up at once: they wait while the SAESM recovers, for a while.
+    int component = 0;
+    for (double d : tree.dist_m) component += d < kInf;
+    if (component < config_.global.min_component_nodes) {
+      if (revive_wait_since_ < 0) {
+        revive_wait_since_ = in.stamp;
+        plan.events.push_back(
+            {in.stamp, "revive_waiting",
+             format("abandoned sectors wait to be tried again: the robot reaches %.0f PRM nodes "
+                    "(fewer than %.0f)",
+                    static_cast<double>(component),
+                    static_cast<double>(config_.global.min_component_nodes))});
+      }
+      if (toSec(in.stamp - revive_wait_since_) < config_.global.revive_wait_s) {
+        plan.status = PlanStatus::NoPath;
+        maybeExit(in, plan);
+        return plan;
+      }
+    }
+  }
   if (targets.empty() && reviveAbandoned(in.stamp, plan)) {
+    revive_wait_since_ = -1;
     plan.status = PlanStatus::Wait;
     return plan;
   }

@@ -151,6 +151,11 @@ struct GlobalConfig {
   // … for at most this long after they were tried again: then what is still not observed is
   // given up and exploration is complete.
   double revive_timeout_s = 120.0;
+  // A robot boxed in (its roadmap component below min_component_nodes) when the abandoned
+  // sectors are due to be tried again would find that the roadmap reaches none of them and give
+  // them all up at once: they wait (the SAESM recovering) while it stays boxed in, at most this
+  // long, and are then tried from wherever it is. 0 = never wait.
+  double revive_wait_s = 60.0;
   // A region outside the LPH keeps its last selection; a viewpoint abandoned there leaves it.
   // With this, a region left with nothing gets a stand-in the tour heads to at once (an
   // abandoned stand-in gives up the region's frontier and sectors). Without it (the default)
@@ -211,6 +216,10 @@ struct GlobalConfig {
             cfg::Range{0, 100}, "");
     v.field("revive_timeout_s", revive_timeout_s,
             "sectors tried again and still not observed after this long are given up",
+            cfg::Range{0, 1e6}, "s");
+    v.field("revive_wait_s", revive_wait_s,
+            "abandoned sectors wait at most this long for a boxed-in robot to get free before "
+            "they are tried again (0 = never wait)",
             cfg::Range{0, 1e6}, "s");
     v.field("stuck_abandon_s", stuck_abandon_s,
             "boxed in this long without a path, unreachable viewpoints are abandoned (0 = never)",
@@ -366,6 +375,8 @@ class Planner {
                       TimeNs stamp, const PrmTree& tree, Plan& plan);
   // Gives abandoned sectors their next try (global.revive_abandoned); true when any.
   bool reviveAbandoned(TimeNs stamp, Plan& plan);
+  // Whether reviveAbandoned would give any sector a next try.
+  bool anyRevivable() const;
   std::vector<SemanticTarget> semanticTargets() const;
   // p stands in sector m's observation space of an object with this model box, narrowed by a
   // voxel at both radii (innerSectors): where a view counts for the model, so for the object.
@@ -448,6 +459,9 @@ class Planner {
   // Boxed in: seconds without a reachable viewpoint, leaking while there is one (see plan()).
   double boxed_s_ = 0.0;
   TimeNs revived_at_ = -1;  // when abandoned sectors were last tried again (-1: never)
+  // Since when abandoned sectors wait to be tried again because the robot is boxed in (a
+  // roadmap component below global.min_component_nodes; -1: not waiting).
+  TimeNs revive_wait_since_ = -1;
   TimeNs last_plan_stamp_ = -1;
   std::uint64_t map_version_ = 0;
   std::vector<std::int64_t> low_applied_;  // packed column keys set in the mirror, sorted

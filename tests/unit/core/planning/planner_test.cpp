@@ -737,62 +737,148 @@ TEST_F(PlannerTest, AViewpointWhoseCellBecomesOccupiedIsReselected) {
   }
 }
 
-TEST_F(PlannerTest, AnAbandonedSectorIsTriedAgainOnceBeforeExplorationIsComplete) {
-  openRoom();
-  closeRoom();
-  std::vector<mapping::ObjectSummary> objs = {object(4)};
-  planner_.applyChanges(box(Vec3(1.0, -0.4, 0.1), Vec3(1.8, 0.4, 0.8), Occupancy::Occupied));
-  ASSERT_EQ(planner_.config().global.revive_abandoned, 1);
-  TimeNs t = 0;
-  const auto next = [&](std::uint64_t refused) {
+// A crate in a closed room, the robot west of it at (-3, 0). The safety task refuses the
+// paths to the first viewpoint until it is abandoned; every other sector is then observed, so
+// nothing is left but the abandoned sectors.
+class RevivalTest : public PlannerTest {
+ protected:
+  static PlannerConfig withWait(double wait_s) {
+    PlannerConfig c = config();
+    c.global.revive_wait_s = wait_s;
+    return c;
+  }
+  explicit RevivalTest(double wait_s = 60.0) : PlannerTest(withWait(wait_s)) {
+    openRoom();
+    closeRoom();
+    objs_ = {object(4)};
+    planner_.applyChanges(box(Vec3(1.0, -0.4, 0.1), Vec3(1.8, 0.4, 0.8), Occupancy::Occupied));
+  }
+  Plan next(std::uint64_t refused = 0) {
     PlanInput in;
     in.robot = Pose2{-3, 0, 0};
-    in.stamp = (t += 100 * kNsPerMs);
-    in.objects = objs;
+    in.stamp = (t_ += 100 * kNsPerMs);
+    in.objects = objs_;
     in.refused_plan = refused;
     return planner_.plan(in);
-  };
-  const auto count = [](const Plan& p, const char* what) {
+  }
+  static long count(const Plan& p, const char* what) {
     return std::count_if(p.events.begin(), p.events.end(),
                          [&](const PlanEvent& e) { return e.what == what; });
-  };
+  }
   // The sectors the path's viewpoint serves.
-  const auto sectorsOf = [](const Plan& p) {
+  static std::vector<int> sectorsOf(const Plan& p) {
     std::vector<int> out;
     for (const auto& vp : p.viewpoints) {
       if (vp.kind == ViewpointKind::Semantic && (vp.p - p.path.back().p).norm() < 0.3)
         out.insert(out.end(), vp.sectors.begin(), vp.sectors.end());
     }
     return out;
-  };
+  }
   // The safety task refuses every path until its viewpoint is abandoned.
-  const auto refuseUntilAbandoned = [&](Plan p) {
+  bool refuseUntilAbandoned(Plan p) {
     for (int i = 0; i < 12 && !count(p, "viewpoint_abandoned"); ++i) p = next(p.sequence);
     return count(p, "viewpoint_abandoned") > 0;
-  };
-  Plan p = next(0);
-  ASSERT_EQ(p.status, PlanStatus::Path);
-  const std::vector<int> first = sectorsOf(p);
-  ASSERT_FALSE(first.empty());
-  ASSERT_TRUE(refuseUntilAbandoned(p));
-  // Every other sector is observed: nothing is left but the abandoned ones.
-  for (int m = 0; m < 8; ++m) {
-    if (std::find(first.begin(), first.end(), m) != first.end()) continue;
-    objs[0].sectors[static_cast<std::size_t>(m)].observed = true;
-    objs[0].sectors[static_cast<std::size_t>(m)].best_score = 5000;
   }
+  // Abandons the first viewpoint's sectors and observes all the others; returns the former.
+  std::vector<int> abandonFirstObserveRest() {
+    Plan p = next();
+    EXPECT_EQ(p.status, PlanStatus::Path);
+    const std::vector<int> first = p.status == PlanStatus::Path ? sectorsOf(p) : std::vector<int>{};
+    EXPECT_FALSE(first.empty());
+    EXPECT_TRUE(refuseUntilAbandoned(p));
+    for (int m = 0; m < 8; ++m) {
+      if (std::find(first.begin(), first.end(), m) != first.end()) continue;
+      objs_[0].sectors[static_cast<std::size_t>(m)].observed = true;
+      objs_[0].sectors[static_cast<std::size_t>(m)].best_score = 5000;
+    }
+    return first;
+  }
+  // A fence around the robot at (-3, 0), 1.6 m square: the roadmap reaches nothing from inside.
+  void fence(Occupancy what) {
+    planner_.applyChanges(box(Vec3(-3.9, -0.9, 0.1), Vec3(-2.1, -0.8, 1.0), what));
+    planner_.applyChanges(box(Vec3(-3.9, 0.8, 0.1), Vec3(-2.1, 0.9, 1.0), what));
+    planner_.applyChanges(box(Vec3(-3.9, -0.8, 0.1), Vec3(-3.8, 0.8, 1.0), what));
+    planner_.applyChanges(box(Vec3(-2.2, -0.8, 0.1), Vec3(-2.1, 0.8, 1.0), what));
+  }
+  std::vector<mapping::ObjectSummary> objs_;
+  TimeNs t_ = 0;
+};
+
+TEST_F(RevivalTest, AnAbandonedSectorIsTriedAgainOnceBeforeExplorationIsComplete) {
+  ASSERT_EQ(planner_.config().global.revive_abandoned, 1);
+  const std::vector<int> first = abandonFirstObserveRest();
+  ASSERT_FALSE(first.empty());
   // Instead of completing, the planner tries the abandoned sectors again …
-  p = next(0);
+  Plan p = next();
   EXPECT_EQ(p.status, PlanStatus::Wait);
   EXPECT_EQ(count(p, "semantic_revived"), static_cast<long>(first.size()));
   EXPECT_FALSE(p.exploration_complete);
-  p = next(0);
+  p = next();
   ASSERT_EQ(p.status, PlanStatus::Path);
   EXPECT_EQ(sectorsOf(p), first);
   // … once: abandoned again, they stay abandoned and exploration is complete.
   ASSERT_TRUE(refuseUntilAbandoned(p));
-  p = next(0);
+  p = next();
   EXPECT_EQ(count(p, "semantic_revived"), 0);
+  EXPECT_EQ(p.status, PlanStatus::Complete);
+}
+
+// Tried again from a boxed-in robot, every abandoned sector would find no viewpoint the roadmap
+// reaches and be given up at once (the factory, after 60 s boxed in). They wait instead, the
+// plan asking the SAESM to recover, and are tried again once the robot is free.
+TEST_F(RevivalTest, AbandonedSectorsWaitWhileTheRobotIsBoxedIn) {
+  const std::vector<int> first = abandonFirstObserveRest();
+  ASSERT_FALSE(first.empty());
+  fence(Occupancy::Occupied);
+  Plan p = next();
+  EXPECT_EQ(p.status, PlanStatus::NoPath);
+  EXPECT_EQ(count(p, "revive_waiting"), 1);
+  EXPECT_EQ(count(p, "semantic_revived"), 0);
+  long waiting = 0;
+  for (int i = 0; i < 50; ++i) {
+    p = next();
+    waiting += count(p, "revive_waiting");
+    EXPECT_EQ(p.status, PlanStatus::NoPath);
+    EXPECT_EQ(count(p, "semantic_revived"), 0);
+    EXPECT_EQ(count(p, "semantic_given_up"), 0);
+  }
+  EXPECT_EQ(waiting, 0);  // said once
+  // Free again: the sectors are tried again, and the path goes to their viewpoint.
+  fence(Occupancy::Free);
+  long revived = 0, given_up = 0;
+  for (int i = 0; i < 40 && p.status != PlanStatus::Path; ++i) {
+    p = next();
+    revived += count(p, "semantic_revived");
+    given_up += count(p, "semantic_given_up");
+  }
+  EXPECT_EQ(revived, static_cast<long>(first.size()));
+  EXPECT_EQ(given_up, 0);
+  ASSERT_EQ(p.status, PlanStatus::Path);
+  EXPECT_EQ(sectorsOf(p), first);
+}
+
+class RevivalShortWaitTest : public RevivalTest {
+ protected:
+  RevivalShortWaitTest() : RevivalTest(2.0) {}
+};
+
+// The wait has an end: a robot that stays boxed in tries them from where it is.
+TEST_F(RevivalShortWaitTest, AbandonedSectorsAreTriedAgainAfterTheWaitEvenIfStillBoxedIn) {
+  const std::vector<int> first = abandonFirstObserveRest();
+  ASSERT_FALSE(first.empty());
+  fence(Occupancy::Occupied);
+  Plan p = next();
+  ASSERT_EQ(p.status, PlanStatus::NoPath);
+  int cycles = 1;
+  long revived = 0;
+  for (; cycles < 100 && !revived; ++cycles) {
+    p = next();
+    revived = count(p, "semantic_revived");
+  }
+  EXPECT_EQ(revived, static_cast<long>(first.size()));
+  EXPECT_NEAR(cycles * 0.1, 2.0, 0.15);
+  // From inside the fence they are given up, and exploration ends.
+  for (int i = 0; i < 100 && p.status != PlanStatus::Complete; ++i) p = next();
   EXPECT_EQ(p.status, PlanStatus::Complete);
 }
 
