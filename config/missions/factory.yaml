@@ -21,8 +21,11 @@ planning:
   # view resolves it: a frontier bin that one visit left unresolved is dropped (default: two),
   # and a geometric viewpoint is worth a visit only for 200 new frontier cells (default 15).
   # The robot arms' north sides lie between the arm and its work table, a gap the Husky fits in
-  # but cannot turn in: their viewpoints are looked for where it can turn first.
-  # Measured (seed 1): complete at 2026.3 s, VP 82/88, map 99.8 %. Without prefer_turn_room, with
+  # but cannot turn in: their viewpoints are looked for where it can turn first, and at least
+  # 0.3 m (the SAESM's goal tolerance) inside their observation space, so that a robot stopping
+  # short of one still stands in it.
+  # Measured (seed 1): complete at 1666.8 s, VP 87/88, map 99.8 %, 0 recoveries. Without
+  # edge_margin_m: complete at 2026.3 s, VP 82/88. Without prefer_turn_room, with
   # 60 cells: complete at 2045.3 s, VP 75/88; with prefer_turn_room and 60 cells: VP 85/88 but not
   # complete by the 2400 s limit; with prefer_turn_room and 120 cells: complete at 2372.3 s, VP
   # 85/88 (too close to the limit); with the defaults: not complete, VP 73/88.
@@ -32,6 +35,7 @@ planning:
     min_new_coverage_cells: 200
   semantic:
     prefer_turn_room: true
+    edge_margin_m: 0.3
 sim:
   scene: factory
   camera:
