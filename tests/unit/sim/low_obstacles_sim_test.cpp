@@ -39,26 +39,13 @@ TEST(SimLowObstacles, TheWhiteboardsFeetBlockTheirColumnsAndTheOpenFloorNone) {
   lc.max_range_m = 6.0;
 
   mapping::LowObstacleMap low(lc, 0.1, /*Husky ground clearance*/ 0.03);
-  std::vector<SimReturn> ret;
   std::vector<Vec3f> origins, points;
   int frame = 0;
   // A robot driving past the whiteboard on both sides, LiDAR 0.75 m above the floor.
   for (double y : {2.0, 6.0}) {
     for (double x = 2.0; x <= 8.0; x += 0.5) {
       const Pose3 T_W_S = poseFromXyzRpy(x, y, 0.75, 0, 0, 0.3 * x);
-      sim.simulateFrame(frame++, T_W_S, ret);
-      origins.clear();
-      points.clear();
-      for (int r = 0; r < sim.rows(); ++r) {
-        for (int m = 0; m < sim.columns(); ++m) {
-          const SimReturn& s = ret[static_cast<std::size_t>(r) * sim.columns() + m];
-          if (s.range_m <= 0.3f) continue;
-          const Vec3 o = T_W_S * sim.lut().offset(r, m).cast<double>();
-          const Vec3 d = (T_W_S.linear() * sim.lut().direction(r, m).cast<double>()).normalized();
-          origins.push_back(o.cast<float>());
-          points.push_back((o + s.range_m * d).cast<float>());
-        }
-      }
+      test::sweepRays(sim, frame++, T_W_S, origins, points);
       low.integrate(origins, points);
     }
   }

@@ -5,8 +5,10 @@
 #include <filesystem>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "tools/sim/generators.h"
+#include "tools/sim/lidar.h"
 #include "tools/sim/objects.h"
 #include "tools/sim/scene.h"
 #include "tools/sim/world.h"
@@ -35,6 +37,26 @@ inline World boxRoom(double x, double y, double ceiling) {
 inline World finalized(World w) {
   w.finalize();
   return w;
+}
+
+// One simulated sweep from T_W_S as world rays: the origin and end point of every return
+// farther than 0.3 m (the robot's own body).
+inline void sweepRays(LidarSim& sim, int frame, const Pose3& T_W_S, std::vector<Vec3f>& origins,
+                      std::vector<Vec3f>& points) {
+  std::vector<SimReturn> ret;
+  sim.simulateFrame(frame, T_W_S, ret);
+  origins.clear();
+  points.clear();
+  for (int r = 0; r < sim.rows(); ++r) {
+    for (int m = 0; m < sim.columns(); ++m) {
+      const SimReturn& s = ret[static_cast<std::size_t>(r) * sim.columns() + m];
+      if (s.range_m <= 0.3f) continue;
+      const Vec3 o = T_W_S * sim.lut().offset(r, m).cast<double>();
+      const Vec3 d = (T_W_S.linear() * sim.lut().direction(r, m).cast<double>()).normalized();
+      origins.push_back(o.cast<float>());
+      points.push_back((o + s.range_m * d).cast<float>());
+    }
+  }
 }
 
 // A fresh, empty temporary folder for one test.
