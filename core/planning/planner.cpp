@@ -442,11 +442,14 @@ bool Planner::servesRevived(const PlanViewpoint& vp) const {
   return false;
 }
 
+bool Planner::revivable(const SectorState& s) const {
+  return s.attempts < 0 && s.abandoned > s.revived && s.revived < config_.global.revive_abandoned;
+}
+
 bool Planner::anyRevivable() const {
   for (const auto& [id, obj] : objects_) {
     for (const SectorState& s : obj.sectors) {
-      if (s.attempts < 0 && s.abandoned > s.revived && s.revived < config_.global.revive_abandoned)
-        return true;
+      if (revivable(s)) return true;
     }
   }
   return false;
@@ -457,8 +460,7 @@ bool Planner::reviveAbandoned(TimeNs stamp, Plan& plan) {
   for (auto& [id, obj] : objects_) {
     for (std::size_t m = 0; m < obj.sectors.size(); ++m) {
       SectorState& s = obj.sectors[m];
-      if (s.attempts >= 0 || s.abandoned <= s.revived) continue;
-      if (s.revived >= config_.global.revive_abandoned) continue;
+      if (!revivable(s)) continue;
       ++s.revived;
       revived_at_ = stamp;
       s.attempts = 0;
@@ -1111,30 +1113,31 @@ Plan Planner::plan(const PlanInput& in) {
   int active = 0;
   for (const Region& region : regions_) active += !region.selection.empty();
   plan.stats.active_regions = active;
-  if (targets.empty() && config_.global.revive_wait_s > 0.0 && anyRevivable()) {
-    // Tried again from a boxed-in robot, every sector would find no viewpoint the roadmap
-    // reaches and be given up at once: they wait while the SAESM recovers, for a while.
-    int component = 0;
-    for (double d : tree.dist_m) component += d < kInf;
-    if (component < config_.global.min_component_nodes) {
-      if (revive_wait_since_ < 0) {
-        revive_wait_since_ = in.stamp;
-        plan.events.push_back(
-            {in.stamp, "revive_waiting",
-             format("abandoned sectors wait to be tried again: the robot reaches %.0f PRM nodes "
-                    "(fewer than %.0f)",
-                    static_cast<double>(component),
-                    static_cast<double>(config_.global.min_component_nodes))});
-      }
-      if (toSec(in.stamp - revive_wait_since_) < config_.global.revive_wait_s) {
-        plan.status = PlanStatus::NoPath;
-        maybeExit(in, plan);
-        return plan;
-      }
+  // The robot's roadmap component: how many PRM nodes it reaches.
+  int component = 0;
+  for (double d : tree.dist_m) component += d < kInf;
+  // Tried again from a boxed-in robot, every abandoned sector would find no viewpoint the
+  // roadmap reaches and be given up at once: they wait while the SAESM recovers, for a while.
+  if (targets.empty() && config_.global.revive_wait_s > 0.0 &&
+      component < config_.global.min_component_nodes && anyRevivable()) {
+    if (revive_wait_since_ < 0) {
+      revive_wait_since_ = in.stamp;
+      plan.events.push_back(
+          {in.stamp, "revive_waiting",
+           format("abandoned sectors wait to be tried again: the robot reaches %.0f PRM nodes "
+                  "(fewer than %.0f)",
+                  static_cast<double>(component),
+                  static_cast<double>(config_.global.min_component_nodes))});
     }
+    if (toSec(in.stamp - revive_wait_since_) < config_.global.revive_wait_s) {
+      plan.status = PlanStatus::NoPath;
+      maybeExit(in, plan);
+      return plan;
+    }
+  } else {
+    revive_wait_since_ = -1;  // a later wait starts afresh
   }
   if (targets.empty() && reviveAbandoned(in.stamp, plan)) {
-    revive_wait_since_ = -1;
     plan.status = PlanStatus::Wait;
     return plan;
   }
@@ -1172,8 +1175,6 @@ Plan Planner::plan(const PlanInput& in) {
   // is large) lies in a pocket the robot cannot enter: after a while it is abandoned, so that
   // exploration can end. A robot boxed in (small component) abandons nothing: that is a
   // pseudo-collision for the SAESM to recover from.
-  int component = 0;
-  for (double d : tree.dist_m) component += d < kInf;
   if (component >= config_.global.min_component_nodes) {
     std::vector<int> near;
     for (const Target* t : unreachable) {

@@ -375,7 +375,8 @@ class Planner {
                       TimeNs stamp, const PrmTree& tree, Plan& plan);
   // Gives abandoned sectors their next try (global.revive_abandoned); true when any.
   bool reviveAbandoned(TimeNs stamp, Plan& plan);
-  // Whether reviveAbandoned would give any sector a next try.
+  // Whether reviveAbandoned would give this sector (any sector) a next try.
+  bool revivable(const SectorState& s) const;
   bool anyRevivable() const;
   std::vector<SemanticTarget> semanticTargets() const;
   // p stands in sector m's observation space of an object with this model box, narrowed by a
