@@ -55,6 +55,7 @@ void PathFollower::setPath(std::vector<Vec2> W_path, bool reverse, std::vector<d
   yaw_ = yaw.size() == path_.size() ? std::move(yaw) : std::vector<double>{};
   reverse_ = reverse;
   segment_ = 0;
+  turning_ = false;
   cumulative_.assign(path_.size(), 0.0);
   for (std::size_t i = 1; i < path_.size(); ++i) {
     cumulative_[i] = cumulative_[i - 1] + (path_[i] - path_[i - 1]).norm();
@@ -78,6 +79,7 @@ void PathFollower::clear() {
   cumulative_.clear();
   corner_mps_.clear();
   segment_ = 0;
+  turning_ = false;
 }
 
 FollowResult PathFollower::step(const Pose2& W_pose, const VelocityCommand& last, double dt_s,
@@ -177,8 +179,13 @@ FollowResult PathFollower::step(const Pose2& W_pose, const VelocityCommand& last
 
   VelocityCommand want{last.stamp, 0.0, 0.0};
   const double wmax = robot_.angular_speed_max_radps;
-  if (std::abs(alpha) > config_.turn_in_place_deg * kPi / 180.0 && robot_.can_turn_in_place) {
-    // Turn on the spot first: driving with a large heading error sweeps the body sideways.
+  // Turn on the spot first: driving with a large heading error sweeps the body sideways. Once
+  // turning, or starting from rest, until nearly aligned.
+  const bool at_rest = std::abs(last.v_mps) < kRest_mps;
+  const double align =
+      (turning_ || at_rest ? config_.turn_align_deg : config_.turn_in_place_deg) * kPi / 180.0;
+  turning_ = std::abs(alpha) > align && robot_.can_turn_in_place;
+  if (turning_) {
     want.v_mps = 0.0;
     want.w_radps = std::clamp(config_.heading_gain * alpha, -wmax, wmax);
   } else {

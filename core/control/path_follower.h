@@ -19,8 +19,13 @@ namespace vantage::control {
 struct FollowerConfig {
   double lookahead_m = 0.8;  // pure-pursuit lookahead at cruise speed
   double min_lookahead_m = 0.4;
-  double goal_tolerance_m = 0.15;     // the path's end counts as reached within this distance
-  double turn_in_place_deg = 50;      // heading errors above this turn on the spot first
+  double goal_tolerance_m = 0.15;  // the path's end counts as reached within this distance
+  double turn_in_place_deg = 50;   // heading errors above this turn on the spot first
+  // A turn on the spot, and a start from rest, go on until the heading error is below this:
+  // driving off with a heading error swings the body's front corner across the side of the
+  // corridor the SAESM verified (a Husky that drove off some 38° off its path, beside a
+  // forklift, met a tine's tip that way). Equal to turn_in_place_deg: off.
+  double turn_align_deg = 10;
   double heading_gain = 2.0;          // yaw rate per rad of heading error when turning in place
   double slow_down_distance_m = 1.0;  // ramp down over this distance before the goal
   // A bend of the path is taken no faster than an arc at the yaw-rate limit that stays this
@@ -38,6 +43,9 @@ struct FollowerConfig {
     v.field("goal_tolerance_m", goal_tolerance_m, "goal reached within", cfg::Range{0.02, 2}, "m");
     v.field("turn_in_place_deg", turn_in_place_deg, "turn on the spot above this heading error",
             cfg::Range{5, 180}, "deg");
+    v.field("turn_align_deg", turn_align_deg,
+            "a turn on the spot or a start from rest aligns to within this heading error",
+            cfg::Range{1, 180}, "deg");
     v.field("heading_gain", heading_gain, "yaw rate per heading error", cfg::Range{0.1, 20}, "1/s");
     v.field("slow_down_distance_m", slow_down_distance_m, "deceleration distance before goal",
             cfg::Range{0.05, 10}, "m");
@@ -46,7 +54,10 @@ struct FollowerConfig {
             cfg::Range{0, 5}, "m");
   }
   std::string validate() const {
-    return min_lookahead_m <= lookahead_m ? "" : "min_lookahead_m must not exceed lookahead_m";
+    if (min_lookahead_m > lookahead_m) return "min_lookahead_m must not exceed lookahead_m";
+    if (turn_align_deg > turn_in_place_deg)
+      return "turn_align_deg must not exceed turn_in_place_deg";
+    return "";
   }
 };
 
@@ -86,6 +97,8 @@ class PathFollower {
   // heading there until within kStepAlign_rad of it.
   static constexpr double kStepStart_m = 0.1;
   static constexpr double kStepAlign_rad = 0.1;
+  // Slower than this (the last command) the robot is starting from rest.
+  static constexpr double kRest_mps = 0.05;
 
   FollowerConfig config_;
   RobotProfile robot_;
@@ -103,6 +116,7 @@ class PathFollower {
                                     // no corner speeds)
   std::size_t segment_ = 0;
   bool reverse_ = false;
+  bool turning_ = false;  // turning on the spot until within turn_align_deg
 };
 
 // The speed at which a path bending by `turn_rad` at a vertex may be driven through it: the

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 namespace vantage::control {
@@ -114,6 +115,58 @@ TEST(PathFollower, SpeedLimitCapsForwardSpeed) {
     pose.x += last.v_mps * 0.01;
   }
   EXPECT_NEAR(vmax, 0.7, 1e-9);
+}
+
+// A robot at rest 38° off a straight path (between turn_align_deg and turn_in_place_deg):
+// the heading error when it first drives forward, and how far its front corner on that side
+// swings beyond its position on the path (a Husky: 0.99 × 0.67 m).
+struct StartDrive {
+  double first_forward_err_deg = 180;
+  double corner_outside_m = 0;
+  bool reached = false;
+};
+StartDrive driveFromRestOffHeading(const FollowerConfig& config) {
+  const RobotProfile r = husky();
+  PathFollower f(config, r);
+  f.setPath({Vec2(0, 0), Vec2(4, 0)});
+  Pose2 pose;
+  pose.yaw = 38.0 * kPi / 180.0;
+  VelocityCommand last;
+  StartDrive out;
+  const double dt = 0.01;
+  for (int n = 0; n < 3000; ++n) {
+    const FollowResult res = f.step(pose, last, dt);
+    last = res.cmd;
+    if (res.reached && std::abs(last.v_mps) < 1e-9) {
+      out.reached = true;
+      break;
+    }
+    if (last.v_mps > 1e-9 && out.first_forward_err_deg == 180)
+      out.first_forward_err_deg = std::abs(pose.yaw) * 180.0 / kPi;
+    pose.x += last.v_mps * std::cos(pose.yaw) * dt;
+    pose.y += last.v_mps * std::sin(pose.yaw) * dt;
+    pose.yaw = wrapAngle(pose.yaw + last.w_radps * dt);
+    // The front-left corner against the same corner of a body on the path (y 0.335).
+    const double corner_y = pose.y + 0.495 * std::sin(pose.yaw) + 0.335 * std::cos(pose.yaw);
+    if (last.v_mps > 1e-9) out.corner_outside_m = std::max(out.corner_outside_m, corner_y - 0.335);
+  }
+  return out;
+}
+
+TEST(PathFollower, StartsFromRestOnlyNearlyAlignedSoThatTheBodyStaysOnThePath) {
+  const StartDrive aligned = driveFromRestOffHeading(FollowerConfig{});  // turn_align_deg 10
+  ASSERT_TRUE(aligned.reached);
+  EXPECT_LE(aligned.first_forward_err_deg, 10.0);
+  EXPECT_LT(aligned.corner_outside_m, 0.1);
+  // Off (driving off at once below turn_in_place_deg): the corner swings well outside.
+  FollowerConfig off;
+  off.turn_align_deg = off.turn_in_place_deg;
+  const StartDrive swung = driveFromRestOffHeading(off);
+  ASSERT_TRUE(swung.reached);
+  EXPECT_GT(swung.first_forward_err_deg, 37.0);
+  EXPECT_GT(swung.corner_outside_m, 2.0 * aligned.corner_outside_m);
+  std::printf("front corner outside: %.3f m aligned first, %.3f m driving off at 38 deg\n",
+              aligned.corner_outside_m, swung.corner_outside_m);
 }
 
 // The largest distance of the robot from the path while it drives a bend of `turn_deg` between
