@@ -26,12 +26,6 @@ planning:
   regions:
     grid_size_m: 10
     lph_half_m: 6
-safety:
-  # Spot drives off below 50° of heading error, as before safety.follower.turn_align_deg: turning
-  # on the spot to within 10° first cost the construction site 6 of 160 sectors over seeds 1–4
-  # (136 against 142) and 10 more recoveries; Spot, 0.5 m wide, has not touched anything there.
-  follower:
-    turn_align_deg: 50
 sim:
   scene: lobby
   camera:

@@ -182,8 +182,9 @@ FollowResult PathFollower::step(const Pose2& W_pose, const VelocityCommand& last
   // Turn on the spot first: driving with a large heading error sweeps the body sideways. Once
   // turning, or starting from rest, until nearly aligned.
   const bool at_rest = std::abs(last.v_mps) < kRest_mps;
+  const bool aligning = config_.turn_align_deg > 0.0 && (turning_ || at_rest);
   const double align =
-      (turning_ || at_rest ? config_.turn_align_deg : config_.turn_in_place_deg) * kPi / 180.0;
+      (aligning ? config_.turn_align_deg : config_.turn_in_place_deg) * kPi / 180.0;
   turning_ = std::abs(alpha) > align && robot_.can_turn_in_place;
   if (turning_) {
     want.v_mps = 0.0;

@@ -21,11 +21,13 @@ struct FollowerConfig {
   double min_lookahead_m = 0.4;
   double goal_tolerance_m = 0.15;  // the path's end counts as reached within this distance
   double turn_in_place_deg = 50;   // heading errors above this turn on the spot first
-  // A turn on the spot, and a start from rest, go on until the heading error is below this:
-  // driving off with a heading error swings the body's front corner across the side of the
-  // corridor the SAESM verified (a Husky that drove off some 38° off its path, beside a
-  // forklift, met a tine's tip that way). Equal to turn_in_place_deg: off.
-  double turn_align_deg = 10;
+  // > 0: a turn on the spot, and a start from rest, go on until the heading error is below this
+  // (not above turn_in_place_deg). Driving off with a heading error swings the body's front
+  // corner across the side of the corridor the SAESM verified (a Husky that drove off some 38°
+  // off its path, beside a forklift, met a tine's tip that way). 0: off, the default: with 10°
+  // the factory (seed 1) observed 82 of 88 sectors in 2218.8 s instead of 87 in 1666.8 s, and
+  // the construction site (seeds 1–4) 136 of 160 instead of 142 (README, "Known gaps").
+  double turn_align_deg = 0;
   double heading_gain = 2.0;          // yaw rate per rad of heading error when turning in place
   double slow_down_distance_m = 1.0;  // ramp down over this distance before the goal
   // A bend of the path is taken no faster than an arc at the yaw-rate limit that stays this
@@ -44,8 +46,8 @@ struct FollowerConfig {
     v.field("turn_in_place_deg", turn_in_place_deg, "turn on the spot above this heading error",
             cfg::Range{5, 180}, "deg");
     v.field("turn_align_deg", turn_align_deg,
-            "a turn on the spot or a start from rest aligns to within this heading error",
-            cfg::Range{1, 180}, "deg");
+            "a turn on the spot or a start from rest aligns to within this heading error (0: off)",
+            cfg::Range{0, 180}, "deg");
     v.field("heading_gain", heading_gain, "yaw rate per heading error", cfg::Range{0.1, 20}, "1/s");
     v.field("slow_down_distance_m", slow_down_distance_m, "deceleration distance before goal",
             cfg::Range{0.05, 10}, "m");

@@ -154,14 +154,15 @@ StartDrive driveFromRestOffHeading(const FollowerConfig& config) {
 }
 
 TEST(PathFollower, StartsFromRestOnlyNearlyAlignedSoThatTheBodyStaysOnThePath) {
-  const StartDrive aligned = driveFromRestOffHeading(FollowerConfig{});  // turn_align_deg 10
+  FollowerConfig on;
+  on.turn_align_deg = 10;
+  const StartDrive aligned = driveFromRestOffHeading(on);
   ASSERT_TRUE(aligned.reached);
   EXPECT_LE(aligned.first_forward_err_deg, 10.0);
   EXPECT_LT(aligned.corner_outside_m, 0.1);
-  // Off (driving off at once below turn_in_place_deg): the corner swings well outside.
-  FollowerConfig off;
-  off.turn_align_deg = off.turn_in_place_deg;
-  const StartDrive swung = driveFromRestOffHeading(off);
+  // Off, the default (driving off at once below turn_in_place_deg): the corner swings well
+  // outside.
+  const StartDrive swung = driveFromRestOffHeading(FollowerConfig{});
   ASSERT_TRUE(swung.reached);
   EXPECT_GT(swung.first_forward_err_deg, 37.0);
   EXPECT_GT(swung.corner_outside_m, 2.0 * aligned.corner_outside_m);
