@@ -58,8 +58,10 @@ void derive(cfg::Source& src, const std::string& path, const std::string& top_ke
   const YAML::Node n = src.at(path);
   if (n.IsDefined()) {
     double a = 0, b = 0;
-    const bool same = n.IsScalar() && YAML::convert<double>::decode(n, a) &&
-                      YAML::convert<double>::decode(top, b) && std::abs(a - b) < 1e-12;
+    const bool same =
+        n.IsScalar() && (n.Scalar() == top.Scalar() ||
+                         (YAML::convert<double>::decode(n, a) &&
+                          YAML::convert<double>::decode(top, b) && std::abs(a - b) < 1e-12));
     if (!same) {
       throw cfg::Error(src.where(path, n) + ": " + path + " is derived from " + top_key + " (" +
                        top.Scalar() + "); set " + top_key + " instead");
@@ -91,6 +93,7 @@ void deriveMissionSettings(cfg::Source& src) {
   ensure("sectors.count", std::to_string(d.sectors.count));
   ensure("sectors.radius_m", num(d.sectors.radius_m));
   ensure("sectors.min_radius_m", num(d.sectors.min_radius_m));
+  ensure("sectors.narrow_edges", d.sectors.narrow_edges ? "true" : "false");
   for (const char* p : {"mapping.occupancy.resolution_m", "mapping.dense.resolution_m",
                         "mapping.objects.resolution_m", "sim.ground_truth.resolution_m"}) {
     derive(src, p, "resolution_m");
@@ -109,6 +112,9 @@ void deriveMissionSettings(cfg::Source& src) {
       derive(src, std::string(base) + "." + k, std::string("sectors.") + k);
     }
   }
+  // Where a model counts a view and where the planner looks for one must agree (the metrics'
+  // ground truth uses the spaces as they are).
+  derive(src, "planning.semantic.sectors.narrow_edges", "sectors.narrow_edges");
   for (const char* p : {"planning.seed", "planning.global.atsp.seed", "mapping.dense.seed"}) {
     derive(src, p, "seed");
   }

@@ -17,6 +17,15 @@ struct SectorConfig {
   int count = 8;              // M
   double radius_m = 3.0;      // r, measured from the object's footprint (its box in x/y)
   double min_radius_m = 0.5;  // closer than this to the footprint is not a usable view
+  // true: where a model counts a view and the planner looks for viewpoints (innerSectors), the
+  // space is narrowed by a voxel at its two bounding rays too, not only at its radii. A model's
+  // box, and so its centre and its sectors' rays, can stand a few centimetres off the object's,
+  // and a view from just across a ray then passes for one from inside (in the lobby, seed 1, a
+  // Spot 0.03 m outside a chair's sector 2 had it counted, and the sector was never observed).
+  // Off: it measured no better (README, "Where it stands").
+  bool narrow_edges = false;
+  // How far inside the bounding rays a point must lie (set by innerSectors; 0: on them).
+  double edge_margin_m = 0.0;
 
   template <class V>
   void visit(V& v) {
@@ -25,6 +34,8 @@ struct SectorConfig {
             cfg::Range{0.2, 50}, "m");
     v.field("min_radius_m", min_radius_m, "closest usable distance to the footprint",
             cfg::Range{0.0, 10}, "m");
+    v.field("narrow_edges", narrow_edges,
+            "models count views, and viewpoints are looked for, a voxel inside the sectors' rays");
   }
   std::string validate() const {
     return min_radius_m < radius_m ? "" : "min_radius_m must be below radius_m";
@@ -46,12 +57,28 @@ inline double footprintDistance(const Aabb3& box, const Vec2& p) {
   return std::hypot(dx, dy);
 }
 
-// The sector of p if p lies in an observation space of the object, else -1.
+// Distance from p to the nearer bounding ray of sector m around centre c (p in the sector).
+inline double rayDistance(const Vec2& c, const Vec2& p, int m, int M) {
+  const Vec2 v = p - c;
+  double a = std::atan2(v.y(), v.x());
+  if (a < 0) a += 2.0 * kPi;
+  const double width = 2.0 * kPi / M;
+  const double a0 = m * width, a1 = (m + 1) * width;
+  if (a < a0 || a >= a1) return -1.0;
+  return v.norm() * std::sin(std::min({a - a0, a1 - a, 0.5 * kPi}));
+}
+
+// The sector of p if p lies in an observation space of the object (at least s.edge_margin_m
+// inside its bounding rays), else -1.
 inline int observationSector(const Aabb3& box, const Vec2& p, const SectorConfig& s) {
   const double d = footprintDistance(box, p);
   if (d < s.min_radius_m || d > s.radius_m) return -1;
-  const Vec3 c = box.center();
-  return sectorOf(Vec2(c.x(), c.y()), p, s.count);
+  const Vec3 c3 = box.center();
+  const Vec2 c(c3.x(), c3.y());
+  const int m = sectorOf(c, p, s.count);
+  if (s.edge_margin_m > 0.0 && s.count > 1 && rayDistance(c, p, m, s.count) < s.edge_margin_m)
+    return -1;
+  return m;
 }
 
 // How far p lies inside observation space m (its distance to the space's edges: the two radii
@@ -60,25 +87,21 @@ inline int observationSector(const Aabb3& box, const Vec2& p, const SectorConfig
 inline double sectorMargin(const Aabb3& box, const Vec2& p, int m, const SectorConfig& s) {
   const double d = footprintDistance(box, p);
   const Vec3 c3 = box.center();
-  const Vec2 v = p - Vec2(c3.x(), c3.y());
-  double a = std::atan2(v.y(), v.x());
-  if (a < 0) a += 2.0 * kPi;
-  const double width = 2.0 * kPi / s.count;
-  const double a0 = m * width, a1 = (m + 1) * width;
-  const double rho = v.norm();
-  const double angular =
-      (a < a0 || a >= a1) ? -1.0 : rho * std::sin(std::min({a - a0, a1 - a, 0.5 * kPi}));
+  const double ray = rayDistance(Vec2(c3.x(), c3.y()), p, m, s.count);
+  const double angular = ray < 0.0 ? -1.0 : ray - (s.count > 1 ? s.edge_margin_m : 0.0);
   return std::min({d - s.min_radius_m, s.radius_m - d, angular});
 }
 
 // Centre direction (unit, world x/y) of sector m.
-// The observation spaces narrowed by `margin` at both radii: what a model (whose box may stand a
-// voxel beyond the object's surface) and the planner's viewpoints use, so that a view counted
-// from inside the model's space is inside the object's too.
+// The observation spaces narrowed by `margin` at both radii (and, with narrow_edges, at both
+// bounding rays): what a model (whose box may stand a voxel beyond the object's surface) and the
+// planner's viewpoints use, so that a view counted from inside the model's space is inside the
+// object's too.
 inline SectorConfig innerSectors(const SectorConfig& s, double margin) {
   SectorConfig out = s;
   out.min_radius_m = s.min_radius_m + margin;
   out.radius_m = std::max(out.min_radius_m, s.radius_m - margin);
+  out.edge_margin_m = s.narrow_edges ? margin : 0.0;
   return out;
 }
 

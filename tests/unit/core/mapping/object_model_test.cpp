@@ -158,6 +158,30 @@ TEST(ObjectModel, CountsEachViewInTheSectorOfTheModelAsItIsNow) {
   EXPECT_FALSE(m.summary().sectors[0].observed);
 }
 
+// With narrow_edges, a view from 5 cm inside one of a sector's bounding rays (inside it for the
+// model's box, but a box a few centimetres off puts it in the next sector) does not count;
+// 0.15 m inside the ray it counts. Off (the default), the 5 cm view counts.
+TEST(ObjectModel, AViewFromJustInsideASectorsRayDoesNotCount) {
+  const ObjectModelConfig cfg;  // 0.1 m voxels
+  for (const bool narrow : {true, false}) {
+    SectorConfig sectors;
+    sectors.narrow_edges = narrow;
+    ObjectModel m(0, "chair", cfg, sectors);
+    ASSERT_TRUE(
+        m.addObservation(measurement(surface(kChairLo, kChairHi), inSector(0), 1)).accepted);
+    const Vec3 c = m.box().center();
+    // Sector 2 runs from 90° to 135°: 1.5 m north of the centre and 5 cm west of its ray at 90°
+    // (east of that ray is sector 1).
+    const Vec3 near_ray(c.x() - 0.05, c.y() + 1.5, 0.6);
+    ASSERT_EQ(observationSector(m.box(), Vec2(near_ray.x(), near_ray.y()), sectors), 2);
+    m.addObservation(measurement(surface(kChairLo, kChairHi), near_ray, 2));
+    EXPECT_EQ(m.summary().sectors[2].observed, !narrow);
+    const Vec3 inside(c.x() - 0.15, c.y() + 1.5, 0.6);
+    m.addObservation(measurement(surface(kChairLo, kChairHi), inside, 3));
+    EXPECT_TRUE(m.summary().sectors[2].observed);
+  }
+}
+
 TEST(ObjectModel, RejectsAFalsePositiveKeyframeByTheBernoulliTest) {
   ObjectModelConfig cfg;
   ASSERT_DOUBLE_EQ(cfg.t_p, 0.5);
