@@ -237,6 +237,29 @@ TEST_F(MissionFiles, ASectorGoalToleranceBelowTheFollowersIsRefused) {
   }
 }
 
+// Where a model counts a view and where the planner looks for one agree: the planner's sectors
+// take sectors.narrow_edges (off by default); set there as well, it must be the same.
+TEST_F(MissionFiles, SectorEdgesAreNarrowedForModelAndPlannerAlike) {
+  write("config/missions/m.yaml", "robot: bot\n");
+  const std::string m = path("config/missions/m.yaml");
+  const VantageConfig off = loadVantageConfig(m, {});
+  EXPECT_FALSE(off.sectors.narrow_edges);
+  EXPECT_FALSE(off.planning.semantic.sectors.narrow_edges);
+  const VantageConfig on = loadVantageConfig(m, {"sectors.narrow_edges=true"});
+  EXPECT_TRUE(on.sectors.narrow_edges);
+  EXPECT_TRUE(on.planning.semantic.sectors.narrow_edges);
+  EXPECT_TRUE(loadVantageConfig(
+                  m, {"sectors.narrow_edges=true", "planning.semantic.sectors.narrow_edges=true"})
+                  .planning.semantic.sectors.narrow_edges);
+  try {
+    loadVantageConfig(m, {"planning.semantic.sectors.narrow_edges=true"});
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("set sectors.narrow_edges instead"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(RobotProfiles, ShippedProfilesCarryThePapersSpeeds) {
   const std::string dir = std::string(VANTAGE_SOURCE_DIR) + "/config/robots/";
   const auto spot = loadFile<RobotProfile>(dir + "spot.yaml");
