@@ -25,8 +25,9 @@ struct FollowerConfig {
   // (not above turn_in_place_deg). Driving off with a heading error swings the body's front
   // corner across the side of the corridor the SAESM verified (a Husky that drove off some 38°
   // off its path, beside a forklift, met a tine's tip that way). 0: off, the default: with 10°
-  // the factory (seed 1) observed 82 of 88 sectors in 2218.8 s instead of 87 in 1666.8 s, and
-  // the construction site (seeds 1–4) 136 of 160 instead of 142 (README, "Known gaps").
+  // the factory (seed 1) observed 82 of 88 sectors in 2218.8 s instead of 87 in 1666.8 s, the
+  // warehouse 55 of 62 in 2147.3 s instead of 56 in 1744.3 s, and the construction site (seeds
+  // 1–4) 136 of 160 instead of 142 (README, "Where it stands").
   double turn_align_deg = 0;
   double heading_gain = 2.0;          // yaw rate per rad of heading error when turning in place
   double slow_down_distance_m = 1.0;  // ramp down over this distance before the goal

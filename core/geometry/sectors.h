@@ -92,7 +92,6 @@ inline double sectorMargin(const Aabb3& box, const Vec2& p, int m, const SectorC
   return std::min({d - s.min_radius_m, s.radius_m - d, angular});
 }
 
-// Centre direction (unit, world x/y) of sector m.
 // The observation spaces narrowed by `margin` at both radii (and, with narrow_edges, at both
 // bounding rays): what a model (whose box may stand a voxel beyond the object's surface) and the
 // planner's viewpoints use, so that a view counted from inside the model's space is inside the
@@ -105,6 +104,7 @@ inline SectorConfig innerSectors(const SectorConfig& s, double margin) {
   return out;
 }
 
+// Centre direction (unit, world x/y) of sector m.
 inline Vec2 sectorDirection(int m, int M) {
   const double a = (m + 0.5) * 2.0 * kPi / M;
   return Vec2(std::cos(a), std::sin(a));
