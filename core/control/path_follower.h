@@ -27,7 +27,7 @@ struct FollowerConfig {
   // off its path, beside a forklift, met a tine's tip that way). 0: off, the default: with 10°
   // the factory (seed 1) observed 82 of 88 sectors in 2218.8 s instead of 87 in 1666.8 s, the
   // warehouse 55 of 62 in 2147.3 s instead of 56 in 1744.3 s, and the construction site (seeds
-  // 1–4) 136 of 160 instead of 142 (README, "Where it stands").
+  // 1–4) 136 of 160 instead of 142 (docs/experiments.md, "The path follower").
   double turn_align_deg = 0;
   double heading_gain = 2.0;          // yaw rate per rad of heading error when turning in place
   double slow_down_distance_m = 1.0;  // ramp down over this distance before the goal
@@ -36,7 +36,7 @@ struct FollowerConfig {
   // on the spot. The SAESM verified the path with a turning circle at every vertex; a Husky at
   // 2.2 m/s overshoots a 90° vertex by a metre and leaves that corridor (with lookahead_m 1.2
   // and 0.1 here it keeps within 0.17 m, see the tests). 0 = no corner speeds, the default: on
-  // the missions it measured no better (README, "Known gaps").
+  // the missions it measured no better (docs/experiments.md, "The path follower").
   double corner_deviation_m = 0.0;
 
   template <class V>

@@ -22,7 +22,7 @@ struct SectorConfig {
   // box, and so its centre and its sectors' rays, can stand a few centimetres off the object's,
   // and a view from just across a ray then passes for one from inside (in the lobby, seed 1, a
   // Spot 0.03 m outside a chair's sector 2 had it counted, and the sector was never observed).
-  // Off: it measured no better (README, "Where it stands").
+  // Off: it measured no better (docs/experiments.md, "Getting into a sector's space").
   bool narrow_edges = false;
   // How far inside the bounding rays a point must lie (set by innerSectors; 0: on them).
   double edge_margin_m = 0.0;

@@ -232,7 +232,7 @@ TEST(PathFollower, StaysOnThePathThroughSharpBendsAtCruiseSpeed) {
   // The SAESM verified a path with a turning circle at each vertex: a robot at 2.2 m/s that
   // overshoots a 90° bend by a metre has left what was verified. With corner speeds it slows
   // down in time and turns at the vertex.
-  FollowerConfig c;  // the settings measured on the Husky missions (README, "Known gaps")
+  FollowerConfig c;  // the settings measured on the Husky missions (docs/experiments.md)
   c.lookahead_m = 1.2;
   c.corner_deviation_m = 0.1;
   FollowerConfig before = c;
