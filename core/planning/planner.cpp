@@ -699,6 +699,19 @@ int Planner::linkTarget(Target& t, const PrmTree& tree) const {
   return linkSidestep(t.vp.p, tree, &t.approach, &t.sidestep_yaw);
 }
 
+void Planner::linkMember(const SemanticTarget& st, const PrmTree& tree, Target& t) const {
+  Target linked;
+  const auto links = [&](const Vec2& p) {
+    Target u = t;
+    u.vp.p = p;
+    u.node = linkTarget(u, tree);
+    if (u.node < 0) return false;
+    linked = std::move(u);
+    return true;
+  };
+  if (linkedMember(st, links)) t = std::move(linked);
+}
+
 bool Planner::stepClear(const Vec2& a, const Vec2& b, double yaw) const {
   return grid_.sweptBoxClear(a, b, yaw, 0.5 * robot_.length_m + config_.safe_distance_m,
                              0.5 * robot_.width_m + config_.safe_distance_m, !config_.aggressive);
@@ -1021,8 +1034,9 @@ Plan Planner::plan(const PlanInput& in) {
         t.vp.object_ids.push_back(m.object_id);
         t.vp.sectors.push_back(m.sector);
       }
-      t.vp.ig = computeIg(st.p, &t.bins);
       t.node = linkTarget(t, tree);
+      if (t.node < 0 && config_.semantic.link_members) linkMember(st, tree, t);
+      t.vp.ig = computeIg(t.vp.p, &t.bins);
       sem_c.push_back({static_cast<int>(sem_t.size()), 0.0, t.bins});
       sem_t.push_back(std::move(t));
     }

@@ -413,6 +413,9 @@ class Planner {
   // A semantic target's node (linkSemantic for one serving a revived sector, else linkNode);
   // where there is none, linkSidestep's.
   int linkTarget(Target& t, const PrmTree& tree) const;
+  // semantic.link_members: t (the registration cell st, its centre not linked) is re-aimed at
+  // the best-scoring member the roadmap links to; t is left as it is where none is.
+  void linkMember(const SemanticTarget& st, const PrmTree& tree, Target& t) const;
   // The body box (the safe distance included) stepped from a to b holding `yaw` is clear.
   bool stepClear(const Vec2& a, const Vec2& b, double yaw) const;
   // Whether a semantic viewpoint serves a sector that is being tried again.

@@ -6,6 +6,7 @@
 // resolution g and the planner uses the grid centres.
 #pragma once
 
+#include <algorithm>
 #include <optional>
 #include <string>
 #include <vector>
@@ -56,6 +57,14 @@ struct SemanticConfig {
   // Any observation above T_obs completes a sector, so the larger mask of a nearer spot in a gap
   // is worth less than a way in and out. Off: the best-scoring usable candidate (§IV-C1).
   bool prefer_turn_room = false;
+  // Where the roadmap does not link a registration cell's centre, the cell's best-scoring
+  // viewpoint that it links stands in instead (false: the centre, or the best member where the
+  // centre is not usable, linked or not). A centre up to 0.35 m from its viewpoints, by an
+  // obstacle's corner or off the line into a gap, can be abandoned as unreachable while a
+  // viewpoint of its cell is not. Off by default, on in lobby.yaml: it gained 8 of 316 sectors
+  // over the lobby's seeds 1–4, 1 of 160 on the construction site, and on the Husky missions
+  // it lost 3 of the office's 94 and kept the warehouse from completing by its limit.
+  bool link_members = false;
 
   template <class V>
   void visit(V& v) {
@@ -95,6 +104,8 @@ struct SemanticConfig {
             cfg::Range{0, 5}, "m");
     v.field("prefer_turn_room", prefer_turn_room,
             "look for sector viewpoints where the robot can turn before narrow ones");
+    v.field("link_members", link_members,
+            "a registration cell the roadmap does not link is targeted at a member it links");
   }
 };
 
@@ -212,6 +223,23 @@ std::vector<SemanticTarget> registerOnGrid(const std::vector<SemanticViewpoint>&
     i = j;
   }
   return out;
+}
+
+// Where the roadmap does not link a registration cell's centre (semantic.link_members), the
+// member the robot is sent to instead: the best-scoring one that `links` accepts (a member at
+// the centre itself is not asked again), or none. Ties keep the members' order.
+template <class Links>
+std::optional<Vec2> linkedMember(const SemanticTarget& t, Links&& links) {
+  std::vector<const SemanticViewpoint*> order;
+  for (const SemanticViewpoint& m : t.members) order.push_back(&m);
+  std::stable_sort(order.begin(), order.end(),
+                   [](const SemanticViewpoint* a, const SemanticViewpoint* b) {
+                     return a->score_px > b->score_px;
+                   });
+  for (const SemanticViewpoint* m : order) {
+    if (m->p != t.p && links(m->p)) return m->p;
+  }
+  return std::nullopt;
 }
 
 }  // namespace vantage::planning

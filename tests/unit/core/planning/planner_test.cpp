@@ -731,7 +731,8 @@ TEST_F(PlannerTest, AViewpointWhoseCellBecomesOccupiedIsReselected) {
     for (std::size_t i = 0; i < vp.sectors.size(); ++i) {
       if (vp.sectors[i] == 0) {
         EXPECT_GT((vp.p - vp0).norm(), 0.2);
-        EXPECT_FALSE(planner_.grid().blockedAt(vp.p, Clearance::Turn));
+        // Where the body fits (global.narrow_viewpoints: it need not turn there).
+        EXPECT_FALSE(planner_.grid().blockedAt(vp.p, Clearance::Body));
       }
     }
   }
@@ -1663,6 +1664,28 @@ TEST(SemanticViewpoints, RegistersViewpointsOnTheGridCentres) {
   const auto fallback =
       registerOnGrid(vps, 0.5, [](const Vec2& p, const auto&) { return p.x() > 1.0; });
   EXPECT_EQ(fallback[0].p, Vec2(0.31, 0.41));
+}
+
+// semantic.link_members: a cell whose centre the roadmap does not link is targeted at its
+// best-scoring member that it does link; where it links none, at nothing.
+TEST(SemanticViewpoints, ACellTheRoadmapDoesNotLinkIsTargetedAtTheBestMemberItLinks) {
+  SemanticTarget t;
+  t.p = Vec2(0.25, 0.25);
+  t.members = {
+      {1, 0, Vec2(0.12, 0.13), 5.0}, {2, 4, Vec2(0.31, 0.41), 9.0}, {3, 1, Vec2(0.40, 0.05), 9.0}};
+  std::vector<Vec2> asked;
+  const auto links_left = [&](const Vec2& p) {
+    asked.push_back(p);
+    return p.x() < 0.2;
+  };
+  EXPECT_EQ(linkedMember(t, links_left), Vec2(0.12, 0.13));
+  // Best score first, ties in the members' order, the centre not asked again.
+  EXPECT_EQ(asked, (std::vector<Vec2>{Vec2(0.31, 0.41), Vec2(0.40, 0.05), Vec2(0.12, 0.13)}));
+  EXPECT_EQ(linkedMember(t, [](const Vec2&) { return true; }), Vec2(0.31, 0.41));
+  EXPECT_FALSE(linkedMember(t, [](const Vec2&) { return false; }));
+  // A member standing at the centre (the centre was not linked) is not asked either.
+  t.members = {{1, 0, Vec2(0.25, 0.25), 5.0}};
+  EXPECT_FALSE(linkedMember(t, [](const Vec2&) { return true; }));
 }
 
 }  // namespace
