@@ -26,6 +26,14 @@ planning:
   regions:
     grid_size_m: 10
     lph_half_m: 6
+  # Between the lobby's chairs, tables and counters a registration cell's centre is often where
+  # the roadmap does not reach, though a sector viewpoint of that cell is: the robot is sent to
+  # that viewpoint instead of abandoning the cell. Seeds 1–4: 304 of 316 sectors (74, 78, 75,
+  # 77) in 662.1 s mean, against 296 (74, 73, 74, 75) in 594.1 s. On the construction site 143
+  # of 160 against 142 in 13 % more time, and on the Husky missions (seed 1) the office 81 of 94
+  # instead of 84 and the warehouse not complete by its limit: off there (docs/experiments.md).
+  semantic:
+    link_members: true
 sim:
   scene: lobby
   camera:
