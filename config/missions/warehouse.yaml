@@ -19,7 +19,8 @@ planning:
     lph_half_m: 10
   # Between the racks' shelves and boxes most of the frontier left is never resolved from the
   # aisles: a geometric viewpoint is worth a visit only for 60 new frontier cells (default 15).
-  # Measured: complete at 1744 s, VP 56/62, against not complete by 2400 s, VP 54/62.
+  # Measured on earlier builds: complete at 1744 s, VP 56/62, against not complete by 2400 s, VP
+  # 54/62. With the build of 2026-12-24: complete at 2079.8 s, VP 56/62.
   pdls:
     min_new_coverage_cells: 60
 sim:
