@@ -50,10 +50,12 @@ bool sameHeadings(const std::vector<double>& a, const std::vector<double>& b) {
   return true;
 }
 
-void PathFollower::setPath(std::vector<Vec2> W_path, bool reverse, std::vector<double> yaw) {
+void PathFollower::setPath(std::vector<Vec2> W_path, bool reverse, std::vector<double> yaw,
+                           bool steps) {
   path_ = std::move(W_path);
   yaw_ = yaw.size() == path_.size() ? std::move(yaw) : std::vector<double>{};
   reverse_ = reverse;
+  steps_ = steps;
   segment_ = 0;
   turning_ = false;
   cumulative_.assign(path_.size(), 0.0);
@@ -74,6 +76,7 @@ void PathFollower::setPath(std::vector<Vec2> W_path, bool reverse, std::vector<d
 }
 
 void PathFollower::clear() {
+  steps_ = false;
   path_.clear();
   yaw_.clear();
   cumulative_.clear();
@@ -100,7 +103,24 @@ FollowResult PathFollower::step(const Pose2& W_pose, const VelocityCommand& last
   double best_s = cumulative_.empty() ? 0.0 : cumulative_[segment_];
   std::size_t best_seg = segment_;
   const std::size_t last_seg = path_.size() >= 2 ? path_.size() - 2 : 0;
-  for (std::size_t i = segment_; i <= last_seg && path_.size() >= 2; ++i) {
+  // A lattice path may come back over itself (in and out of a gap): the robot is on its step
+  // until it reaches the step's end, and then on the next.
+  auto along = [&](std::size_t i, double* d) {
+    const Vec2 a = path_[i], ab = path_[i + 1] - a;
+    const double len2 = ab.squaredNorm();
+    const double t = len2 > 1e-12 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 1.0;
+    *d = (a + t * ab - p).norm();
+    return t;
+  };
+  for (std::size_t i = segment_; steps_ && i <= last_seg && path_.size() >= 2; ++i) {
+    double d = 0.0;
+    const double t = along(i, &d);
+    best_seg = i;
+    best_d = d;
+    best_s = cumulative_[i] + t * (cumulative_[i + 1] - cumulative_[i]);
+    if (i == last_seg || (t < 1.0 - 1e-9 && (path_[i + 1] - p).norm() > 0.5 * kStepEnd_m)) break;
+  }
+  for (std::size_t i = segment_; !steps_ && i <= last_seg && path_.size() >= 2; ++i) {
     const Vec2 a = path_[i], b = path_[i + 1];
     const Vec2 ab = b - a;
     const double len2 = ab.squaredNorm();
@@ -122,7 +142,11 @@ FollowResult PathFollower::step(const Pose2& W_pose, const VelocityCommand& last
   const double dist_goal = (path_.back() - p).norm();
   r.remaining_m = std::max(total - best_s, dist_goal);
 
-  if (dist_goal <= config_.goal_tolerance_m && total - best_s <= config_.goal_tolerance_m) {
+  // A lattice path's end (a place the body only just fits, the view scored there) is reached
+  // closer than a path's.
+  const double tol =
+      steps_ ? std::min(config_.goal_tolerance_m, kStepEnd_m) : config_.goal_tolerance_m;
+  if (dist_goal <= tol && total - best_s <= tol) {
     r.reached = true;
     r.cmd = limitCommand({last.stamp, 0.0, 0.0}, last, robot_, dt_s);
     return r;
@@ -227,12 +251,24 @@ VelocityCommand PathFollower::stepSideways(const Pose2& W_pose, double best_s, d
   if (std::abs(wrapAngle(heading - W_pose.yaw)) > 0.5 * kPi) heading = wrapAngle(heading + kPi);
   const double e = wrapAngle(heading - W_pose.yaw);
   const double wmax = robot_.angular_speed_max_radps;
-  want.w_radps = std::clamp(config_.heading_gain * e, -wmax, wmax);
+  // On a lattice path the body fits only just: no faster than what the safety task's look-ahead
+  // along the motion (kStepLookahead_s) keeps within the turn and the step checked.
+  const double gain =
+      steps_ ? std::min(config_.heading_gain, 1.0 / kStepLookahead_s) : config_.heading_gain;
+  want.w_radps = std::clamp(gain * e, -wmax, wmax);
   // At the step's start: turn to the heading first (the robot can turn there).
   if (std::abs(e) > kStepAlign_rad && best_s - cumulative_[i] < kStepStart_m) return want;
-  // The lookahead point along the step (and the steps that continue it).
+  // The lookahead point along the step (and the steps that continue it at the same heading: at
+  // a new heading the robot stops and turns first).
   std::size_t end = i + 1;
-  while (end + 1 < path_.size() && sideways(end)) ++end;
+  auto continues = [&](std::size_t k) {  // segment k goes on the way segment k - 1 went
+    const Vec2 a = path_[k] - path_[k - 1], b = path_[k + 1] - path_[k];
+    if (!steps_) return sideways(k);
+    return sideways(k) && yaw_[k + 1] == yaw_[i + 1] && a.dot(b) >= 0.999 * a.norm() * b.norm();
+  };
+  while (end + 1 < path_.size() && continues(end)) ++end;
+  const double step_left =
+      steps_ && end + 1 < path_.size() ? std::max(0.0, cumulative_[end] - best_s) : remaining_m;
   const double s_target = std::min(best_s + config_.min_lookahead_m, cumulative_[end]);
   Vec2 target = path_[end];
   for (std::size_t k = i; k < end; ++k) {
@@ -248,15 +284,33 @@ VelocityCommand PathFollower::stepSideways(const Pose2& W_pose, double best_s, d
   if (dist < 1e-6) return want;
   const double c = std::cos(W_pose.yaw), s = std::sin(W_pose.yaw);
   const double bx = (c * to.x() + s * to.y()) / dist, by = (-s * to.x() + c * to.y()) / dist;
+  const double vy_max = robot_.lateral_speed_max_mps;
+  if (!(vy_max > 0.0)) {
+    // A base that cannot step sideways holds a heading along the step (a lattice path): it
+    // drives forwards or backwards, steering at the lookahead point so as not to drift off the
+    // line, and holds the heading over the last few centimetres.
+    const double sign = bx >= 0.0 ? 1.0 : -1.0;
+    if (dist > 0.5 * config_.min_lookahead_m) {
+      const double aim = std::atan2(sign * to.y(), sign * to.x());
+      want.w_radps = std::clamp(gain * wrapAngle(aim - W_pose.yaw), -wmax, wmax);
+    }
+    double v = v_cruise * std::max(0.0, std::abs(bx));
+    const double ramp = std::clamp(step_left / config_.slow_down_distance_m, 0.0, 1.0);
+    v = std::min(v, std::max(0.5 * robot_.linear_speed_min_mps, v * ramp));
+    v = std::min(v, std::sqrt(2.0 * robot_.linear_accel_mps2 * step_left));
+    if (steps_) v = std::min(v, step_left / kStepLookahead_s);
+    want.v_mps = sign * v;
+    return want;
+  }
   // The fastest the body's forward and sideways limits allow in that direction, slowing down
   // to the step's end.
-  const double vy_max = robot_.lateral_speed_max_mps;
   double v = std::min({v_cruise / std::max(std::abs(bx), 1e-3),
                        vy_max / std::max(std::abs(by), 1e-3), std::hypot(v_cruise, vy_max)});
   const double slowest = 0.5 * std::min(robot_.linear_speed_min_mps, vy_max);
-  const double ramp = std::clamp(remaining_m / config_.slow_down_distance_m, 0.0, 1.0);
+  const double ramp = std::clamp(step_left / config_.slow_down_distance_m, 0.0, 1.0);
   v = std::min(v, std::max(slowest, v * ramp));
-  v = std::min(v, std::sqrt(2.0 * robot_.lateral_accel_mps2 * remaining_m));
+  v = std::min(v, std::sqrt(2.0 * robot_.lateral_accel_mps2 * step_left));
+  if (steps_) v = std::min(v, step_left / kStepLookahead_s);
   want.v_mps = v * bx;
   want.vy_mps = v * by;
   return want;

@@ -82,12 +82,18 @@ class PathFollower {
   // a sideways step (a base with RobotProfile::lateral_speed_max_mps > 0): the robot stops at
   // the segment's start, turns to that heading (or the opposite one, the nearer), and
   // translates along the segment holding it.
-  void setPath(std::vector<Vec2> W_path, bool reverse = false, std::vector<double> yaw = {});
+  // `steps` (a lattice path): each held segment is a step of its own, stopped at and turned to,
+  // also where the next one holds the same heading but goes the other way; without it,
+  // consecutive held segments are one step (a sideways step split where it enters known space,
+  // a recovery stepping back along a trail).
+  void setPath(std::vector<Vec2> W_path, bool reverse = false, std::vector<double> yaw = {},
+               bool steps = false);
   void clear();
   bool active() const { return !path_.empty(); }
   const std::vector<Vec2>& path() const { return path_; }
   const std::vector<double>& yaw() const { return yaw_; }
   bool reverse() const { return reverse_; }
+  bool steps() const { return steps_; }
 
   // One control step: the command for the next dt_s given the current pose and the command
   // sent last step (for acceleration limits). speed_limit_mps caps the forward speed (e.g. the
@@ -100,6 +106,11 @@ class PathFollower {
   // heading there until within kStepAlign_rad of it.
   static constexpr double kStepStart_m = 0.1;
   static constexpr double kStepAlign_rad = 0.1;
+  // A lattice path (setPath's `steps`) ends this close to its last point.
+  static constexpr double kStepEnd_m = 0.03;
+  // On a lattice path, the time the commanded motion may run before it passes the step's end or
+  // its heading: at least the safety task's look-ahead along the motion (stop_lookahead_s).
+  static constexpr double kStepLookahead_s = 0.8;
   // Slower than this (the last command) the robot is starting from rest.
   static constexpr double kRest_mps = 0.05;
 
@@ -119,6 +130,7 @@ class PathFollower {
                                     // no corner speeds)
   std::size_t segment_ = 0;
   bool reverse_ = false;
+  bool steps_ = false;
   bool turning_ = false;  // turning on the spot until within turn_align_deg
 };
 

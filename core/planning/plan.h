@@ -95,6 +95,12 @@ struct Plan {
   // > 0: the path's end counts as reached only this close (a sector viewpoint, whose view is
   // scored where it stands); 0: the SAESM's own goal tolerance.
   double goal_tolerance_m = 0.0;
+  // A lattice path (core/planning/lattice.h, the last sweep): each of its held segments is a
+  // step of its own, which the robot stops and turns on the spot at the start of.
+  bool lattice = false;
+  // The lattice path the plan before had, unchanged: a SAESM driving it keeps its own (a path
+  // re-planned from where the robot stands would restart it mid-step).
+  bool keep = false;
   std::vector<PlanViewpoint> viewpoints;  // every viewpoint the global planner routed through
   std::vector<int> order;                 // ATSP visiting order (indices into viewpoints)
   bool exploration_complete = false;

@@ -182,8 +182,34 @@ void Saesm::buildCorridor(Corridor& c, const std::vector<Vec2>& path,
     if (config_.straight_turn_deg > 0.0 && in.norm() > 1e-9 && out.norm() > 1e-9 &&
         in.normalized().dot(out.normalized()) >= straight - 1e-12)
       continue;  // (nearly) straight on: driven through, not turned at
-    if (!c.yaw.empty() && std::isfinite(c.yaw[i]) && std::isfinite(c.yaw[i + 1]))
-      continue;  // between two parts of a sideways step: the heading is held, no turn
+    if (!c.yaw.empty() && std::isfinite(c.yaw[i]) && std::isfinite(c.yaw[i + 1])) {
+      // Between two held headings (a sideways step, or a lattice path's steps): the same one,
+      // no turn; else the body box turns on the spot the short way round (mod 180°, the box is
+      // symmetric), which needs every column it sweeps, not the whole turning circle.
+      double d = std::fmod(c.yaw[i + 1] - c.yaw[i], kPi);
+      if (d > 0.5 * kPi) d -= kPi;
+      if (d < -0.5 * kPi) d += kPi;
+      if (std::abs(d) < 1e-9) continue;
+      const int n = std::max(1, static_cast<int>(std::ceil(std::abs(d) / (2.0 * kPi / 180.0))));
+      const int r = static_cast<int>(std::ceil(turn / res));
+      const int vx = static_cast<int>(std::floor(v.x() / res)),
+                vy = static_cast<int>(std::floor(v.y() / res));
+      for (int y = vy - r; y <= vy + r; ++y) {
+        for (int x = vx - r; x <= vx + r; ++x) {
+          const Vec2 q = Vec2((x + 0.5) * res, (y + 0.5) * res) - v;
+          for (int k = 0; k <= n; ++k) {
+            const double a = c.yaw[i] + d * k / n;
+            const double along = std::cos(a) * q.x() + std::sin(a) * q.y();
+            const double across = -std::sin(a) * q.x() + std::cos(a) * q.y();
+            if (std::abs(along) <= front && std::abs(across) <= half_w) {
+              add(x, y, c.s[i]);
+              break;
+            }
+          }
+        }
+      }
+      continue;
+    }
     const int r = static_cast<int>(std::ceil(turn / res));
     const int vx = static_cast<int>(std::floor(v.x() / res)),
               vy = static_cast<int>(std::floor(v.y() / res));
@@ -367,6 +393,7 @@ bool Saesm::acceptPlan(const Plan& plan, const mapping::OccupancyMap& map, const
   }
   corridor_ = std::move(c);
   corridor_.goal_tolerance_m = plan.goal_tolerance_m;
+  corridor_.steps = plan.lattice;
   reverse_ = plan.reverse;
   accepted_seq_ = plan.sequence;
   return true;
@@ -503,7 +530,8 @@ SaesmOutput Saesm::update(TimeNs now, const Pose2& robot, const mapping::Occupan
     case SaesmState::Executing: {
       // A newer plan replaces the path when it passes the same check (receding horizon); an
       // exit (the robot cannot turn where it stands) is for a robot that has no path.
-      if (fresh && pending_.status == PlanStatus::Path && !pending_.exit)
+      if (fresh && pending_.status == PlanStatus::Path && !pending_.exit &&
+          !(pending_.keep && corridor_.steps))
         acceptPlan(pending_, map, robot, now, out);
       // Nothing left to explore: the path leads to a viewpoint that no longer exists (driving
       // it out cost the construction mission 100 s of going nowhere).
@@ -560,6 +588,7 @@ SaesmOutput Saesm::update(TimeNs now, const Pose2& robot, const mapping::Occupan
     } else {
       out.path = corridor_.path;
       out.yaw = corridor_.yaw;
+      out.steps = corridor_.steps && !recovering;
       out.reverse = recovering || reverse_;
       out.progress_m = progress;
       out.free_distance_m = std::isinf(unverified)

@@ -96,6 +96,7 @@ struct SaesmOutput {
   // Per vertex of `path`: the heading the segment ending there is stepped sideways at, NaN for
   // one driven along (Plan's PathPoint::sideways); empty when no segment is stepped.
   std::vector<double> yaw;
+  bool steps = false;            // each held segment is a step of its own (Plan::lattice)
   bool reverse = false;          // drive it backwards (recovering)
   double progress_m = 0.0;       // robot's arc length along `path`
   double free_distance_m = 0.0;  // how far the robot may advance along `path` (verified free)
@@ -155,6 +156,7 @@ class Saesm {
     std::uint64_t low_version = 0;
     bool valid = false;
     double goal_tolerance_m = 0.0;  // > 0: the plan's (Plan::goal_tolerance_m), else the config's
+    bool steps = false;             // Plan::lattice
   };
 
   void transition(SaesmState to, TimeNs now, std::string reason, SaesmOutput& out);

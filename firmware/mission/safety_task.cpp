@@ -138,11 +138,11 @@ SafetyStatus SafetyController::step(TimeNs now, const Odometry* o, const MapSnap
     st.path = out.path;
     st.reverse = out.reverse;
     if (out.path != follower_.path() || out.reverse != follower_.reverse() ||
-        !control::sameHeadings(out.yaw, follower_.yaw())) {
+        out.steps != follower_.steps() || !control::sameHeadings(out.yaw, follower_.yaw())) {
       if (out.path.empty()) {
         follower_.clear();
       } else {
-        follower_.setPath(out.path, out.reverse, out.yaw);
+        follower_.setPath(out.path, out.reverse, out.yaw, out.steps);
       }
     }
     // A robot that keeps moving without getting anywhere (an escape and the follower undoing

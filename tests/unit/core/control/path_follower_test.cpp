@@ -329,6 +329,52 @@ TEST(PathFollower, StepsSidewaysHoldingTheHeadingAfterTurningToItAtTheStepsStart
   EXPECT_NEAR(pose.y, 1.2, FollowerConfig{}.goal_tolerance_m + 1e-9);
 }
 
+TEST(PathFollower, DrivesALatticePathStepByStepForwardsBackwardsAndTurningOnlyBetweenSteps) {
+  // A base that cannot step sideways, on a lattice path: east 2 m facing east, back 1 m still
+  // facing east, then (turned on the spot to 90°) north 1.5 m, each a step of its own.
+  const RobotProfile r = husky();
+  PathFollower f(FollowerConfig{}, r);
+  const double north = 0.5 * kPi;
+  f.setPath({Vec2(0, 0), Vec2(2, 0), Vec2(1, 0), Vec2(1, 1.5)}, false, {0.0, 0.0, 0.0, north},
+            true);
+  Pose2 pose{0, 0, 0.03};
+  VelocityCommand last;
+  const double dt = 0.01;
+  bool reached = false;
+  double max_off = 0.0, max_x = 0.0, max_yaw_off = 0.0;
+  bool backed = false;
+  for (int k = 0; k < 20000 && !reached; ++k) {
+    const FollowResult res = f.step(pose, last, dt);
+    last = res.cmd;
+    EXPECT_NEAR(last.vy_mps, 0.0, 1e-12);
+    if (res.reached && std::abs(last.v_mps) < 1e-9) reached = true;
+    backed = backed || last.v_mps < -0.1;
+    // Moving (not braking at a step's end), the body holds its step's heading and stays on the
+    // step's line.
+    if (std::abs(last.v_mps) > 0.25) {
+      if (res.segment < 2) {
+        max_off = std::max(max_off, std::abs(pose.y));
+        max_yaw_off = std::max(max_yaw_off, std::abs(std::sin(pose.yaw)));
+      } else {
+        max_off = std::max(max_off, std::abs(pose.x - 1.0));
+        // (either way round: the body box is the same)
+        max_yaw_off = std::max(max_yaw_off, std::abs(std::sin(pose.yaw - north)));
+      }
+    }
+    max_x = std::max(max_x, pose.x);
+    pose.x += last.v_mps * std::cos(pose.yaw) * dt;
+    pose.y += last.v_mps * std::sin(pose.yaw) * dt;
+    pose.yaw = wrapAngle(pose.yaw + last.w_radps * dt);
+  }
+  ASSERT_TRUE(reached);
+  EXPECT_TRUE(backed);            // the second step is driven backwards, not turned for
+  EXPECT_NEAR(max_x, 2.0, 0.05);  // the first step's end is reached, not cut
+  EXPECT_LT(max_off, 0.05);       // on each step's line
+  EXPECT_LT(max_yaw_off, 0.12);   // holding its heading
+  EXPECT_NEAR(pose.x, 1.0, 0.05);
+  EXPECT_NEAR(pose.y, 1.5, 0.05);  // a lattice path's end is reached closely
+}
+
 TEST(PathFollower, SameHeadingsTreatsNaNAsEqual) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   EXPECT_TRUE(sameHeadings({nan, 0.5}, {nan, 0.5}));
