@@ -1155,6 +1155,12 @@ Plan Planner::plan(const PlanInput& in) {
     plan.status = PlanStatus::Wait;
     return plan;
   }
+  // The last sweep is ours: the baselines end where their method does. An attempt under way
+  // goes on when something new to explore turns up meanwhile (the robot may stand in a gap the
+  // roadmap cannot take it out of); exploration resumes after it.
+  if (config_.sweep.enabled && config_.planner == "ours" &&
+      (targets.empty() || sweep_.active || backout_) && sweep(in, tree, plan, targets.empty()))
+    return plan;
   if (targets.empty()) {
     plan.status = PlanStatus::Complete;
     plan.exploration_complete = true;
@@ -1368,6 +1374,380 @@ Plan Planner::plan(const PlanInput& in) {
     }
   }
   return plan;
+}
+
+std::unique_ptr<Lattice> Planner::sweepLattice(const mapping::ObjectSummary& o, int m,
+                                               const Vec2& origin, int* goals) const {
+  const SemanticConfig& sc = config_.semantic;
+  const SectorConfig inner = innerSectors(sc.sectors, grid_.resolution());
+  const double reach = sc.sectors.radius_m + config_.sweep.window_m;
+  const BoundsConfig& b = config_.grid.bounds;
+  Vec2 lo = o.W_box.min.head<2>() - Vec2::Constant(reach);
+  Vec2 hi = o.W_box.max.head<2>() + Vec2::Constant(reach);
+  // A robot not far outside it is taken in (with room about it): from a gap where it cannot turn
+  // the roadmap may reach nothing, the lattice still does.
+  const Vec2 out = (origin - hi).cwiseMax(lo - origin).cwiseMax(Vec2::Zero());
+  if (out.norm() <= config_.sweep.reach_robot_m) {
+    lo = lo.cwiseMin(origin - Vec2::Constant(1.0));
+    hi = hi.cwiseMax(origin + Vec2::Constant(1.0));
+  }
+  lo = lo.cwiseMax(Vec2(b.min_x_m, b.min_y_m));
+  hi = hi.cwiseMin(Vec2(b.max_x_m, b.max_y_m));
+  LatticeBody body;
+  // The lattice counts a column where its square meets the box; the SAESM, which checks the
+  // path, where its centre lies within the safe distance of the body. Half a cell less here is
+  // the same test for a box along the grid, and stricter for one turned.
+  const double margin = std::max(0.0, config_.safe_distance_m - 0.5 * grid_.resolution());
+  body.half_length_m = 0.5 * robot_.length_m + margin;
+  body.half_width_m = 0.5 * robot_.width_m + margin;
+  body.sideways = robot_.lateral_speed_max_mps > 0.0;
+  body.speed_mps = robot_.linear_speed_min_mps;
+  body.lateral_speed_mps = robot_.lateral_speed_max_mps;
+  body.turn_rate_radps = robot_.angular_speed_min_radps;
+  body.known_only = true;
+  auto lat = std::make_unique<Lattice>(grid_, body, lo, hi, origin);
+  *goals = lat->solve([&](const Vec2& p) {
+    if (sectorMargin(o.W_box, p, m, inner) < config_.sweep.margin_m) return false;
+    const ObservationScore sc2 =
+        observationScore(o, Vec3(p.x(), p.y(), camera_z_), grid_, pano_, sc);
+    return sc2.occluded_fraction <= sc.max_occluded_fraction &&
+           sc2.incomplete_fraction <= sc.max_incomplete_fraction;
+  });
+  return lat;
+}
+
+bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool start_new) {
+  const SweepConfig& cfg = config_.sweep;
+  const SemanticConfig& sc = config_.semantic;
+  const Vec2 robot(in.robot.x, in.robot.y);
+  auto find = [&](int id) -> const mapping::ObjectSummary* {
+    for (const auto& o : in.objects) {
+      if (o.id == id) return &o;
+    }
+    return nullptr;
+  };
+  // A lattice path as this cycle's plan, from the segment the robot is on (it never goes back).
+  auto emit = [&](const LatticePath& lp, std::size_t& segment, bool& emitted) {
+    auto dist = [&](const Vec2& s0, const Vec2& d) {
+      const double t = d.squaredNorm() > 1e-12
+                           ? std::clamp((robot - s0).dot(d) / d.squaredNorm(), 0.0, 1.0)
+                           : 0.0;
+      return (s0 + t * d - robot).norm();
+    };
+    for (std::size_t k = segment + 1; k < lp.steps.size(); ++k) {
+      const Vec2 a = lp.steps[k - 1].p, ab = lp.steps[k].p - a;
+      const Vec2 pa = segment == 0 ? lp.start : lp.steps[segment - 1].p;
+      if (dist(a, ab) < dist(pa, lp.steps[segment].p - pa) - 1e-9) segment = k;
+    }
+    plan.status = PlanStatus::Path;
+    plan.lattice = true;
+    plan.keep = emitted;
+    emitted = true;
+    plan.path.push_back(PathPoint{robot, false, false, 0.0});
+    Vec2 from = robot;
+    for (std::size_t k = segment; k < lp.steps.size(); ++k) {
+      const double yaw = lp.steps[k].yaw;
+      plan.path.push_back(
+          PathPoint{lp.steps[k].p, false, std::isfinite(yaw), std::isfinite(yaw) ? yaw : 0.0});
+      plan.path_length_m += (lp.steps[k].p - from).norm();
+      from = lp.steps[k].p;
+    }
+    plan.goal_tolerance_m = cfg.tolerance_m;
+  };
+  auto end = [&](const std::string& why) {
+    plan.events.push_back(
+        {in.stamp, "sweep_ended",
+         format("object %.0f sector %.0f: ", sweep_.object, sweep_.sector) + why});
+    // Where the roadmap does not reach the robot (a gap it cannot turn in), it backs out the
+    // way it came, holding each step's heading, to where its lattice path began.
+    int component = 0;
+    for (double d : tree.dist_m) component += d < 1e300;
+    if (sweep_.path && component < config_.global.min_component_nodes) {
+      const LatticePath& lp = *sweep_.path;
+      LatticePath back;
+      back.start = robot;
+      for (std::size_t k = std::min(sweep_.segment, lp.steps.size() - 1) + 1; k-- > 0;) {
+        const Vec2 from = k == 0 ? lp.start : lp.steps[k - 1].p;
+        double yaw = lp.steps[k].yaw;
+        if (!std::isfinite(yaw)) {
+          const Vec2 d = lp.steps[k].p - from;
+          yaw = std::atan2(d.y(), d.x());
+        }
+        back.steps.push_back({from, yaw});
+      }
+      backout_ = Backout{back, 0, false, plan.sequence};
+      plan.events.push_back({in.stamp, "sweep_backout",
+                             format("the roadmap does not reach (%.1f, %.1f): backing out %.0f "
+                                    "steps the way it came",
+                                    robot.x(), robot.y(), static_cast<double>(back.steps.size()))});
+    }
+    sweep_ = Sweep{};
+  };
+  if (backout_) {
+    if ((robot - backout_->path.steps.back().p).norm() <= cfg.tolerance_m + 0.05) {
+      backout_.reset();
+    } else if (in.refused_plan >= backout_->first_sequence) {
+      plan.events.push_back({in.stamp, "sweep_backout", "the safety task refused the way back"});
+      backout_.reset();
+    } else {
+      emit(backout_->path, backout_->segment, backout_->emitted);
+      return true;
+    }
+  }
+  if (sweep_began_ < 0 && start_new) {
+    sweep_began_ = in.stamp;
+    plan.events.push_back(
+        {in.stamp, "sweep_began", "exploration done: the sectors left are tried on the lattice"});
+  }
+  if (toSec(in.stamp - sweep_began_) > cfg.budget_s ||
+      (cfg.deadline_s > 0.0 && toSec(in.stamp) > cfg.deadline_s)) {
+    if (sweep_.active) end("the sweep's time is over");
+    return false;
+  }
+  // Exploration took over for a while (something new to see turned up): the attempt's clocks
+  // stood still meanwhile.
+  if (sweep_.active && sweep_.last_cycle >= 0 && toSec(in.stamp - sweep_.last_cycle) > 2.0) {
+    const TimeNs gap = in.stamp - sweep_.last_cycle;
+    sweep_.started += gap;
+    sweep_.best_at += gap;
+    if (sweep_.arrived >= 0) sweep_.arrived += gap;
+  }
+  sweep_.last_cycle = in.stamp;
+  // The attempt under way: observed, refused, out of time or dwelt at its end in vain.
+  if (sweep_.active) {
+    const mapping::ObjectSummary* o = find(sweep_.object);
+    if (!o || !sectorPending(*o, sweep_.sector, sc)) {
+      end(o ? "observed" : "its model is gone");
+    } else if (in.refused_plan >= sweep_.first_sequence && ++sweep_.refusals > 2) {
+      end("the safety task refused its path three times");
+    } else if (in.refused_plan >= sweep_.first_sequence) {
+      // The map changed under the path (the robot sees the place closer up now): a new one
+      // from where it stands, on the map as it is.
+      plan.events.push_back({in.stamp, "sweep_replanned",
+                             format("object %.0f sector %.0f: the safety task refused its path",
+                                    sweep_.object, sweep_.sector)});
+      sweep_.first_sequence = plan.sequence;
+      if (sweep_.path) {
+        sweep_.path.reset();
+        sweep_.entry = robot;
+      }
+    } else if (toSec(in.stamp - sweep_.started) > cfg.timeout_s) {
+      end(format("not observed in %.0f s", cfg.timeout_s));
+    } else if (sweep_.arrived >= 0 && toSec(in.stamp - sweep_.arrived) > sc.dwell_s) {
+      end(format("not observed after %.0f s at the lattice path's end", sc.dwell_s));
+    }
+  }
+  // Out of where the attempt that just ended left the robot first.
+  if (backout_ && !sweep_.active) {
+    emit(backout_->path, backout_->segment, backout_->emitted);
+    return true;
+  }
+  // The next sector: the nearest object's first, of those not tried as often as allowed.
+  int solves = 0;
+  std::unique_ptr<Lattice> lat;
+  while (!sweep_.active) {
+    if (!start_new) return false;
+    const mapping::ObjectSummary* pick = nullptr;
+    int pick_m = -1;
+    double best = 1e300;
+    for (const auto& o : in.objects) {
+      if (sc.confirmed_only && !o.confirmed) continue;
+      if (o.W_voxels.empty() || o.W_box.empty()) continue;
+      const double d = (o.W_box.center().head<2>() - robot).norm();
+      for (int m = 0; m < sc.sectors.count; ++m) {
+        if (!sectorPending(o, m, sc) || swept_[{o.id, m}] >= cfg.attempts) continue;
+        if (d < best - 1e-9) {
+          best = d;
+          pick = &o;
+          pick_m = m;
+        }
+      }
+    }
+    if (!pick) return false;  // nothing left: exploration is complete
+    if (solves++ >= cfg.solves_per_cycle) {
+      plan.status = PlanStatus::Wait;  // more next cycle
+      return true;
+    }
+    ++swept_[{pick->id, pick_m}];
+    int goals = 0;
+    lat = sweepLattice(*pick, pick_m, robot, &goals);
+    const std::string what = format("object %.0f sector %.0f: ", pick->id, pick_m);
+    if (goals == 0) {
+      plan.events.push_back(
+          {in.stamp, "sweep_skipped", what + "no place in its observation space sees the model"});
+      continue;
+    }
+    sweep_ = Sweep{};
+    sweep_.object = pick->id;
+    sweep_.sector = pick_m;
+    sweep_.started = in.stamp;
+    sweep_.first_sequence = plan.sequence;
+    const bool can_turn = !grid_.blockedAt(robot, Clearance::Turn);
+    auto direct = lat->pathFrom(robot, in.robot.yaw, can_turn);
+    {
+      // Where the lattice starts, unless the lattice path from the robot is quicker: a place
+      // the roadmap reaches, where the robot can turn or which it enters driving straight in
+      // from the roadmap's node at a heading the lattice goes on from; the cheapest by the
+      // roadmap's distance and the lattice's time (the lattice's slow speed and turns make a
+      // long way on it dear). Every other lattice point: neighbours differ by little, and
+      // linking costs.
+      double best_cost = direct ? direct->cost_s : 1e300;
+      int reach = 0, linked = 0;
+      for (int j = 0; j < lat->rows(); j += 2) {
+        for (int i = 0; i < lat->cols(); i += 2) {
+          if (!std::isfinite(lat->cost(i, j))) continue;
+          ++reach;
+          if (lat->cost(i, j) >= best_cost) continue;
+          const Vec2 q = lat->point(i, j);
+          const int node = linkNode(q, tree);
+          if (node < 0) continue;
+          ++linked;
+          const Vec2 in_dir = q - prm_.node(node).p;
+          double c = lat->cost(i, j);
+          if (grid_.blockedAt(q, Clearance::Turn)) {
+            if (in_dir.norm() < 1e-6) continue;
+            c = lat->cost(i, j, Lattice::nearestHeading(std::atan2(in_dir.y(), in_dir.x())));
+            if (!std::isfinite(c)) continue;
+          }
+          const double total =
+              (tree.dist_m[static_cast<std::size_t>(node)] + in_dir.norm()) / v_ + c;
+          if (total < best_cost - 1e-9) {
+            best_cost = total;
+            sweep_.entry = q;
+          }
+        }
+      }
+      if (!sweep_.entry && direct) {
+        sweep_.path = std::move(direct);
+      } else if (!sweep_.entry) {
+        sweep_ = Sweep{};
+        plan.events.push_back(
+            {in.stamp, "sweep_skipped",
+             what +
+                 format("the lattice reaches none of its %.0f places from "
+                        "where the roadmap goes ",
+                        static_cast<double>(goals)) +
+                 format("(%.0f lattice points lead there, %.0f of them linked)", reach, linked)});
+        continue;
+      }
+    }
+    sweep_.active = true;
+    plan.events.push_back(
+        {in.stamp, "sweep_started",
+         what + (sweep_.path
+                     ? format("a lattice path of %.0f steps, %.1f m, from the robot",
+                              static_cast<double>(sweep_.path->steps.size()), sweep_.path->length_m)
+                     : format("by the roadmap to (%.1f, %.1f), where the lattice starts",
+                              sweep_.entry->x(), sweep_.entry->y()))});
+  }
+  const mapping::ObjectSummary* o = find(sweep_.object);
+  // Driving to where the lattice starts: within a metre of it (or stopped near it), the path
+  // from the robot.
+  if (!sweep_.path && sweep_.entry &&
+      ((robot - *sweep_.entry).norm() < 1.0 || std::abs(in.speed_mps) < 0.05)) {
+    int goals = 0;
+    if (!lat) lat = sweepLattice(*o, sweep_.sector, robot, &goals);
+    const bool can_turn = !grid_.blockedAt(robot, Clearance::Turn);
+    auto path = lat->pathFrom(robot, in.robot.yaw, can_turn);
+    if (!path && (robot - *sweep_.entry).norm() < 0.35) {
+      // Stopped short of where the lattice starts: on to there, then the lattice path from it.
+      path = sweepLattice(*o, sweep_.sector, *sweep_.entry, &goals)
+                 ->pathFrom(*sweep_.entry, in.robot.yaw,
+                            !grid_.blockedAt(*sweep_.entry, Clearance::Turn));
+      if (path) {
+        path->start = robot;
+        path->steps.insert(path->steps.begin(),
+                           LatticeStep{*sweep_.entry, std::numeric_limits<double>::quiet_NaN()});
+      }
+    }
+    if (path) {
+      sweep_.path = std::move(path);
+      plan.events.push_back(
+          {in.stamp, "sweep_lattice",
+           format("object %.0f sector %.0f: ", sweep_.object, sweep_.sector) +
+               format("a lattice path of %.0f steps, %.1f m",
+                      static_cast<double>(sweep_.path->steps.size()), sweep_.path->length_m)});
+    } else if ((robot - *sweep_.entry).norm() < 0.35) {
+      end("no lattice path from where it was to start");
+      plan.status = PlanStatus::Wait;
+      return true;
+    }
+  }
+  // Off the lattice path (a recovery, the safety task's escape): a new one from where it stands.
+  if (sweep_.path) {
+    double off = (robot - sweep_.path->start).norm();
+    Vec2 from = sweep_.path->start;
+    for (const LatticeStep& st : sweep_.path->steps) {
+      const Vec2 ab = st.p - from;
+      const double t = ab.squaredNorm() > 1e-12
+                           ? std::clamp((robot - from).dot(ab) / ab.squaredNorm(), 0.0, 1.0)
+                           : 0.0;
+      off = std::min(off, (from + t * ab - robot).norm());
+      from = st.p;
+    }
+    if (off > 0.4) {
+      int goals = 0;
+      if (!lat) lat = sweepLattice(*o, sweep_.sector, robot, &goals);
+      sweep_.path = lat->pathFrom(robot, in.robot.yaw, !grid_.blockedAt(robot, Clearance::Turn));
+      sweep_.segment = 0;
+      sweep_.emitted = false;
+      if (!sweep_.path) {
+        end(format("%.1f m off its lattice path, with no new one from there", off));
+        plan.status = PlanStatus::Wait;
+        return true;
+      }
+    }
+  }
+  PlanViewpoint vp;
+  vp.kind = ViewpointKind::Semantic;
+  vp.object_ids = {sweep_.object};
+  vp.sectors = {sweep_.sector};
+  if (sweep_.path) {
+    const LatticePath& lp = *sweep_.path;
+    vp.p = lp.steps.back().p;
+    plan.viewpoints.push_back(vp);
+    plan.order = {0};
+    if ((robot - lp.steps.back().p).norm() <= cfg.tolerance_m + 0.05) {
+      if (sweep_.arrived < 0) sweep_.arrived = in.stamp;
+      plan.status = PlanStatus::Wait;  // stand there for the view
+      return true;
+    }
+    emit(lp, sweep_.segment, sweep_.emitted);
+    return true;
+  }
+  // By the roadmap to the lattice's start.
+  Target t;
+  t.vp = vp;
+  t.vp.p = *sweep_.entry;
+  t.vp.kind = ViewpointKind::Geometric;
+  t.node = linkNode(*sweep_.entry, tree);
+  std::vector<Vec2> path = t.node >= 0 ? pathToTarget(t, tree) : std::vector<Vec2>{};
+  double length = 0.0;
+  for (std::size_t i = 1; i < path.size(); ++i) length += (path[i] - path[i - 1]).norm();
+  if (path.size() >= 2 && length < sweep_.best_m - 0.3) {
+    sweep_.best_m = length;
+    sweep_.best_at = in.stamp;
+  } else if (path.size() >= 2 && toSec(in.stamp - sweep_.best_at) > cfg.stall_s) {
+    end(format("its way to where the lattice starts got no shorter in %.0f s", cfg.stall_s));
+    plan.status = PlanStatus::Wait;
+    return true;
+  }
+  if (path.size() < 2) {
+    if ((robot - *sweep_.entry).norm() < 0.3) {
+      plan.status = PlanStatus::Wait;
+      return true;
+    }
+    end("the roadmap no longer reaches where the lattice starts");
+    plan.status = PlanStatus::Wait;
+    return true;
+  }
+  plan.viewpoints.push_back(t.vp);
+  plan.order = {0};
+  plan.status = PlanStatus::Path;
+  setPath(plan, prm_.shortcut(grid_, path));
+  maybeExit(in, plan);
+  if (!plan.exit) plan.goal_tolerance_m = config_.global.sidestep_tolerance_m;
+  return true;
 }
 
 void Planner::chaseFirst(const Target& t, const std::vector<Vec2>& path, TimeNs stamp, Plan& plan) {

@@ -28,6 +28,7 @@
 #include "core/mapping/occupancy_map.h"
 #include "core/planning/atsp.h"
 #include "core/planning/first_lock.h"
+#include "core/planning/lattice.h"
 #include "core/planning/pdls.h"
 #include "core/planning/plan.h"
 #include "core/planning/planning_grid.h"
@@ -231,6 +232,51 @@ struct GlobalConfig {
   }
 };
 
+// The last sweep (core/planning/lattice.h): when exploration is otherwise complete, each sector
+// of a model still not observed is tried once more on the (x, y, heading) lattice, which turns
+// part of the way where the whole turning circle does not fit, drives in and backs out, and
+// (Spot) steps sideways: the robot drives on the roadmap to where the lattice starts, then
+// along the lattice path into the sector's observation space. It only adds to a mission: the
+// exploration before it is the same.
+struct SweepConfig {
+  bool enabled = false;
+  double window_m = 1.5;      // the search window: the observation spaces and this far beyond
+  double margin_m = 0.05;     // a goal stands this far inside the observation space
+  double tolerance_m = 0.05;  // the lattice path's end is reached this close
+  double timeout_s = 60.0;    // an attempt (the way there and the lattice path) ends after this
+  double stall_s = 15.0;      // … or when the way there got no shorter for this long
+  // The whole sweep ends after this, tried or not (a mission's time limit must not catch it).
+  double budget_s = 150.0;
+  int attempts = 1;            // per sector
+  int solves_per_cycle = 2;    // lattice searches one planning cycle may run at most
+  double reach_robot_m = 5.0;  // a robot this close to the window is taken into it
+  // Not a setting: the mission time (PlanInput::stamp) by which the sweep ends, 0: none. The
+  // firmware sets it a minute before mission.max_mission_time_s.
+  double deadline_s = 0.0;
+
+  template <class V>
+  void visit(V& v) {
+    v.field("enabled", enabled,
+            "when exploration is done, try the sectors left on the (x, y, heading) lattice");
+    v.field("window_m", window_m, "lattice window beyond the observation spaces", cfg::Range{0, 10},
+            "m");
+    v.field("margin_m", margin_m, "a lattice goal stands this far inside the observation space",
+            cfg::Range{0, 2}, "m");
+    v.field("tolerance_m", tolerance_m, "a lattice path's end is reached this close",
+            cfg::Range{0.02, 1}, "m");
+    v.field("timeout_s", timeout_s, "an attempt on the lattice ends after this",
+            cfg::Range{1, 3600}, "s");
+    v.field("stall_s", stall_s, "an attempt ends when its way there got no shorter this long",
+            cfg::Range{1, 3600}, "s");
+    v.field("budget_s", budget_s, "the whole sweep ends after this", cfg::Range{1, 36000}, "s");
+    v.field("attempts", attempts, "lattice attempts per sector", cfg::Range{1, 10}, "");
+    v.field("solves_per_cycle", solves_per_cycle, "lattice searches per planning cycle",
+            cfg::Range{1, 100}, "");
+    v.field("reach_robot_m", reach_robot_m, "a robot this close to the window is taken into it",
+            cfg::Range{0, 100}, "m");
+  }
+};
+
 struct PlannerConfig {
   std::string planner = "ours";      // ours | lgs | nbv | frontier
   bool aggressive = true;            // AGC; false = the No-AGC ablation
@@ -248,6 +294,7 @@ struct PlannerConfig {
   PdlsConfig pdls;
   RegionConfig regions;
   GlobalConfig global;
+  SweepConfig sweep;
 
   template <class V>
   void visit(V& v) {
@@ -272,6 +319,7 @@ struct PlannerConfig {
     v.section("pdls", pdls);
     v.section("regions", regions);
     v.section("global", global);
+    v.section("sweep", sweep);
   }
   std::string validate() const {
     // Cells change only within sensor range of the robot; a horizon at least that large makes
@@ -440,6 +488,12 @@ class Planner {
   void abandon(const Target& t, TimeNs stamp, Plan& plan, const std::string& why = "",
                bool stalled = false);
   std::vector<Vec2> pathToTarget(const Target& t, const PrmTree& tree) const;
+  // The last sweep (SweepConfig): true when it made this cycle's plan. `start_new`: nothing else
+  // is left, so a new attempt may start (else only the one under way goes on).
+  bool sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool start_new);
+  // The lattice around an object model for one of its sectors, solved, with its goal count.
+  std::unique_ptr<Lattice> sweepLattice(const mapping::ObjectSummary& o, int m, const Vec2& origin,
+                                        int* goals) const;
 
   PlannerConfig config_;
   RobotProfile robot_;
@@ -495,6 +549,31 @@ class Planner {
   FirstLock first_lock_{0.0};                                // flip_lock_s (set in the constructor)
   std::deque<std::pair<std::uint64_t, Vec2>> recent_first_;  // (plan sequence, first viewpoint)
   std::uint64_t refused_seen_ = 0;
+  struct Sweep {
+    bool active = false;
+    int object = -1, sector = -1;
+    TimeNs started = 0;
+    std::uint64_t first_sequence = 0;  // its first plan (a refusal from then on ends it)
+    std::optional<LatticePath> path;   // the lattice path, once the robot stands where it starts
+    std::optional<Vec2> entry;         // where the roadmap takes the robot to start it
+    TimeNs arrived = -1;               // at the path's end since
+    std::size_t segment = 0;           // the path's segment the robot is on (0: to steps[0])
+    bool emitted = false;              // the path went out in a plan (the next ones keep it)
+    int refusals = 0;                  // plans of it the safety task refused
+    double best_m = 1e300;             // the shortest way to where the lattice starts so far
+    TimeNs best_at = 0;                // … when it got that short
+    TimeNs last_cycle = -1;            // the last cycle the sweep planned in
+  };
+  Sweep sweep_;
+  struct Backout {  // the way an attempt's lattice path came, back out of where it ended
+    LatticePath path;
+    std::size_t segment = 0;
+    bool emitted = false;
+    std::uint64_t first_sequence = 0;
+  };
+  std::optional<Backout> backout_;
+  TimeNs sweep_began_ = -1;                   // when the last sweep began (-1: not yet)
+  std::map<std::pair<int, int>, int> swept_;  // (object, sector) → lattice attempts made
 };
 
 }  // namespace vantage::planning

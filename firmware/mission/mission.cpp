@@ -207,6 +207,8 @@ MissionResult Mission::run() {
     pb.min_z_m = std::min(-0.2, b.min.z());
     pb.max_z_m = b.max.z() + 0.2;
   }
+  // The last sweep must leave the mission its time to end complete.
+  m.cfg.planning.sweep.deadline_s = std::max(0.0, m.cfg.mission.max_mission_time_s - 60.0);
   m.assembler = std::make_unique<ouster::ScanAssembler>(m.meta);
   m.pipeline = std::make_unique<MappingPipeline>(cfg.mapping, cfg.robot, cfg.sectors);
   m.planner = std::make_unique<planning::Planner>(cfg.planning, cfg.robot, cfg.sim.camera.model,

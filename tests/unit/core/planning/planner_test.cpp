@@ -14,6 +14,7 @@
 #include "core/planning/planning_grid.h"
 #include "core/planning/prm.h"
 #include "core/planning/saesm.h"
+#include "tests/unit/core/planning/cell_box.h"
 
 namespace vantage::planning {
 namespace {
@@ -22,18 +23,7 @@ constexpr double kRes = 0.1;
 
 // Changes that set every cell of the box [lo, hi) to `s`.
 std::vector<CellChange> box(const Vec3& lo, const Vec3& hi, Occupancy s) {
-  std::vector<CellChange> out;
-  for (int z = static_cast<int>(std::floor(lo.z() / kRes));
-       z < static_cast<int>(std::ceil(hi.z() / kRes - 1e-9)); ++z) {
-    for (int y = static_cast<int>(std::floor(lo.y() / kRes));
-         y < static_cast<int>(std::ceil(hi.y() / kRes - 1e-9)); ++y) {
-      for (int x = static_cast<int>(std::floor(lo.x() / kRes));
-           x < static_cast<int>(std::ceil(hi.x() / kRes - 1e-9)); ++x) {
-        out.push_back({CellKey(x, y, z), Occupancy::Unknown, s});
-      }
-    }
-  }
-  return out;
+  return test::cellBox(lo, hi, s, kRes);
 }
 
 GridConfig smallGrid() {
@@ -696,6 +686,112 @@ TEST_F(SectorVisitDefaultTest, EveryVisitWithinReachCounts) {
             std::string::npos)
       << why[0];
   EXPECT_EQ(why[1], "");  // given up already
+}
+
+// The last sweep: a sector given up (two visits outside its observation space) is tried once
+// more on the lattice when nothing else is left, along a path of held headings into the space;
+// without the sweep the plan says exploration is complete.
+class SweepTest : public SectorTargetTest {
+ protected:
+  static PlannerConfig swept(bool on) {
+    PlannerConfig c = strict(false);
+    c.sweep.enabled = on;
+    return c;
+  }
+  explicit SweepTest(bool on = true) : SectorTargetTest(swept(on)) {}
+  // Sector 0 (towards +x) left, given up after two visits 0.25 m short of its viewpoint.
+  Plan giveUpSectorZero() {
+    for (std::size_t m = 1; m < 8; ++m) {
+      objs_[0].sectors[m].observed = true;
+      objs_[0].sectors[m].best_score = 5000;
+    }
+    Plan p = at(Vec2(-3, 0));
+    const Vec2 near = p.path.back().p - Vec2(0.25, 0.0);
+    for (int visit = 0; visit < 2; ++visit) {
+      at(near);
+      at(near);
+      at(Vec2(-3, 0));
+    }
+    return p;
+  }
+  Plan at(const Vec2& q) {
+    const Plan p = cycle(Pose2{q.x(), q.y(), 0}, t_, objs_);
+    t_ += 500 * kNsPerMs;
+    for (const auto& e : p.events) {
+      events_.push_back(e.what + ": " + e.reason);
+      if (e.what == "sweep_started") started_ = p;
+    }
+    return p;
+  }
+  std::string last(const std::string& what) const {
+    for (auto it = events_.rbegin(); it != events_.rend(); ++it) {
+      if (it->rfind(what + ":", 0) == 0) return *it;
+    }
+    return "";
+  }
+  Plan started_;  // the plan of the cycle the sweep's attempt started in
+  int count(const std::string& what) const {
+    return static_cast<int>(std::count_if(events_.begin(), events_.end(), [&](const auto& e) {
+      return e.rfind(what + ":", 0) == 0;
+    }));
+  }
+  TimeNs t_ = 0;
+  std::vector<std::string> events_;
+};
+
+class NoSweepTest : public SweepTest {
+ protected:
+  NoSweepTest() : SweepTest(false) {}
+};
+
+TEST_F(NoSweepTest, AGivenUpSectorLeavesExplorationComplete) {
+  giveUpSectorZero();
+  EXPECT_EQ(count("semantic_given_up"), 1);
+  EXPECT_EQ(at(Vec2(-3, 0)).status, PlanStatus::Complete);
+  EXPECT_EQ(count("sweep_started"), 0);
+}
+
+TEST_F(SweepTest, AGivenUpSectorIsTriedOnceMoreOnTheLatticeBeforeExplorationEnds) {
+  giveUpSectorZero();
+  ASSERT_EQ(count("semantic_given_up"), 1);
+  if (count("sweep_started") == 0) at(Vec2(-3, 0));
+  const Plan p = started_;
+  ASSERT_EQ(p.status, PlanStatus::Path);
+  EXPECT_TRUE(p.lattice);
+  EXPECT_FALSE(p.keep);
+  EXPECT_FALSE(p.exploration_complete);
+  EXPECT_EQ(count("sweep_started"), 1);
+  // Every segment holds a heading, and the path ends inside sector 0's observation space (the
+  // model's, narrowed by a voxel) by the sweep's margin.
+  ASSERT_GE(p.path.size(), 2u);
+  for (std::size_t i = 1; i < p.path.size(); ++i) EXPECT_TRUE(p.path[i].sideways);
+  const Vec2 end = p.path.back().p;
+  const SectorConfig inner = innerSectors(planner_.config().semantic.sectors, kRes);
+  EXPECT_GE(sectorMargin(objs_[0].W_box, end, 0, inner), planner_.config().sweep.margin_m - 1e-9);
+  EXPECT_DOUBLE_EQ(p.goal_tolerance_m, planner_.config().sweep.tolerance_m);
+  // The same path again while the robot drives it: the SAESM keeps its own.
+  const Plan again = at(Vec2(-3, 0));
+  EXPECT_TRUE(again.keep);
+  EXPECT_LT((again.path.back().p - end).norm(), 1e-9);
+  // At its end the robot stands for the view (dwell_s); unobserved, the attempt ends and, with
+  // nothing left to try, exploration is complete.
+  EXPECT_EQ(at(end).status, PlanStatus::Wait);
+  for (int k = 0; k < 8 && count("sweep_ended") == 0; ++k) at(end);
+  EXPECT_EQ(count("sweep_ended"), 1);
+  Plan last;
+  for (int k = 0; k < 3; ++k) last = at(end);
+  EXPECT_EQ(last.status, PlanStatus::Complete);
+}
+
+TEST_F(SweepTest, ASectorObservedOnTheWayEndsItsAttempt) {
+  giveUpSectorZero();
+  ASSERT_EQ(at(Vec2(-3, 0)).status, PlanStatus::Path);
+  ASSERT_EQ(count("sweep_started"), 1);
+  objs_[0].sectors[0].observed = true;
+  objs_[0].sectors[0].best_score = 5000;
+  EXPECT_EQ(at(Vec2(-2, 0)).status, PlanStatus::Complete);
+  ASSERT_EQ(count("sweep_ended"), 1);
+  EXPECT_NE(last("sweep_ended").find(": observed"), std::string::npos) << last("sweep_ended");
 }
 
 TEST_F(SectorVisitTest, OnlyVisitsInsideTheObservationSpaceCount) {
