@@ -21,6 +21,12 @@ planning:
   regions:
     grid_size_m: 5
     lph_half_m: 6
+  # The last sweep: the sectors left when exploration is done, tried on the (x, y, heading)
+  # lattice (driven in and backed out, turned part of the way, stepped sideways). Seed 1: VP
+  # 38/40 in 437.8 s against 37/40 in 356.3 s; seed 2: 39/40 against 35/40 (docs/experiments.md,
+  # "The last sweep on the lattice").
+  sweep:
+    enabled: true
 sim:
   scene: construction
   camera:
