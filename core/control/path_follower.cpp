@@ -262,8 +262,8 @@ VelocityCommand PathFollower::stepSideways(const Pose2& W_pose, double best_s, d
   // a new heading the robot stops and turns first).
   std::size_t end = i + 1;
   auto continues = [&](std::size_t k) {  // segment k goes on the way segment k - 1 went
-    const Vec2 a = path_[k] - path_[k - 1], b = path_[k + 1] - path_[k];
     if (!steps_) return sideways(k);
+    const Vec2 a = path_[k] - path_[k - 1], b = path_[k + 1] - path_[k];
     return sideways(k) && yaw_[k + 1] == yaw_[i + 1] && a.dot(b) >= 0.999 * a.norm() * b.norm();
   };
   while (end + 1 < path_.size() && continues(end)) ++end;

@@ -567,6 +567,13 @@ class SectorTargetTest : public PlannerTest {
     for (auto& v : objs_[0].W_voxels) v += Vec3f(0.3f, 0.2f, 0.0f);
     planner_.applyChanges(box(Vec3(1.3, -0.2, 0.1), Vec3(2.1, 0.6, 0.8), Occupancy::Occupied));
   }
+  // Every sector of the crate observed but sector 0 (towards +x).
+  void onlySectorZeroLeft() {
+    for (std::size_t m = 1; m < 8; ++m) {
+      objs_[0].sectors[m].observed = true;
+      objs_[0].sectors[m].best_score = 5000;
+    }
+  }
   // Semantic viewpoints of the plan whose target stands outside a sector it is for.
   int outsideTheirSectors(const Plan& p) const {
     const SectorConfig inner = innerSectors(planner_.config().semantic.sectors, kRes);
@@ -608,10 +615,7 @@ TEST_F(SectorTargetTest, ACellCentreStandsInOnlyInsideItsViewpointsSectors) {
 // else a path ends at the SAESM's tolerance (Plan::goal_tolerance_m 0).
 TEST_F(SectorTargetTest, ARobotNearASectorViewpointButOutsideItsSectorIsSentCloser) {
   // Only sector 0 (towards +x) is left to observe.
-  for (std::size_t m = 1; m < 8; ++m) {
-    objs_[0].sectors[m].observed = true;
-    objs_[0].sectors[m].best_score = 5000;
-  }
+  onlySectorZeroLeft();
   Plan p = cycle(Pose2{-3, 0, 0}, 0, objs_);
   ASSERT_EQ(p.status, PlanStatus::Path);
   EXPECT_EQ(p.goal_tolerance_m, 0.0);  // far from it
@@ -640,10 +644,7 @@ class SectorVisitTest : public SectorTargetTest {
   explicit SectorVisitTest(bool on = true) : SectorTargetTest(visits(on)) {}
   // The reasons of the sector's give-ups after each pair of visits (outside, then inside).
   std::vector<std::string> visitTwiceOutsideThenTwiceInside() {
-    for (std::size_t m = 1; m < 8; ++m) {
-      objs_[0].sectors[m].observed = true;
-      objs_[0].sectors[m].best_score = 5000;
-    }
+    onlySectorZeroLeft();
     TimeNs t = 0;
     std::vector<std::string> given_up;
     Plan p;
@@ -701,10 +702,7 @@ class SweepTest : public SectorTargetTest {
   explicit SweepTest(bool on = true) : SectorTargetTest(swept(on)) {}
   // Sector 0 (towards +x) left, given up after two visits 0.25 m short of its viewpoint.
   Plan giveUpSectorZero() {
-    for (std::size_t m = 1; m < 8; ++m) {
-      objs_[0].sectors[m].observed = true;
-      objs_[0].sectors[m].best_score = 5000;
-    }
+    onlySectorZeroLeft();
     Plan p = at(Vec2(-3, 0));
     const Vec2 near = p.path.back().p - Vec2(0.25, 0.0);
     for (int visit = 0; visit < 2; ++visit) {
