@@ -80,12 +80,39 @@ Lattice::Lattice(const PlanningGrid& grid, const LatticeBody& body, const Vec2& 
     for (int cy = -r; cy <= r; ++cy) {
       for (int cx = -r; cx <= r; ++cx) {
         const Vec2 d = res_ * Vec2(cx, cy) - frac;
-        // Separating axes of the oriented box and the column's square.
-        if (std::abs(c * d.x() + s * d.y()) <= hx + sq &&
-            std::abs(-s * d.x() + c * d.y()) <= hy + sq && std::abs(d.x()) <= ex + h &&
-            std::abs(d.y()) <= ey + h) {
+        const double along = c * d.x() + s * d.y(), across = -s * d.x() + c * d.y();
+        // Separating axes of the oriented box and the column's square; or the column's centre
+        // within half a cell of the box along its own axes, the SAESM's test (a turned box's
+        // corners reach beyond the square test there).
+        if ((std::abs(along) <= hx + sq && std::abs(across) <= hy + sq &&
+             std::abs(d.x()) <= ex + h && std::abs(d.y()) <= ey + h) ||
+            (std::abs(along) <= hx + h && std::abs(across) <= hy + h)) {
           kernel_[static_cast<std::size_t>(k)].push_back({cx, cy});
           reach = std::max({reach, std::abs(cx), std::abs(cy)});
+        }
+      }
+    }
+  }
+  // The turn from heading k to k + 1: the columns the box sweeps strictly between the two (a
+  // corner sweeps an arc beyond both end boxes), by the SAESM's centre test, at 1° or finer.
+  turn_kernel_.resize(kHeadings);
+  for (int k = 0; k < kHeadings; ++k) {
+    const double a0 = headingAngle(k);
+    const double span = std::abs(halfTurn(a0, headingAngle(k + 1)));
+    const int n = std::max(2, static_cast<int>(std::ceil(span / (kPi / 180.0))));
+    auto& out = turn_kernel_[static_cast<std::size_t>(k)];
+    for (int cy = -r; cy <= r; ++cy) {
+      for (int cx = -r; cx <= r; ++cx) {
+        const Vec2 d = res_ * Vec2(cx, cy) - frac;
+        for (int t = 1; t < n; ++t) {
+          const double a = a0 + span * t / n;
+          const double c = std::cos(a), s = std::sin(a);
+          if (std::abs(c * d.x() + s * d.y()) <= hx + h + 1e-9 &&
+              std::abs(-s * d.x() + c * d.y()) <= hy + h + 1e-9) {
+            out.push_back({cx, cy});
+            reach = std::max({reach, std::abs(cx), std::abs(cy)});
+            break;
+          }
         }
       }
     }
@@ -97,7 +124,19 @@ Lattice::Lattice(const PlanningGrid& grid, const LatticeBody& body, const Vec2& 
   bad_.assign(static_cast<std::size_t>(bnx_) * static_cast<std::size_t>(bny_), 0);
   const std::size_t n = static_cast<std::size_t>(nx_) * static_cast<std::size_t>(ny_) * kHeadings;
   state_.assign(n, 0);
+  turn_state_.assign(n, 0);
   cost_.assign(n, kInf);
+}
+
+void Lattice::block(const std::vector<std::array<int, 2>>& columns) {
+  for (const auto& c : columns) {
+    const int x = c[0] - bx0_, y = c[1] - by0_;
+    if (x < 0 || y < 0 || x >= bnx_ || y >= bny_) continue;
+    bad_[static_cast<std::size_t>(y) * static_cast<std::size_t>(bnx_) +
+         static_cast<std::size_t>(x)] = 2;
+  }
+  std::fill(state_.begin(), state_.end(), 0);
+  std::fill(turn_state_.begin(), turn_state_.end(), 0);
 }
 
 std::optional<std::array<int, 2>> Lattice::cellOf(const Vec2& p) const {
@@ -111,9 +150,25 @@ bool Lattice::free(int i, int j, int k) {
   if (i < 0 || j < 0 || i >= nx_ || j >= ny_) return false;
   std::uint8_t& st = state_[index(i, j, k)];
   if (st) return st == 1;
+  const bool ok = clear(i, j, kernel_[static_cast<std::size_t>(k)]);
+  st = ok ? 1 : 2;
+  return ok;
+}
+
+bool Lattice::turnFree(int i, int j, int k, int nk) {
+  // The turn k → k + 1 and its reverse sweep the same columns: kept under the lower heading
+  // (mod the 16; heading 15 turns on to 0, the box at 180°).
+  const int lo = nk == (k + 1) % kHeadings ? k : nk;
+  std::uint8_t& st = turn_state_[index(i, j, lo)];
+  if (st) return st == 1;
+  const bool ok = clear(i, j, turn_kernel_[static_cast<std::size_t>(lo)]);
+  st = ok ? 1 : 2;
+  return ok;
+}
+
+bool Lattice::clear(int i, int j, const std::vector<std::array<int, 2>>& kernel) {
   const int cx = base_ix_ + i0_ + i, cy = base_iy_ + j0_ + j;
-  bool ok = true;
-  for (const auto& o : kernel_[static_cast<std::size_t>(k)]) {
+  for (const auto& o : kernel) {
     const int x = cx + o[0], y = cy + o[1];
     std::uint8_t& b = bad_[static_cast<std::size_t>(y - by0_) * static_cast<std::size_t>(bnx_) +
                            static_cast<std::size_t>(x - bx0_)];
@@ -122,13 +177,9 @@ bool Lattice::free(int i, int j, int k) {
                            (body_.known_only && !grid_.columnKnownFree(x, y));
       b = blocked ? 2 : 1;
     }
-    if (b == 2) {
-      ok = false;
-      break;
-    }
+    if (b == 2) return false;
   }
-  st = ok ? 1 : 2;
-  return ok;
+  return true;
 }
 
 std::vector<Lattice::Move> Lattice::moves(int k) const {
@@ -159,8 +210,9 @@ void Lattice::run() {
     const int j = static_cast<int>(cell / static_cast<std::uint32_t>(nx_));
     for (int k = 0; k < kHeadings; ++k) {
       if (!free(i, j, k)) continue;
-      cost_[index(i, j, k)] = 0.0;
-      queue.push({0.0, static_cast<std::uint32_t>(index(i, j, k))});
+      const double c0 = seed_[cell];
+      cost_[index(i, j, k)] = c0;
+      queue.push({c0, static_cast<std::uint32_t>(index(i, j, k))});
     }
   }
   std::array<std::vector<Move>, kHeadings> table;
@@ -175,7 +227,7 @@ void Lattice::run() {
     const int j = static_cast<int>(cell / static_cast<std::uint32_t>(nx_));
     for (const Move& m : table[static_cast<std::size_t>(k)]) {
       const int ni = i + m.di, nj = j + m.dj, nk = k + m.dk;
-      if (!free(ni, nj, nk)) continue;
+      if (!free(ni, nj, nk) || (m.dk != 0 && !turnFree(i, j, k, nk))) continue;
       const std::size_t nid = index(ni, nj, nk);
       const double nc = c + m.cost_s;
       if (nc < cost_[nid]) {
@@ -220,7 +272,12 @@ std::optional<LatticePath> Lattice::pathFrom(const Vec2& p, double yaw, bool can
   bool in_run = false;
   double turned = 0.0;  // the turn since the last step, signed, as the lattice makes it
   double step_yaw = headingAngle(k);
-  for (int guard = 0; cost(i, j, k) > 0.0; ++guard) {
+  // Down to a goal state whose cost is its own seed (0 for a plain goal).
+  auto at_goal = [&](int ii, int jj, int kk) {
+    const double s = seed_[static_cast<std::size_t>(jj * nx_ + ii)];
+    return s < kNoSeed && cost(ii, jj, kk) >= s - 1e-12;
+  };
+  for (int guard = 0; !at_goal(i, j, k); ++guard) {
     if (guard > nx_ * ny_ * kHeadings) return std::nullopt;
     const double here = cost(i, j, k);
     const Move* best = nullptr;
@@ -230,6 +287,7 @@ std::optional<LatticePath> Lattice::pathFrom(const Vec2& p, double yaw, bool can
       if (ni < 0 || nj < 0 || ni >= nx_ || nj >= ny_) continue;
       const double c = cost(ni, nj, nk);
       if (!(c < here)) continue;
+      if (m.dk != 0 && !turnFree(i, j, k, nk)) continue;
       if (m.cost_s + c < best_c - 1e-12) {
         best_c = m.cost_s + c;
         best = &m;

@@ -10,9 +10,10 @@
 // The headings are the directions of small integer grid vectors, so that a translation moves
 // the body exactly along (or across) its heading from one lattice point to another. The body
 // box is symmetric, so headings cover [0°, 180°). A translation shorter than the body along
-// its own axis sweeps no more than the union of its two end boxes, and a turn by one heading
-// (at most 18.4°) bulges beyond its two end boxes by less than a centimetre: a move is clear
-// when both of its states are.
+// its own axis sweeps no more than the union of its two end boxes: it is clear when both of its
+// states are. A turn by one heading (at most 18.4°) is clear when its two states are and the
+// columns its corners sweep in between are (by the SAESM's own test, which checks the turn at
+// each vertex of the path).
 //
 // The search runs from a goal set (Dijkstra over travel time, every move reversible at the same
 // cost), so that afterwards the cost to the goal is known from every state of the window: the
@@ -20,8 +21,10 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <optional>
+#include <type_traits>
 #include <vector>
 
 #include "core/geometry/types.h"
@@ -68,6 +71,10 @@ class Lattice {
   Lattice(const PlanningGrid& grid, const LatticeBody& body, const Vec2& lo, const Vec2& hi,
           const Vec2& origin);
 
+  // Columns (the planning grid's x, y indices) blocked whatever the map says, before solve():
+  // what the map may miss, e.g. an object model's thin parts that rays past them cleared.
+  void block(const std::vector<std::array<int, 2>>& columns);
+
   int cols() const { return nx_; }
   int rows() const { return ny_; }
   Vec2 point(int i, int j) const { return origin_ + res_ * Vec2(i + i0_, j + j0_); }
@@ -75,16 +82,31 @@ class Lattice {
   std::optional<std::array<int, 2>> cellOf(const Vec2& p) const;
   // The body box at lattice point (i, j), heading k, touches no blocked column.
   bool free(int i, int j, int k);
+  // The turn on the spot at (i, j) from heading k to the next one either way, nk, sweeps no
+  // blocked column between the two headings.
+  bool turnFree(int i, int j, int k, int nk);
 
-  // Costs to the goal: every free state at a lattice point where goal(p) holds costs 0.
-  // Returns the number of goal points.
+  // Costs to the goal: every free state at a lattice point where goal(p) holds costs 0. A goal
+  // that returns a number instead seeds the point with that cost (a place that is a goal, but a
+  // worse one: the path goes on to a better one where that is cheaper); infinity, NaN or a
+  // negative number: not a goal. Returns the number of goal points.
   template <class Goal>
   int solve(Goal&& goal) {
     goal_cells_.clear();
+    seed_.assign(static_cast<std::size_t>(nx_) * static_cast<std::size_t>(ny_), kNoSeed);
     for (int j = 0; j < ny_; ++j) {
       for (int i = 0; i < nx_; ++i) {
-        if (!goal(point(i, j))) continue;
-        goal_cells_.push_back(static_cast<std::uint32_t>(j * nx_ + i));
+        const auto g = goal(point(i, j));
+        double c = 0.0;
+        if constexpr (std::is_same_v<std::decay_t<decltype(g)>, bool>) {
+          if (!g) continue;
+        } else {
+          c = static_cast<double>(g);
+          if (!(c >= 0.0) || !std::isfinite(c)) continue;
+        }
+        const auto cell = static_cast<std::uint32_t>(j * nx_ + i);
+        goal_cells_.push_back(cell);
+        seed_[cell] = c;
       }
     }
     run();
@@ -112,6 +134,7 @@ class Lattice {
   }
   void run();
   std::vector<Move> moves(int k) const;
+  bool clear(int i, int j, const std::vector<std::array<int, 2>>& kernel);
 
   const PlanningGrid& grid_;
   LatticeBody body_;
@@ -120,12 +143,17 @@ class Lattice {
   int i0_ = 0, j0_ = 0, nx_ = 0, ny_ = 0;
   // Per heading, the column offsets the body box touches from the column of its centre.
   std::vector<std::vector<std::array<int, 2>>> kernel_;
+  // Per heading k, the column offsets the box sweeps turning from k to k + 1 (between the two).
+  std::vector<std::vector<std::array<int, 2>>> turn_kernel_;
   int base_ix_ = 0, base_iy_ = 0;  // the column of lattice point (0, 0)
   std::vector<std::uint8_t> bad_;  // per window column (with a border): 0 unknown, 1 ok, 2 bad
   int bx0_ = 0, by0_ = 0, bnx_ = 0, bny_ = 0;
-  std::vector<std::uint8_t> state_;  // per state: 0 unknown, 1 free, 2 blocked
+  std::vector<std::uint8_t> state_;       // per state: 0 unknown, 1 free, 2 blocked
+  std::vector<std::uint8_t> turn_state_;  // per state: its turn to the next heading, the same
   std::vector<double> cost_;
   std::vector<std::uint32_t> goal_cells_;
+  static constexpr double kNoSeed = 1e300;
+  std::vector<double> seed_;  // per lattice point: its goal cost (kNoSeed: not a goal)
 };
 
 }  // namespace vantage::planning

@@ -5,7 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "tests/unit/core/planning/cell_box.h"
 
@@ -174,6 +176,95 @@ TEST(Lattice, StepsSidewaysIntoANicheOnlyABaseThatCanStepSidewaysReaches) {
   const LatticeStep& last = path->steps.back();
   EXPECT_GE(last.p.y(), 0.45 - 1e-9);
   EXPECT_NEAR(std::sin(last.yaw), 0.0, 1e-9);  // lengthwise along the niche, stepping in across
+}
+
+TEST(Lattice, SeededGoalsLeadOnToABetterGoalWhereItIsWorthTheWayAndStopAtAPlainOne) {
+  PlanningGrid g = room();
+  const Vec2 start(-3.0, 0.0);
+  // Goals along x >= 0, each seeded with what it falls short of x = 2 (4 s per metre): a
+  // metre of driving costs 2 s, so the path goes on to the best goal.
+  {
+    Lattice lat(g, huskyBody(), Vec2(-4, -2), Vec2(4, 2), start);
+    const int goals = lat.solve([](const Vec2& p) {
+      return p.x() < -1e-9 ? std::numeric_limits<double>::infinity()
+                           : 4.0 * std::max(0.0, 2.0 - p.x());
+    });
+    EXPECT_GT(goals, 0);
+    const auto path = lat.pathFrom(start, 0.0, false);
+    ASSERT_TRUE(path.has_value());
+    expectDrivable(lat, *path, false);
+    EXPECT_NEAR(path->steps.back().p.x(), 2.0, 0.051);
+    EXPECT_NEAR(path->cost_s, 5.0 / 0.5, 0.11);  // driven all the way, nothing short
+  }
+  // Worth 1 s per metre (less than the way): it stops at the first goal.
+  {
+    Lattice lat(g, huskyBody(), Vec2(-4, -2), Vec2(4, 2), start);
+    lat.solve(
+        [](const Vec2& p) { return p.x() < -1e-9 ? -1.0 : 1.0 * std::max(0.0, 2.0 - p.x()); });
+    const auto path = lat.pathFrom(start, 0.0, false);
+    ASSERT_TRUE(path.has_value());
+    EXPECT_NEAR(path->steps.back().p.x(), 0.0, 0.051);
+    EXPECT_NEAR(path->cost_s, 3.0 / 0.5 + 2.0, 0.11);  // the way there and its seed
+  }
+}
+
+TEST(Lattice, ATurnIsRefusedWhereABoxCornerSweepsAColumnBetweenTwoHeadings) {
+  PlanningGrid g = room();
+  // Spot's box with the lattice's margin (1.2 × 0.6 m): turning from heading 2 (26.6°) to 3
+  // (33.7°) its corner sweeps the column centred 0.729 m ahead and 0.003 m to the right of it,
+  // which neither end box meets (a construction-site refusal, seed 2).
+  LatticeBody spot;
+  spot.half_length_m = 0.6;
+  spot.half_width_m = 0.3;
+  spot.sideways = true;
+  spot.lateral_speed_mps = 0.5;
+  const Vec2 v(0.121, 0.053);
+  wall(g, 0.8, 0.0, 0.9, 0.1);  // the column centred (0.85, 0.05)
+  Lattice lat(g, spot, Vec2(-2, -2), Vec2(2, 2), v);
+  const auto c = lat.cellOf(v);
+  ASSERT_TRUE(c.has_value());
+  const int i = (*c)[0], j = (*c)[1];
+  EXPECT_TRUE(lat.free(i, j, 2));
+  EXPECT_TRUE(lat.free(i, j, 3));
+  EXPECT_FALSE(lat.turnFree(i, j, 2, 3));
+  EXPECT_FALSE(lat.turnFree(i, j, 3, 2));  // the same sweep backwards
+  EXPECT_TRUE(lat.turnFree(i, j, 0, 1));   // nowhere near it
+  EXPECT_TRUE(lat.turnFree(i, j, 0, 15));  // and on round through 180°
+  // So no path from there at heading 2 turns on to heading 3 on the spot.
+  lat.solve([&](const Vec2& p) { return (p - v).norm() > 1.5; });
+  const auto path = lat.pathFrom(v, Lattice::headingAngle(2), false);
+  ASSERT_TRUE(path.has_value());
+  expectDrivable(lat, *path, true);
+  EXPECT_NE(Lattice::nearestHeading(path->steps.front().yaw), 3);
+}
+
+TEST(Lattice, ColumnsBlockedFromOutsideTheMapKeepTheBoxAwayFromThem) {
+  PlanningGrid g = room();
+  const Vec2 start(0.0, 0.0);
+  Lattice lat(g, huskyBody(), Vec2(-3, -3), Vec2(3, 3), start);
+  // The map says free all round; an object model's thin brace stands 0.75 m ahead.
+  const Vec2 at(0.75, 0.05);
+  const auto brace = g.columnOf(at);
+  lat.block({brace});
+  const auto c = lat.cellOf(start);
+  ASSERT_TRUE(c.has_value());
+  EXPECT_FALSE(lat.free((*c)[0] + 2, (*c)[1], 0));  // 0.2 m on: the box with its margin meets it
+  EXPECT_TRUE(lat.free((*c)[0] - 1, (*c)[1], 0));
+  // The way to a goal beyond it goes round.
+  lat.solve([](const Vec2& p) { return p.x() > 2.0 && std::abs(p.y()) < 0.1; });
+  const auto path = lat.pathFrom(start, 0.0, true);
+  ASSERT_TRUE(path.has_value());
+  Vec2 from = path->start;
+  for (const LatticeStep& st : path->steps) {
+    for (int n = 0; n <= 20; ++n) {
+      const Vec2 q = from + (st.p - from) * (n / 20.0);
+      const Vec2 d = at - q;
+      const Vec2 h(std::cos(st.yaw), std::sin(st.yaw));
+      const double along = std::abs(d.dot(h)), across = std::abs(h.x() * d.y() - h.y() * d.x());
+      EXPECT_FALSE(along <= 0.6 && across <= 0.4) << "the box holds the brace at " << q.transpose();
+    }
+    from = st.p;
+  }
 }
 
 }  // namespace
