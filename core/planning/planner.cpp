@@ -900,6 +900,12 @@ Plan Planner::plan(const PlanInput& in) {
   plan.stamp = in.stamp;
   const Vec2 robot(in.robot.x, in.robot.y);
   plan.start = robot;
+  // Stopped: it stood (within 2 cm, and turned no more than 2°) since the cycle before.
+  stopped_ = last_stamp_ >= 0 && toSec(in.stamp - last_stamp_) < 1.1 &&
+             (robot - last_pose_.head<2>()).norm() < 0.02 &&
+             std::abs(wrapAngle(in.robot.yaw - last_pose_.z())) < 2.0 * kPi / 180.0;
+  last_stamp_ = in.stamp;
+  last_pose_ = Vec3(robot.x(), robot.y(), in.robot.yaw);
 
   // Plans the SAESM refused: a refusal for their first viewpoint each.
   if (in.refused_plan > refused_seen_) {
@@ -1377,7 +1383,9 @@ Plan Planner::plan(const PlanInput& in) {
 }
 
 std::unique_ptr<Lattice> Planner::sweepLattice(const mapping::ObjectSummary& o, int m,
-                                               const Vec2& origin, int* goals) const {
+                                               const Vec2& origin, int* goals,
+                                               std::span<const mapping::ObjectSummary> objects,
+                                               double deeper_m) const {
   const SemanticConfig& sc = config_.semantic;
   const SectorConfig inner = innerSectors(sc.sectors, grid_.resolution());
   const double reach = sc.sectors.radius_m + config_.sweep.window_m;
@@ -1406,12 +1414,59 @@ std::unique_ptr<Lattice> Planner::sweepLattice(const mapping::ObjectSummary& o, 
   body.turn_rate_radps = robot_.angular_speed_min_radps;
   body.known_only = true;
   auto lat = std::make_unique<Lattice>(grid_, body, lo, hi, origin);
+  // The object models' voxels in the body band block their columns too: the lattice takes the
+  // body close to them, and their thin parts (a window frame's braces, 3 cm across) the map's
+  // rays past them clear, while the models keep every hit; the LiDAR does not see that low that
+  // close.
+  {
+    const double z_lo = config_.grid.floor_z_m + config_.grid.obstacle_min_height_m;
+    const double z_hi = config_.grid.floor_z_m + robot_.height_m;
+    const Vec2 pad = Vec2::Constant(std::hypot(body.half_length_m, body.half_width_m) + 0.2);
+    std::vector<std::array<int, 2>> cols;
+    // And every column seen occupied in the window since the sweep began: an edge cell that
+    // flickers between occupied and free (a voxel the low drywall's corner only part fills)
+    // would let the lattice plan through it when free and the SAESM refuse it when not.
+    const auto c0 = grid_.columnOf(lo - pad), c1 = grid_.columnOf(hi + pad);
+    for (int y = c0[1]; y <= c1[1]; ++y) {
+      for (int x = c0[0]; x <= c1[0]; ++x) {
+        if (grid_.inBounds2(x, y) && grid_.columnOccupied(x, y))
+          sweep_occupied_.insert((static_cast<std::int64_t>(x) << 32) |
+                                 static_cast<std::uint32_t>(y));
+      }
+    }
+    for (const std::int64_t k : sweep_occupied_) {
+      const int x = static_cast<int>(k >> 32),
+                y = static_cast<int>(static_cast<std::int32_t>(k & 0xffffffff));
+      if (x >= c0[0] && x <= c1[0] && y >= c0[1] && y <= c1[1]) cols.push_back({x, y});
+    }
+    for (const auto& other : objects) {
+      for (const Vec3f& v : other.W_voxels) {
+        if (v.z() < z_lo || v.z() > z_hi) continue;
+        const Vec2 q(v.x(), v.y());
+        if ((q - (lo - pad)).minCoeff() < 0.0 || ((hi + pad) - q).minCoeff() < 0.0) continue;
+        cols.push_back(grid_.columnOf(q));
+      }
+    }
+    lat->block(cols);
+  }
+  // A goal stands margin_m inside the space (and deeper_m more on a try deeper in); deeper is
+  // better: the view is taken from the camera, which stands off the body's centre at whichever
+  // way along its heading the robot ends up facing, the model's box is only as good as a voxel,
+  // and the robot stops within tolerance_m of the goal.
+  const SweepConfig& cfg = config_.sweep;
+  const double need = cfg.margin_m + deeper_m;
+  const double camera = std::hypot(robot_.camera.x_m, robot_.camera.y_m);
+  const double no = std::numeric_limits<double>::infinity();
   *goals = lat->solve([&](const Vec2& p) {
-    if (sectorMargin(o.W_box, p, m, inner) < config_.sweep.margin_m) return false;
+    const double margin = sectorMargin(o.W_box, p, m, inner);
+    if (margin < need) return no;
     const ObservationScore sc2 =
         observationScore(o, Vec3(p.x(), p.y(), camera_z_), grid_, pano_, sc);
-    return sc2.occluded_fraction <= sc.max_occluded_fraction &&
-           sc2.incomplete_fraction <= sc.max_incomplete_fraction;
+    if (sc2.occluded_fraction > sc.max_occluded_fraction ||
+        sc2.incomplete_fraction > sc.max_incomplete_fraction)
+      return no;
+    const double depth = margin - need - camera;
+    return cfg.depth_m > 0.0 ? cfg.depth_cost_s * std::max(0.0, 1.0 - depth / cfg.depth_m) : 0.0;
   });
   return lat;
 }
@@ -1513,13 +1568,28 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
     if (sweep_.arrived >= 0) sweep_.arrived += gap;
   }
   sweep_.last_cycle = in.stamp;
+  // A refusal where the robot stands nearer the goal than at the one before (along the lattice
+  // path, by more than a body's step): the map narrowed ahead as it came closer, which is no
+  // reason yet to give up.
+  auto refusedNearer = [&]() {
+    if (!sweep_.path) return false;
+    const LatticePath& lp = *sweep_.path;
+    const std::size_t seg = std::min(sweep_.segment, lp.steps.size() - 1);
+    double left = (lp.steps[seg].p - robot).norm();
+    for (std::size_t k = seg + 1; k < lp.steps.size(); ++k)
+      left += (lp.steps[k].p - lp.steps[k - 1].p).norm();
+    const bool nearer = left < std::min(sweep_.refused_left_m, lp.length_m) - 0.3;
+    sweep_.refused_left_m = std::min(sweep_.refused_left_m, left);
+    return nearer;
+  };
   // The attempt under way: observed, refused, out of time or dwelt at its end in vain.
   if (sweep_.active) {
     const mapping::ObjectSummary* o = find(sweep_.object);
     if (!o || !sectorPending(*o, sweep_.sector, sc)) {
       end(o ? "observed" : "its model is gone");
-    } else if (in.refused_plan >= sweep_.first_sequence && ++sweep_.refusals > 2) {
-      end("the safety task refused its path three times");
+    } else if (in.refused_plan >= sweep_.first_sequence && !refusedNearer() &&
+               ++sweep_.refusals > 2) {
+      end("the safety task refused its path three times without the robot getting nearer");
     } else if (in.refused_plan >= sweep_.first_sequence) {
       // The map changed under the path (the robot sees the place closer up now): a new one
       // from where it stands, on the map as it is.
@@ -1534,7 +1604,42 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
     } else if (toSec(in.stamp - sweep_.started) > cfg.timeout_s) {
       end(format("not observed in %.0f s", cfg.timeout_s));
     } else if (sweep_.arrived >= 0 && toSec(in.stamp - sweep_.arrived) > sc.dwell_s) {
-      end(format("not observed after %.0f s at the lattice path's end", sc.dwell_s));
+      // Stood there in vain (the model's space is only as good as its box): a goal deeper in,
+      // from where it stands, while there is one.
+      std::optional<LatticePath> deeper;
+      if (sweep_.deeper < cfg.deeper && o) {
+        int goals = 0;
+        const double extra = (sweep_.deeper + 1) * cfg.deeper_m;
+        deeper = sweepLattice(*o, sweep_.sector, robot, &goals, in.objects, extra)
+                     ->pathFrom(robot, in.robot.yaw, !grid_.blockedAt(robot, Clearance::Turn));
+        ++sweep_.deeper;
+        if (deeper) {
+          plan.events.push_back(
+              {in.stamp, "sweep_deeper",
+               format("object %.0f sector %.0f: not observed after %.0f s at the lattice path's "
+                      "end; ",
+                      sweep_.object, sweep_.sector, sc.dwell_s) +
+                   format("%.0f cm deeper in: %.0f steps, %.1f m", 100.0 * extra,
+                          static_cast<double>(deeper->steps.size()), deeper->length_m)});
+          // On from the old path's end, so that backing out retraces both.
+          std::size_t from = 0;
+          if (sweep_.path) {
+            LatticePath joined = *sweep_.path;
+            from = joined.steps.size();
+            joined.steps.insert(joined.steps.end(), deeper->steps.begin(), deeper->steps.end());
+            joined.cost_s += deeper->cost_s;
+            joined.length_m += deeper->length_m;
+            deeper = std::move(joined);
+          }
+          sweep_.path = std::move(deeper);
+          sweep_.segment = from;
+          sweep_.emitted = false;
+          sweep_.arrived = -1;
+          sweep_.first_sequence = plan.sequence;
+        }
+      }
+      if (sweep_.arrived >= 0)
+        end(format("not observed after %.0f s at the lattice path's end", sc.dwell_s));
     }
   }
   // Out of where the attempt that just ended left the robot first.
@@ -1542,7 +1647,17 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
     emit(backout_->path, backout_->segment, backout_->emitted);
     return true;
   }
-  // The next sector: the nearest object's first, of those not tried as often as allowed.
+  // The next sector, of those not tried as often as allowed: first those the robot tried to
+  // reach and never stood inside (what the lattice is for), then those it never tried (no
+  // viewpoint it could use), then those it stood in without the view; the nearest object's
+  // first within each.
+  auto tier = [&](int id, int m) {
+    const auto it = objects_.find(id);
+    if (it == objects_.end() || m >= static_cast<int>(it->second.sectors.size())) return 1;
+    const SectorState& s = it->second.sectors[static_cast<std::size_t>(m)];
+    if (s.visits_in_space > 0) return 2;
+    return s.attempts < 0 || s.abandoned > 0 ? 0 : 1;
+  };
   int solves = 0;
   std::unique_ptr<Lattice> lat;
   while (!sweep_.active) {
@@ -1556,8 +1671,9 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
       const double d = (o.W_box.center().head<2>() - robot).norm();
       for (int m = 0; m < sc.sectors.count; ++m) {
         if (!sectorPending(o, m, sc) || swept_[{o.id, m}] >= cfg.attempts) continue;
-        if (d < best - 1e-9) {
-          best = d;
+        const double key = 1e6 * tier(o.id, m) + d;
+        if (key < best - 1e-9) {
+          best = key;
           pick = &o;
           pick_m = m;
         }
@@ -1570,7 +1686,7 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
     }
     ++swept_[{pick->id, pick_m}];
     int goals = 0;
-    lat = sweepLattice(*pick, pick_m, robot, &goals);
+    lat = sweepLattice(*pick, pick_m, robot, &goals, in.objects);
     const std::string what = format("object %.0f sector %.0f: ", pick->id, pick_m);
     if (goals == 0) {
       plan.events.push_back(
@@ -1641,17 +1757,18 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
                               sweep_.entry->x(), sweep_.entry->y()))});
   }
   const mapping::ObjectSummary* o = find(sweep_.object);
-  // Driving to where the lattice starts: within a metre of it (or stopped near it), the path
-  // from the robot.
-  if (!sweep_.path && sweep_.entry &&
-      ((robot - *sweep_.entry).norm() < 1.0 || std::abs(in.speed_mps) < 0.05)) {
+  // Driving to where the lattice starts: stopped there (or anywhere on the way), the path from
+  // the robot. (Not while it drives: by the time the safety task has the plan, the robot would
+  // stand off the path's first step, and the piece it drives from there to the step's end is one
+  // the lattice never checked.)
+  if (!sweep_.path && sweep_.entry && stopped_) {
     int goals = 0;
-    if (!lat) lat = sweepLattice(*o, sweep_.sector, robot, &goals);
+    if (!lat) lat = sweepLattice(*o, sweep_.sector, robot, &goals, in.objects);
     const bool can_turn = !grid_.blockedAt(robot, Clearance::Turn);
     auto path = lat->pathFrom(robot, in.robot.yaw, can_turn);
     if (!path && (robot - *sweep_.entry).norm() < 0.35) {
       // Stopped short of where the lattice starts: on to there, then the lattice path from it.
-      path = sweepLattice(*o, sweep_.sector, *sweep_.entry, &goals)
+      path = sweepLattice(*o, sweep_.sector, *sweep_.entry, &goals, in.objects)
                  ->pathFrom(*sweep_.entry, in.robot.yaw,
                             !grid_.blockedAt(*sweep_.entry, Clearance::Turn));
       if (path) {
@@ -1662,6 +1779,8 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
     }
     if (path) {
       sweep_.path = std::move(path);
+      sweep_.segment = 0;  // (a path refused before may have left it further on)
+      sweep_.emitted = false;
       plan.events.push_back(
           {in.stamp, "sweep_lattice",
            format("object %.0f sector %.0f: ", sweep_.object, sweep_.sector) +
@@ -1685,9 +1804,9 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
       off = std::min(off, (from + t * ab - robot).norm());
       from = st.p;
     }
-    if (off > 0.4) {
+    if (off > 0.4 || (off > 0.12 && stopped_)) {
       int goals = 0;
-      if (!lat) lat = sweepLattice(*o, sweep_.sector, robot, &goals);
+      if (!lat) lat = sweepLattice(*o, sweep_.sector, robot, &goals, in.objects);
       sweep_.path = lat->pathFrom(robot, in.robot.yaw, !grid_.blockedAt(robot, Clearance::Turn));
       sweep_.segment = 0;
       sweep_.emitted = false;

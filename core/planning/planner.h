@@ -19,6 +19,7 @@
 #include <span>
 #include <string>
 #include <unordered_map>
+#include <unordered_set>
 #include <vector>
 
 #include "core/common/config_fields.h"
@@ -240,8 +241,15 @@ struct GlobalConfig {
 // exploration before it is the same.
 struct SweepConfig {
   bool enabled = false;
-  double window_m = 1.5;      // the search window: the observation spaces and this far beyond
-  double margin_m = 0.05;     // a goal stands this far inside the observation space
+  double window_m = 1.5;   // the search window: the observation spaces and this far beyond
+  double margin_m = 0.05;  // a goal stands this far inside the observation space
+  // A goal deeper inside is better: one depth_m further in is worth depth_cost_s of the
+  // lattice's time (the model's box, and so its spaces, is only as good as a voxel; the robot
+  // stops within tolerance_m of the goal).
+  double depth_m = 0.3;
+  double depth_cost_s = 4.0;
+  int deeper = 2;  // after a dwell in vain at the end, tries that go this much deeper each
+  double deeper_m = 0.1;
   double tolerance_m = 0.05;  // the lattice path's end is reached this close
   double timeout_s = 60.0;    // an attempt (the way there and the lattice path) ends after this
   double stall_s = 15.0;      // … or when the way there got no shorter for this long
@@ -262,6 +270,13 @@ struct SweepConfig {
             "m");
     v.field("margin_m", margin_m, "a lattice goal stands this far inside the observation space",
             cfg::Range{0, 2}, "m");
+    v.field("depth_m", depth_m, "a lattice goal this much deeper inside is preferred",
+            cfg::Range{0, 2}, "m");
+    v.field("depth_cost_s", depth_cost_s, "what depth_m deeper is worth of the lattice's time",
+            cfg::Range{0, 100}, "s");
+    v.field("deeper", deeper, "after a dwell in vain, lattice paths this many times deeper",
+            cfg::Range{0, 10}, "");
+    v.field("deeper_m", deeper_m, "how much deeper each of those goes", cfg::Range{0, 1}, "m");
     v.field("tolerance_m", tolerance_m, "a lattice path's end is reached this close",
             cfg::Range{0.02, 1}, "m");
     v.field("timeout_s", timeout_s, "an attempt on the lattice ends after this",
@@ -491,9 +506,11 @@ class Planner {
   // The last sweep (SweepConfig): true when it made this cycle's plan. `start_new`: nothing else
   // is left, so a new attempt may start (else only the one under way goes on).
   bool sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool start_new);
-  // The lattice around an object model for one of its sectors, solved, with its goal count.
+  // The lattice around an object model for one of its sectors, solved, with its goal count;
+  // its goals `deeper_m` further inside than the margin. `objects`' voxels block columns.
   std::unique_ptr<Lattice> sweepLattice(const mapping::ObjectSummary& o, int m, const Vec2& origin,
-                                        int* goals) const;
+                                        int* goals, std::span<const mapping::ObjectSummary> objects,
+                                        double deeper_m = 0.0) const;
 
   PlannerConfig config_;
   RobotProfile robot_;
@@ -559,7 +576,9 @@ class Planner {
     TimeNs arrived = -1;               // at the path's end since
     std::size_t segment = 0;           // the path's segment the robot is on (0: to steps[0])
     bool emitted = false;              // the path went out in a plan (the next ones keep it)
-    int refusals = 0;                  // plans of it the safety task refused
+    int refusals = 0;                  // plans of it the safety task refused (robot no nearer)
+    double refused_left_m = 1e300;     // the way left on the lattice path at the last refusal
+    int deeper = 0;                    // lattice paths deeper in after a dwell in vain
     double best_m = 1e300;             // the shortest way to where the lattice starts so far
     TimeNs best_at = 0;                // … when it got that short
     TimeNs last_cycle = -1;            // the last cycle the sweep planned in
@@ -572,8 +591,14 @@ class Planner {
     std::uint64_t first_sequence = 0;
   };
   std::optional<Backout> backout_;
-  TimeNs sweep_began_ = -1;                   // when the last sweep began (-1: not yet)
+  TimeNs sweep_began_ = -1;  // when the last sweep began (-1: not yet)
+  // The robot's pose (x, y, yaw) at the last cycle, and whether it stood still since.
+  TimeNs last_stamp_ = -1;
+  Vec3 last_pose_ = Vec3::Zero();
+  bool stopped_ = false;
   std::map<std::pair<int, int>, int> swept_;  // (object, sector) → lattice attempts made
+  // Columns (x << 32 | y) the lattice windows have seen occupied since the sweep began.
+  mutable std::unordered_set<std::int64_t> sweep_occupied_;
 };
 
 }  // namespace vantage::planning

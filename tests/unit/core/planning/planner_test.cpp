@@ -737,6 +737,20 @@ class SweepTest : public SectorTargetTest {
   std::vector<std::string> events_;
 };
 
+// Each segment of a lattice plan moves the body along its held heading or across it, from where
+// the robot stands: a piece at a slant is one the lattice never checked.
+void expectHeldSteps(const Plan& p) {
+  for (std::size_t i = 1; i < p.path.size(); ++i) {
+    const Vec2 d = p.path[i].p - p.path[i - 1].p;
+    if (!p.path[i].sideways || d.norm() < 1e-6) continue;
+    const Vec2 h(std::cos(p.path[i].yaw), std::sin(p.path[i].yaw));
+    const double c = std::abs(d.normalized().dot(h));
+    EXPECT_TRUE(c > 1.0 - 1e-6 || c < 1e-6)
+        << "segment " << i << " at " << std::acos(std::min(1.0, c)) * 180.0 / kPi
+        << "° to its heading, from " << p.path[i - 1].p.transpose();
+  }
+}
+
 class NoSweepTest : public SweepTest {
  protected:
   NoSweepTest() : SweepTest(false) {}
@@ -753,32 +767,64 @@ TEST_F(SweepTest, AGivenUpSectorIsTriedOnceMoreOnTheLatticeBeforeExplorationEnds
   giveUpSectorZero();
   ASSERT_EQ(count("semantic_given_up"), 1);
   if (count("sweep_started") == 0) at(Vec2(-3, 0));
-  const Plan p = started_;
-  ASSERT_EQ(p.status, PlanStatus::Path);
-  EXPECT_TRUE(p.lattice);
-  EXPECT_FALSE(p.keep);
-  EXPECT_FALSE(p.exploration_complete);
   EXPECT_EQ(count("sweep_started"), 1);
-  // Every segment holds a heading, and the path ends inside sector 0's observation space (the
-  // model's, narrowed by a voxel) by the sweep's margin.
-  ASSERT_GE(p.path.size(), 2u);
-  for (std::size_t i = 1; i < p.path.size(); ++i) EXPECT_TRUE(p.path[i].sideways);
-  const Vec2 end = p.path.back().p;
+  Plan p = started_;
+  ASSERT_EQ(p.status, PlanStatus::Path);
+  EXPECT_FALSE(p.exploration_complete);
+  Vec2 stand = p.path.front().p;
+  if (!p.lattice) {
+    // By the roadmap to where the lattice starts; the lattice path once the robot stands there
+    // (a path planned while it drives would start where it no longer is).
+    stand = p.path.back().p;
+    EXPECT_FALSE(at(stand).lattice);
+    p = at(stand);
+  }
   const SectorConfig inner = innerSectors(planner_.config().semantic.sectors, kRes);
+  Vec2 end = stand;
+  if (p.status == PlanStatus::Path) {
+    EXPECT_TRUE(p.lattice);
+    EXPECT_FALSE(p.keep);
+    // Every segment holds a heading.
+    ASSERT_GE(p.path.size(), 2u);
+    for (std::size_t i = 1; i < p.path.size(); ++i) EXPECT_TRUE(p.path[i].sideways);
+    end = p.path.back().p;
+    EXPECT_DOUBLE_EQ(p.goal_tolerance_m, planner_.config().sweep.tolerance_m);
+    expectHeldSteps(p);
+    // The same path again while the robot drives it: the SAESM keeps its own.
+    const Plan again = at(stand);
+    EXPECT_TRUE(again.keep);
+    EXPECT_LT((again.path.back().p - end).norm(), 1e-9);
+  } else {
+    // Where the lattice starts is one of its goals already: the robot stands there.
+    EXPECT_EQ(p.status, PlanStatus::Wait);
+  }
+  // The path ends (or the robot stands) inside sector 0's observation space (the model's,
+  // narrowed by a voxel) by the sweep's margin.
   EXPECT_GE(sectorMargin(objs_[0].W_box, end, 0, inner), planner_.config().sweep.margin_m - 1e-9);
-  EXPECT_DOUBLE_EQ(p.goal_tolerance_m, planner_.config().sweep.tolerance_m);
-  // The same path again while the robot drives it: the SAESM keeps its own.
-  const Plan again = at(Vec2(-3, 0));
-  EXPECT_TRUE(again.keep);
-  EXPECT_LT((again.path.back().p - end).norm(), 1e-9);
-  // At its end the robot stands for the view (dwell_s); unobserved, the attempt ends and, with
-  // nothing left to try, exploration is complete.
+  // At its end the robot stands for the view (dwell_s); unobserved, it goes deeper in, sweep.deeper
+  // times by deeper_m each (where the space has room), then the attempt ends and, with nothing
+  // left to try, exploration is complete.
   EXPECT_EQ(at(end).status, PlanStatus::Wait);
-  for (int k = 0; k < 8 && count("sweep_ended") == 0; ++k) at(end);
+  const SweepConfig& cfg = planner_.config().sweep;
+  Vec2 here = end;
+  for (int k = 0; k < 40 && count("sweep_ended") == 0; ++k) {
+    const int deeper = count("sweep_deeper");
+    const Plan q = at(here);
+    if (count("sweep_deeper") == deeper) continue;
+    ASSERT_EQ(q.status, PlanStatus::Path);
+    EXPECT_TRUE(q.lattice);
+    EXPECT_LT((q.path.front().p - here).norm(), 1e-9);  // on from where it stood
+    here = q.path.back().p;
+    EXPECT_GE(sectorMargin(objs_[0].W_box, here, 0, inner),
+              cfg.margin_m + count("sweep_deeper") * cfg.deeper_m - 1e-9);
+  }
+  EXPECT_EQ(count("sweep_deeper"), cfg.deeper);
   EXPECT_EQ(count("sweep_ended"), 1);
-  Plan last;
-  for (int k = 0; k < 3; ++k) last = at(end);
-  EXPECT_EQ(last.status, PlanStatus::Complete);
+  EXPECT_NE(last("sweep_ended").find("not observed after"), std::string::npos)
+      << last("sweep_ended");
+  Plan final;
+  for (int k = 0; k < 3; ++k) final = at(here);
+  EXPECT_EQ(final.status, PlanStatus::Complete);
 }
 
 TEST_F(SweepTest, ASectorObservedOnTheWayEndsItsAttempt) {
