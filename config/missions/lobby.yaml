@@ -34,6 +34,11 @@ planning:
   # instead of 84 and the warehouse not complete by its limit: off there (docs/experiments.md).
   semantic:
     link_members: true
+  # The last sweep on the (x, y, heading) lattice, as on the construction site. Seeds 1–4: 311
+  # of 316 sectors (78, 79, 75, 79) in 796.1 s mean, against 304 (74, 78, 75, 77) in 662.1 s
+  # (docs/experiments.md, "The last sweep on the lattice").
+  sweep:
+    enabled: true
 sim:
   scene: lobby
   camera:

@@ -5,15 +5,14 @@ add_test(NAME mission_construction
          COMMAND python3 ${CMAKE_CURRENT_LIST_DIR}/mission_test.py --vantage $<TARGET_FILE:vantage>
                  --config ${PROJECT_SOURCE_DIR}/config/missions/construction.yaml
                  --work ${CMAKE_BINARY_DIR}/mission_construction
-                 # Issue 7 asks for vp_completeness = 1.0; today's planner observes 38 of the 40
-                 # expected sectors (37 before the last sweep on the lattice, 36 before Spot
+                 # Issue 7 asks for vp_completeness = 1.0: all 40 expected sectors (38 before
+                 # the last sweep's goals deeper in, its turns checked for the box's corners and
+                 # its paths planned from a standing robot; 37 before the sweep, 36 before Spot
                  # stepped sideways into strips it fits only lengthwise, 31 before abandoned
-                 # sectors were tried again at the end). It misses the second window frame's
-                 # sector 1 (stood in, not counted) and the third's sector 0, in the strip by the
-                 # east wall, which the map narrows as the robot nears it. A regression floor,
-                 # not the target; no false-positive
-                 # object model (the stud wall's studs made 9 before fusion's mask-share test).
-                 --min-vp 0.85 --max-false-positives 0)
+                 # sectors were tried again at the end). The run is deterministic for a build
+                 # on one machine; no false-positive object model (the stud wall's studs made 9
+                 # before fusion's mask-share test).
+                 --min-vp 1.0 --max-false-positives 0)
 set_tests_properties(mission_construction PROPERTIES TIMEOUT 1200 LABELS mission COST 10000)
 
 # Stopped from outside: SIGTERM aborts with every output written, kill -9 leaves whole files.
