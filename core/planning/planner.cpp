@@ -1414,18 +1414,19 @@ std::unique_ptr<Lattice> Planner::sweepLattice(const mapping::ObjectSummary& o, 
   body.turn_rate_radps = robot_.angular_speed_min_radps;
   body.known_only = true;
   auto lat = std::make_unique<Lattice>(grid_, body, lo, hi, origin);
-  // The object models' voxels in the body band block their columns too: the lattice takes the
-  // body close to them, and their thin parts (a window frame's braces, 3 cm across) the map's
-  // rays past them clear, while the models keep every hit; the LiDAR does not see that low that
-  // close.
+  // Columns the map may show free at the moment block the lattice too, for it takes the body as
+  // close as the map allows:
+  // - every column seen occupied in the window since the sweep began: an edge cell that flickers
+  //   between occupied and free (a voxel the low drywall's corner only part fills) would let the
+  //   lattice plan through it when free and the SAESM refuse it when not;
+  // - the object models' voxels in the body band: the map's rays past an object's thin parts (a
+  //   window frame's braces, 3 cm across) clear them, the models keep every hit, and the LiDAR
+  //   does not see that low that close.
   {
     const double z_lo = config_.grid.floor_z_m + config_.grid.obstacle_min_height_m;
     const double z_hi = config_.grid.floor_z_m + robot_.height_m;
     const Vec2 pad = Vec2::Constant(std::hypot(body.half_length_m, body.half_width_m) + 0.2);
     std::vector<std::array<int, 2>> cols;
-    // And every column seen occupied in the window since the sweep began: an edge cell that
-    // flickers between occupied and free (a voxel the low drywall's corner only part fills)
-    // would let the lattice plan through it when free and the SAESM refuse it when not.
     const auto c0 = grid_.columnOf(lo - pad), c1 = grid_.columnOf(hi + pad);
     for (int y = c0[1]; y <= c1[1]; ++y) {
       for (int x = c0[0]; x <= c1[0]; ++x) {
