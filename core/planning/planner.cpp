@@ -1385,7 +1385,7 @@ Plan Planner::plan(const PlanInput& in) {
 std::unique_ptr<Lattice> Planner::sweepLattice(const mapping::ObjectSummary& o, int m,
                                                const Vec2& origin, int* goals,
                                                std::span<const mapping::ObjectSummary> objects,
-                                               double deeper_m) const {
+                                               double deeper_m) {
   const SemanticConfig& sc = config_.semantic;
   const SectorConfig inner = innerSectors(sc.sectors, grid_.resolution());
   const double reach = sc.sectors.radius_m + config_.sweep.window_m;

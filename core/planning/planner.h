@@ -510,7 +510,7 @@ class Planner {
   // its goals `deeper_m` further inside than the margin. `objects`' voxels block columns.
   std::unique_ptr<Lattice> sweepLattice(const mapping::ObjectSummary& o, int m, const Vec2& origin,
                                         int* goals, std::span<const mapping::ObjectSummary> objects,
-                                        double deeper_m = 0.0) const;
+                                        double deeper_m = 0.0);
 
   PlannerConfig config_;
   RobotProfile robot_;
@@ -598,7 +598,7 @@ class Planner {
   bool stopped_ = false;
   std::map<std::pair<int, int>, int> swept_;  // (object, sector) → lattice attempts made
   // Columns (x << 32 | y) the lattice windows have seen occupied since the sweep began.
-  mutable std::unordered_set<std::int64_t> sweep_occupied_;
+  std::unordered_set<std::int64_t> sweep_occupied_;
 };
 
 }  // namespace vantage::planning
