@@ -1482,6 +1482,19 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
     }
     return nullptr;
   };
+  // A sector the model counts observed, but only from places near its space's edges, where a
+  // voxel more or less of the model's box decides (sweep.edge_m).
+  const SectorConfig inner = innerSectors(sc.sectors, grid_.resolution());
+  auto edgeOnly = [&](const mapping::ObjectSummary& o, int m) {
+    if (cfg.edge_m <= 0.0 || o.W_box.empty() || sectorPending(o, m, sc)) return false;
+    for (const Vec3& p : o.W_observed_from) {
+      if (sectorMargin(o.W_box, p.head<2>(), m, inner) >= cfg.edge_m) return false;
+    }
+    return true;
+  };
+  auto pending = [&](const mapping::ObjectSummary& o, int m) {
+    return sectorPending(o, m, sc) || edgeOnly(o, m);
+  };
   // A lattice path as this cycle's plan, from the segment the robot is on (it never goes back).
   auto emit = [&](const LatticePath& lp, std::size_t& segment, bool& emitted) {
     auto dist = [&](const Vec2& s0, const Vec2& d) {
@@ -1586,7 +1599,7 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
   // The attempt under way: observed, refused, out of time or dwelt at its end in vain.
   if (sweep_.active) {
     const mapping::ObjectSummary* o = find(sweep_.object);
-    if (!o || !sectorPending(*o, sweep_.sector, sc)) {
+    if (!o || !pending(*o, sweep_.sector)) {
       end(o ? "observed" : "its model is gone");
     } else if (in.refused_plan >= sweep_.first_sequence && !refusedNearer() &&
                ++sweep_.refusals > 2) {
@@ -1610,7 +1623,7 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
       std::optional<LatticePath> deeper;
       if (sweep_.deeper < cfg.deeper && o) {
         int goals = 0;
-        const double extra = (sweep_.deeper + 1) * cfg.deeper_m;
+        const double extra = sweep_.depth_m + (sweep_.deeper + 1) * cfg.deeper_m;
         deeper = sweepLattice(*o, sweep_.sector, robot, &goals, in.objects, extra)
                      ->pathFrom(robot, in.robot.yaw, !grid_.blockedAt(robot, Clearance::Turn));
         ++sweep_.deeper;
@@ -1648,11 +1661,52 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
     emit(backout_->path, backout_->segment, backout_->emitted);
     return true;
   }
+  // Where the lattice starts, unless the lattice path from the robot is quicker: a place the
+  // roadmap reaches, where the robot can turn or which it enters driving straight in from the
+  // roadmap's node at a heading the lattice goes on from; the cheapest by the roadmap's distance
+  // and the lattice's time (the lattice's slow speed and turns make a long way on it dear). Every
+  // other lattice point: neighbours differ by little, and linking costs.
+  struct EntryChoice {
+    std::optional<Vec2> entry;
+    std::optional<LatticePath> direct;
+    int reach = 0, linked = 0;
+  };
+  auto chooseEntry = [&](Lattice& lat) {
+    EntryChoice out;
+    out.direct = lat.pathFrom(robot, in.robot.yaw, !grid_.blockedAt(robot, Clearance::Turn));
+    double best_cost = out.direct ? out.direct->cost_s : 1e300;
+    for (int j = 0; j < lat.rows(); j += 2) {
+      for (int i = 0; i < lat.cols(); i += 2) {
+        if (!std::isfinite(lat.cost(i, j))) continue;
+        ++out.reach;
+        if (lat.cost(i, j) >= best_cost) continue;
+        const Vec2 q = lat.point(i, j);
+        const int node = linkNode(q, tree);
+        if (node < 0) continue;
+        ++out.linked;
+        const Vec2 in_dir = q - prm_.node(node).p;
+        double c = lat.cost(i, j);
+        if (grid_.blockedAt(q, Clearance::Turn)) {
+          if (in_dir.norm() < 1e-6) continue;
+          c = lat.cost(i, j, Lattice::nearestHeading(std::atan2(in_dir.y(), in_dir.x())));
+          if (!std::isfinite(c)) continue;
+        }
+        const double total = (tree.dist_m[static_cast<std::size_t>(node)] + in_dir.norm()) / v_ + c;
+        if (total < best_cost - 1e-9) {
+          best_cost = total;
+          out.entry = q;
+        }
+      }
+    }
+    return out;
+  };
   // The next sector, of those not tried as often as allowed: first those the robot tried to
   // reach and never stood inside (what the lattice is for), then those it never tried (no
-  // viewpoint it could use), then those it stood in without the view; the nearest object's
-  // first within each.
-  auto tier = [&](int id, int m) {
+  // viewpoint it could use), then those it stood in without the view, then those observed at
+  // their space's edge only; the nearest object's first within each.
+  auto tier = [&](const mapping::ObjectSummary& o, int m) {
+    if (edgeOnly(o, m)) return 3;
+    const int id = o.id;
     const auto it = objects_.find(id);
     if (it == objects_.end() || m >= static_cast<int>(it->second.sectors.size())) return 1;
     const SectorState& s = it->second.sectors[static_cast<std::size_t>(m)];
@@ -1671,8 +1725,8 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
       if (o.W_voxels.empty() || o.W_box.empty()) continue;
       const double d = (o.W_box.center().head<2>() - robot).norm();
       for (int m = 0; m < sc.sectors.count; ++m) {
-        if (!sectorPending(o, m, sc) || swept_[{o.id, m}] >= cfg.attempts) continue;
-        const double key = 1e6 * tier(o.id, m) + d;
+        if (!pending(o, m) || swept_[{o.id, m}] >= cfg.attempts) continue;
+        const double key = 1e6 * tier(o, m) + d;
         if (key < best - 1e-9) {
           best = key;
           pick = &o;
@@ -1687,7 +1741,8 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
     }
     ++swept_[{pick->id, pick_m}];
     int goals = 0;
-    lat = sweepLattice(*pick, pick_m, robot, &goals, in.objects);
+    const double depth = edgeOnly(*pick, pick_m) ? cfg.edge_m : 0.0;
+    lat = sweepLattice(*pick, pick_m, robot, &goals, in.objects, depth);
     const std::string what = format("object %.0f sector %.0f: ", pick->id, pick_m);
     if (goals == 0) {
       plan.events.push_back(
@@ -1697,65 +1752,37 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
     sweep_ = Sweep{};
     sweep_.object = pick->id;
     sweep_.sector = pick_m;
+    sweep_.depth_m = depth;
     sweep_.started = in.stamp;
     sweep_.first_sequence = plan.sequence;
-    const bool can_turn = !grid_.blockedAt(robot, Clearance::Turn);
-    auto direct = lat->pathFrom(robot, in.robot.yaw, can_turn);
-    {
-      // Where the lattice starts, unless the lattice path from the robot is quicker: a place
-      // the roadmap reaches, where the robot can turn or which it enters driving straight in
-      // from the roadmap's node at a heading the lattice goes on from; the cheapest by the
-      // roadmap's distance and the lattice's time (the lattice's slow speed and turns make a
-      // long way on it dear). Every other lattice point: neighbours differ by little, and
-      // linking costs.
-      double best_cost = direct ? direct->cost_s : 1e300;
-      int reach = 0, linked = 0;
-      for (int j = 0; j < lat->rows(); j += 2) {
-        for (int i = 0; i < lat->cols(); i += 2) {
-          if (!std::isfinite(lat->cost(i, j))) continue;
-          ++reach;
-          if (lat->cost(i, j) >= best_cost) continue;
-          const Vec2 q = lat->point(i, j);
-          const int node = linkNode(q, tree);
-          if (node < 0) continue;
-          ++linked;
-          const Vec2 in_dir = q - prm_.node(node).p;
-          double c = lat->cost(i, j);
-          if (grid_.blockedAt(q, Clearance::Turn)) {
-            if (in_dir.norm() < 1e-6) continue;
-            c = lat->cost(i, j, Lattice::nearestHeading(std::atan2(in_dir.y(), in_dir.x())));
-            if (!std::isfinite(c)) continue;
-          }
-          const double total =
-              (tree.dist_m[static_cast<std::size_t>(node)] + in_dir.norm()) / v_ + c;
-          if (total < best_cost - 1e-9) {
-            best_cost = total;
-            sweep_.entry = q;
-          }
-        }
-      }
-      if (!sweep_.entry && direct) {
-        sweep_.path = std::move(direct);
-      } else if (!sweep_.entry) {
-        sweep_ = Sweep{};
-        plan.events.push_back(
-            {in.stamp, "sweep_skipped",
-             what +
-                 format("the lattice reaches none of its %.0f places from "
-                        "where the roadmap goes ",
-                        static_cast<double>(goals)) +
-                 format("(%.0f lattice points lead there, %.0f of them linked)", reach, linked)});
-        continue;
-      }
+    EntryChoice choice = chooseEntry(*lat);
+    if (choice.entry) {
+      sweep_.entry = choice.entry;
+    } else if (choice.direct) {
+      sweep_.path = std::move(choice.direct);
+    } else {
+      sweep_ = Sweep{};
+      plan.events.push_back(
+          {in.stamp, "sweep_skipped",
+           what +
+               format("the lattice reaches none of its %.0f places from where the roadmap goes ",
+                      static_cast<double>(goals)) +
+               format("(%.0f lattice points lead there, %.0f of them linked)", choice.reach,
+                      choice.linked)});
+      continue;
     }
     sweep_.active = true;
     plan.events.push_back(
         {in.stamp, "sweep_started",
-         what + (sweep_.path
-                     ? format("a lattice path of %.0f steps, %.1f m, from the robot",
-                              static_cast<double>(sweep_.path->steps.size()), sweep_.path->length_m)
-                     : format("by the roadmap to (%.1f, %.1f), where the lattice starts",
-                              sweep_.entry->x(), sweep_.entry->y()))});
+         what +
+             (sweep_.path
+                  ? format("a lattice path of %.0f steps, %.1f m, from the robot",
+                           static_cast<double>(sweep_.path->steps.size()), sweep_.path->length_m)
+                  : format("by the roadmap to (%.1f, %.1f), where the lattice starts",
+                           sweep_.entry->x(), sweep_.entry->y())) +
+             (depth > 0.0 ? format(" (observed within %.0f cm of its space's edge only)",
+                                   100.0 * cfg.edge_m)
+                          : std::string())});
   }
   const mapping::ObjectSummary* o = find(sweep_.object);
   // Driving to where the lattice starts: stopped there (or anywhere on the way), the path from
@@ -1764,12 +1791,12 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
   // the lattice never checked.)
   if (!sweep_.path && sweep_.entry && stopped_) {
     int goals = 0;
-    if (!lat) lat = sweepLattice(*o, sweep_.sector, robot, &goals, in.objects);
+    if (!lat) lat = sweepLattice(*o, sweep_.sector, robot, &goals, in.objects, sweep_.depth_m);
     const bool can_turn = !grid_.blockedAt(robot, Clearance::Turn);
     auto path = lat->pathFrom(robot, in.robot.yaw, can_turn);
     if (!path && (robot - *sweep_.entry).norm() < 0.35) {
       // Stopped short of where the lattice starts: on to there, then the lattice path from it.
-      path = sweepLattice(*o, sweep_.sector, *sweep_.entry, &goals, in.objects)
+      path = sweepLattice(*o, sweep_.sector, *sweep_.entry, &goals, in.objects, sweep_.depth_m)
                  ->pathFrom(*sweep_.entry, in.robot.yaw,
                             !grid_.blockedAt(*sweep_.entry, Clearance::Turn));
       if (path) {
@@ -1807,7 +1834,7 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
     }
     if (off > 0.4 || (off > 0.12 && stopped_)) {
       int goals = 0;
-      if (!lat) lat = sweepLattice(*o, sweep_.sector, robot, &goals, in.objects);
+      if (!lat) lat = sweepLattice(*o, sweep_.sector, robot, &goals, in.objects, sweep_.depth_m);
       sweep_.path = lat->pathFrom(robot, in.robot.yaw, !grid_.blockedAt(robot, Clearance::Turn));
       sweep_.segment = 0;
       sweep_.emitted = false;
@@ -1856,6 +1883,29 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
     if ((robot - *sweep_.entry).norm() < 0.3) {
       plan.status = PlanStatus::Wait;
       return true;
+    }
+    // The map changed on the way, and with it the roadmap: another place where the lattice
+    // starts, on the roadmap as it is now, once the robot stands (where it stands, the lattice
+    // path from there is tried first, above), a few times at most.
+    if (sweep_.entries < 3) {
+      plan.status = PlanStatus::Wait;
+      if (!stopped_) return true;
+      ++sweep_.entries;
+      int goals = 0;
+      if (!lat) lat = sweepLattice(*o, sweep_.sector, robot, &goals, in.objects, sweep_.depth_m);
+      const EntryChoice choice = chooseEntry(*lat);
+      if (choice.entry) {
+        sweep_.entry = choice.entry;
+        sweep_.best_m = 1e300;
+        sweep_.best_at = in.stamp;
+        plan.events.push_back(
+            {in.stamp, "sweep_entry",
+             format("object %.0f sector %.0f: ", sweep_.object, sweep_.sector) +
+                 format("the roadmap no longer reaches where the lattice started: on to (%.1f, "
+                        "%.1f) instead",
+                        sweep_.entry->x(), sweep_.entry->y())});
+        return true;
+      }
     }
     end("the roadmap no longer reaches where the lattice starts");
     plan.status = PlanStatus::Wait;

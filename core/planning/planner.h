@@ -250,6 +250,10 @@ struct SweepConfig {
   double depth_cost_s = 4.0;
   int deeper = 2;  // after a dwell in vain at the end, tries that go this much deeper each
   double deeper_m = 0.1;
+  // A sector the model counts observed only from places nearer than this to its space's edges
+  // is tried too, after all the others, for a goal this much deeper (0: not). The model's box is
+  // only as good as a voxel, and with it the space's bounding rays.
+  double edge_m = 0.0;
   double tolerance_m = 0.05;  // the lattice path's end is reached this close
   double timeout_s = 60.0;    // an attempt (the way there and the lattice path) ends after this
   double stall_s = 15.0;      // … or when the way there got no shorter for this long
@@ -277,6 +281,8 @@ struct SweepConfig {
     v.field("deeper", deeper, "after a dwell in vain, lattice paths this many times deeper",
             cfg::Range{0, 10}, "");
     v.field("deeper_m", deeper_m, "how much deeper each of those goes", cfg::Range{0, 1}, "m");
+    v.field("edge_m", edge_m, "sectors observed only this near their space's edges are tried too",
+            cfg::Range{0, 1}, "m");
     v.field("tolerance_m", tolerance_m, "a lattice path's end is reached this close",
             cfg::Range{0.02, 1}, "m");
     v.field("timeout_s", timeout_s, "an attempt on the lattice ends after this",
@@ -579,6 +585,9 @@ class Planner {
     int refusals = 0;                  // plans of it the safety task refused (robot no nearer)
     double refused_left_m = 1e300;     // the way left on the lattice path at the last refusal
     int deeper = 0;                    // lattice paths deeper in after a dwell in vain
+    int entries = 0;                   // places it started from again, the roadmap changed
+    double depth_m = 0.0;              // its goals' depth beyond margin_m (edge_m: observed at
+                                       // the edge only)
     double best_m = 1e300;             // the shortest way to where the lattice starts so far
     TimeNs best_at = 0;                // … when it got that short
     TimeNs last_cycle = -1;            // the last cycle the sweep planned in

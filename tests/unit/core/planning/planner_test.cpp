@@ -700,6 +700,7 @@ class SweepTest : public SectorTargetTest {
     return c;
   }
   explicit SweepTest(bool on = true) : SectorTargetTest(swept(on)) {}
+  explicit SweepTest(const PlannerConfig& c) : SectorTargetTest(c) {}
   // Sector 0 (towards +x) left, given up after two visits 0.25 m short of its viewpoint.
   Plan giveUpSectorZero() {
     onlySectorZeroLeft();
@@ -836,6 +837,74 @@ TEST_F(SweepTest, ASectorObservedOnTheWayEndsItsAttempt) {
   EXPECT_EQ(at(Vec2(-2, 0)).status, PlanStatus::Complete);
   ASSERT_EQ(count("sweep_ended"), 1);
   EXPECT_NE(last("sweep_ended").find(": observed"), std::string::npos) << last("sweep_ended");
+}
+
+// sweep.edge_m: a sector the model counts observed only from a place near its space's edge (a
+// voxel more or less of the model's box decides) is tried too, for a goal that much deeper in; a
+// view from there ends the attempt. Off, the same objects leave exploration complete.
+class SweepEdgeTest : public SweepTest {
+ protected:
+  static PlannerConfig edged(double edge_m) {
+    PlannerConfig c = swept(true);
+    c.sweep.edge_m = edge_m;
+    return c;
+  }
+  explicit SweepEdgeTest(double edge_m = 0.0) : SweepTest(edged(edge_m)) {}
+  // Every sector observed, each from deep inside its space but sector 0, from 3 cm inside its
+  // bounding ray along +x.
+  void observeAllSectorZeroAtItsEdge() {
+    onlySectorZeroLeft();
+    objs_[0].sectors[0].observed = true;
+    objs_[0].sectors[0].best_score = 5000;
+    const Vec3 c = objs_[0].W_box.center();
+    for (int m = 1; m < 8; ++m) {
+      const Vec2 q = c.head<2>() + 2.0 * sectorDirection(m, 8);
+      objs_[0].W_observed_from.push_back(Vec3(q.x(), q.y(), 0.6));
+    }
+    objs_[0].W_observed_from.push_back(Vec3(3.2, c.y() + 0.03, 0.6));
+  }
+  double edgeMargin(const Vec2& p) const {
+    return sectorMargin(objs_[0].W_box, p, 0,
+                        innerSectors(planner_.config().semantic.sectors, kRes));
+  }
+};
+
+TEST_F(SweepEdgeTest, ASectorObservedOnlyAtItsSpacesEdgeCountsWithoutEdgeM) {
+  observeAllSectorZeroAtItsEdge();
+  ASSERT_NEAR(edgeMargin(Vec2(3.2, objs_[0].W_box.center().y() + 0.03)), 0.03, 1e-9);
+  EXPECT_EQ(at(Vec2(-3, 0)).status, PlanStatus::Complete);  // edge_m 0: as observed
+  EXPECT_EQ(count("sweep_started"), 0);
+}
+
+class SweepEdgeOnTest : public SweepEdgeTest {
+ protected:
+  SweepEdgeOnTest() : SweepEdgeTest(0.1) {}
+};
+
+TEST_F(SweepEdgeOnTest, ASectorObservedOnlyAtItsSpacesEdgeIsTriedDeeperIn) {
+  observeAllSectorZeroAtItsEdge();
+  Plan p = at(Vec2(-3, 0));
+  ASSERT_EQ(count("sweep_started"), 1);
+  EXPECT_NE(last("sweep_started").find("sector 0"), std::string::npos) << last("sweep_started");
+  ASSERT_EQ(p.status, PlanStatus::Path);
+  EXPECT_FALSE(p.exploration_complete);
+  Vec2 stand = p.path.front().p;
+  if (!p.lattice) {
+    stand = p.path.back().p;
+    at(stand);
+    p = at(stand);
+  }
+  const Vec2 end = p.status == PlanStatus::Path ? p.path.back().p : stand;
+  const SweepConfig& cfg = planner_.config().sweep;
+  EXPECT_GE(edgeMargin(end), cfg.margin_m + cfg.edge_m - 1e-9) << end.transpose();
+  // A view from there: the model counts the sector observed from inside it, and the attempt ends.
+  objs_[0].W_observed_from.push_back(Vec3(end.x(), end.y(), 0.6));
+  at(end);
+  ASSERT_EQ(count("sweep_ended"), 1);
+  EXPECT_NE(last("sweep_ended").find(": observed"), std::string::npos) << last("sweep_ended");
+  Plan final;
+  for (int k = 0; k < 3; ++k) final = at(end);
+  EXPECT_EQ(final.status, PlanStatus::Complete);
 }
 
 TEST_F(SectorVisitTest, OnlyVisitsInsideTheObservationSpaceCount) {
