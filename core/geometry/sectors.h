@@ -24,6 +24,10 @@ struct SectorConfig {
   // Spot 0.03 m outside a chair's sector 2 had it counted, and the sector was never observed).
   // Off: it measured no better (docs/experiments.md, "Getting into a sector's space").
   bool narrow_edges = false;
+  // false: the spaces are not narrowed at the inner radius. A model's box stands beyond the
+  // object's surface where it stands off it at all, so a place min_radius_m from the model's
+  // box is at least as far from the object's: the narrowing is needed at the outer radius only.
+  bool narrow_min_radius = true;
   // How far inside the bounding rays a point must lie (set by innerSectors; 0: on them).
   double edge_margin_m = 0.0;
 
@@ -36,6 +40,8 @@ struct SectorConfig {
             cfg::Range{0.0, 10}, "m");
     v.field("narrow_edges", narrow_edges,
             "models count views, and viewpoints are looked for, a voxel inside the sectors' rays");
+    v.field("narrow_min_radius", narrow_min_radius,
+            "models count views, and viewpoints are looked for, a voxel beyond min_radius_m");
   }
   std::string validate() const {
     return min_radius_m < radius_m ? "" : "min_radius_m must be below radius_m";
@@ -98,7 +104,7 @@ inline double sectorMargin(const Aabb3& box, const Vec2& p, int m, const SectorC
 // object's too.
 inline SectorConfig innerSectors(const SectorConfig& s, double margin) {
   SectorConfig out = s;
-  out.min_radius_m = s.min_radius_m + margin;
+  out.min_radius_m = s.min_radius_m + (s.narrow_min_radius ? margin : 0.0);
   out.radius_m = std::max(out.min_radius_m, s.radius_m - margin);
   out.edge_margin_m = s.narrow_edges ? margin : 0.0;
   return out;

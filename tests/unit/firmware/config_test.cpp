@@ -251,6 +251,12 @@ TEST_F(MissionFiles, SectorEdgesAreNarrowedForModelAndPlannerAlike) {
   EXPECT_TRUE(loadVantageConfig(
                   m, {"sectors.narrow_edges=true", "planning.semantic.sectors.narrow_edges=true"})
                   .planning.semantic.sectors.narrow_edges);
+  // The same for the inner radius (narrowed by default).
+  EXPECT_TRUE(off.sectors.narrow_min_radius);
+  EXPECT_TRUE(off.planning.semantic.sectors.narrow_min_radius);
+  const VantageConfig wide = loadVantageConfig(m, {"sectors.narrow_min_radius=false"});
+  EXPECT_FALSE(wide.sectors.narrow_min_radius);
+  EXPECT_FALSE(wide.planning.semantic.sectors.narrow_min_radius);
   try {
     loadVantageConfig(m, {"planning.semantic.sectors.narrow_edges=true"});
     FAIL() << "no error";

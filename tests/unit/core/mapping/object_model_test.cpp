@@ -182,6 +182,31 @@ TEST(ObjectModel, AViewFromJustInsideASectorsRayDoesNotCount) {
   }
 }
 
+// By default the model counts a view only a voxel beyond min_radius_m from its box; with
+// narrow_min_radius off, from min_radius_m itself (the box stands beyond the object's surface,
+// so the object is at least as far). The outer radius stays narrowed either way.
+TEST(ObjectModel, AViewJustBeyondTheInnerRadiusCountsWithoutItsNarrowing) {
+  const ObjectModelConfig cfg;  // 0.1 m voxels
+  for (const bool narrow : {true, false}) {
+    SectorConfig sectors;
+    sectors.narrow_min_radius = narrow;
+    ObjectModel m(0, "chair", cfg, sectors);
+    ASSERT_TRUE(
+        m.addObservation(measurement(surface(kChairLo, kChairHi), inSector(4), 1)).accepted);
+    const Aabb3 b = m.box();
+    const Vec3 c = b.center();
+    // Sector 0 runs from 0° to 45°: east of the box, 5 cm beyond min_radius_m from it, 0.2 m
+    // north of the centre.
+    const Vec3 near(b.max.x() + sectors.min_radius_m + 0.05, c.y() + 0.2, 0.6);
+    ASSERT_EQ(observationSector(b, Vec2(near.x(), near.y()), sectors), 0);
+    m.addObservation(measurement(surface(kChairLo, kChairHi), near, 2));
+    EXPECT_EQ(m.summary().sectors[0].observed, !narrow) << "narrow " << narrow;
+    // 5 cm inside the outer radius: narrowed either way.
+    const Vec2 far(b.max.x() + sectors.radius_m - 0.05, c.y() + 0.2);
+    EXPECT_EQ(observationSector(b, far, innerSectors(sectors, cfg.resolution_m)), -1);
+  }
+}
+
 TEST(ObjectModel, RejectsAFalsePositiveKeyframeByTheBernoulliTest) {
   ObjectModelConfig cfg;
   ASSERT_DOUBLE_EQ(cfg.t_p, 0.5);
