@@ -839,6 +839,30 @@ TEST_F(SweepTest, ASectorObservedOnTheWayEndsItsAttempt) {
   EXPECT_NE(last("sweep_ended").find(": observed"), std::string::npos) << last("sweep_ended");
 }
 
+// On the way by the roadmap to where the lattice starts, something turns up there: the roadmap
+// no longer reaches it. The robot stops (the first builds ended the attempt there), and standing,
+// it gets the lattice path from where it is.
+TEST_F(SweepTest, WhereTheRoadmapNoLongerReachesTheLatticesStartTheRobotStopsAndGoesOn) {
+  giveUpSectorZero();
+  if (count("sweep_started") == 0) at(Vec2(-3, 0));
+  ASSERT_EQ(count("sweep_started"), 1);
+  ASSERT_FALSE(started_.lattice);  // by the roadmap (the fixture's room)
+  const Vec2 entry = started_.path.back().p;
+  planner_.applyChanges(box(Vec3(entry.x() - 0.15, entry.y() - 0.15, 0.1),
+                            Vec3(entry.x() + 0.15, entry.y() + 0.15, 1.0), Occupancy::Occupied));
+  const Vec2 way = Vec2(-1.5, 0.0);
+  const Plan moving = at(way);  // driving: 1.5 m on since the cycle before
+  EXPECT_EQ(moving.status, PlanStatus::Wait);
+  EXPECT_EQ(count("sweep_ended"), 0) << last("sweep_ended");
+  const Plan standing = at(way);
+  EXPECT_EQ(count("sweep_ended"), 0) << last("sweep_ended");
+  ASSERT_EQ(count("sweep_lattice"), 1);
+  ASSERT_EQ(standing.status, PlanStatus::Path);
+  EXPECT_TRUE(standing.lattice);
+  EXPECT_LT((standing.path.front().p - way).norm(), 1e-9);
+  expectHeldSteps(standing);
+}
+
 // sweep.edge_m: a sector the model counts observed only from a place near its space's edge (a
 // voxel more or less of the model's box decides) is tried too, for a goal that much deeper in; a
 // view from there ends the attempt. Off, the same objects leave exploration complete.
