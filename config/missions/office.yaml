@@ -11,12 +11,19 @@ sectors:
 mission:
   name: office
   platform: sim
-  max_mission_time_s: 2400  # 1618 s with the low-obstacle layer (chair bases, whiteboard feet)
+  # Exploration is done by about 1540 s; the last sweep below ends 800 s after it at most.
+  max_mission_time_s: 3000
 robot: husky
 planning:
   regions:
     grid_size_m: 15
     lph_half_m: 10
+  # The last sweep on the (x, y, heading) lattice, as on Spot, with the time the office's
+  # distances ask (150 s by default). Seed 1: VP 88/94 in 2380.8 s against 84/94 in 1539.3 s
+  # (docs/experiments.md, "The last sweep on the lattice").
+  sweep:
+    enabled: true
+    budget_s: 800
 sim:
   scene: office
   camera:
