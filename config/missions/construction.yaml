@@ -23,7 +23,7 @@ planning:
     lph_half_m: 6
   # The last sweep: the sectors left when exploration is done, tried on the (x, y, heading)
   # lattice (driven in and backed out, turned part of the way, stepped sideways). Seed 1: VP
-  # 40/40 in 494.8 s against 37/40 in 356.3 s; seeds 1–4: 157 of 160 against 142
+  # 40/40 in 494.8 s against 37/40 in 356.3 s; seeds 1–4: 158 of 160 against 142
   # (docs/experiments.md, "The last sweep on the lattice").
   sweep:
     enabled: true
