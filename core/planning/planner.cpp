@@ -1704,9 +1704,8 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
   // reach and never stood inside (what the lattice is for), then those it never tried (no
   // viewpoint it could use), then those it stood in without the view, then those observed at
   // their space's edge only; the nearest object's first within each.
-  auto tier = [&](const mapping::ObjectSummary& o, int m) {
-    if (edgeOnly(o, m)) return 3;
-    const int id = o.id;
+  auto tier = [&](int id, int m, bool edge) {
+    if (edge) return 3;
     const auto it = objects_.find(id);
     if (it == objects_.end() || m >= static_cast<int>(it->second.sectors.size())) return 1;
     const SectorState& s = it->second.sectors[static_cast<std::size_t>(m)];
@@ -1719,18 +1718,21 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
     if (!start_new) return false;
     const mapping::ObjectSummary* pick = nullptr;
     int pick_m = -1;
+    bool pick_edge = false;
     double best = 1e300;
     for (const auto& o : in.objects) {
       if (sc.confirmed_only && !o.confirmed) continue;
       if (o.W_voxels.empty() || o.W_box.empty()) continue;
       const double d = (o.W_box.center().head<2>() - robot).norm();
       for (int m = 0; m < sc.sectors.count; ++m) {
-        if (!pending(o, m) || swept_[{o.id, m}] >= cfg.attempts) continue;
-        const double key = 1e6 * tier(o, m) + d;
+        const bool edge = edgeOnly(o, m);
+        if (!(edge || sectorPending(o, m, sc)) || swept_[{o.id, m}] >= cfg.attempts) continue;
+        const double key = 1e6 * tier(o.id, m, edge) + d;
         if (key < best - 1e-9) {
           best = key;
           pick = &o;
           pick_m = m;
+          pick_edge = edge;
         }
       }
     }
@@ -1741,7 +1743,7 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
     }
     ++swept_[{pick->id, pick_m}];
     int goals = 0;
-    const double depth = edgeOnly(*pick, pick_m) ? cfg.edge_m : 0.0;
+    const double depth = pick_edge ? cfg.edge_m : 0.0;
     lat = sweepLattice(*pick, pick_m, robot, &goals, in.objects, depth);
     const std::string what = format("object %.0f sector %.0f: ", pick->id, pick_m);
     if (goals == 0) {
