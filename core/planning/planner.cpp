@@ -1578,6 +1578,7 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
   if (sweep_.active && sweep_.last_cycle >= 0 && toSec(in.stamp - sweep_.last_cycle) > 2.0) {
     const TimeNs gap = in.stamp - sweep_.last_cycle;
     sweep_.started += gap;
+    sweep_.due += gap;
     sweep_.best_at += gap;
     if (sweep_.arrived >= 0) sweep_.arrived += gap;
   }
@@ -1595,6 +1596,11 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
     const bool nearer = left < std::min(sweep_.refused_left_m, lp.length_m) - 0.3;
     sweep_.refused_left_m = std::min(sweep_.refused_left_m, left);
     return nearer;
+  };
+  // A lattice path taken from now on has the lattice's time for it half as long again, and the
+  // dwell at its end (at the lattice's slow speed, backing out of a tight place takes long).
+  auto allow = [&](const LatticePath& lp) {
+    sweep_.due = std::max(sweep_.due, in.stamp + fromSec(1.5 * lp.cost_s + sc.dwell_s));
   };
   // The attempt under way: observed, refused, out of time or dwelt at its end in vain.
   if (sweep_.active) {
@@ -1615,8 +1621,8 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
         sweep_.path.reset();
         sweep_.entry = robot;
       }
-    } else if (toSec(in.stamp - sweep_.started) > cfg.timeout_s) {
-      end(format("not observed in %.0f s", cfg.timeout_s));
+    } else if (in.stamp > sweep_.due) {
+      end(format("not observed in %.0f s", toSec(in.stamp - sweep_.started)));
     } else if (sweep_.arrived >= 0 && toSec(in.stamp - sweep_.arrived) > sc.dwell_s) {
       // Stood there in vain (the model's space is only as good as its box): a goal deeper in,
       // from where it stands, while there is one.
@@ -1628,6 +1634,7 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
                      ->pathFrom(robot, in.robot.yaw, !grid_.blockedAt(robot, Clearance::Turn));
         ++sweep_.deeper;
         if (deeper) {
+          allow(*deeper);
           plan.events.push_back(
               {in.stamp, "sweep_deeper",
                format("object %.0f sector %.0f: not observed after %.0f s at the lattice path's "
@@ -1756,11 +1763,13 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
     sweep_.sector = pick_m;
     sweep_.depth_m = depth;
     sweep_.started = in.stamp;
+    sweep_.due = in.stamp + fromSec(cfg.timeout_s);
     sweep_.first_sequence = plan.sequence;
     EntryChoice choice = chooseEntry(*lat);
     if (choice.entry) {
       sweep_.entry = choice.entry;
     } else if (choice.direct) {
+      allow(*choice.direct);
       sweep_.path = std::move(choice.direct);
     } else {
       sweep_ = Sweep{};
@@ -1808,6 +1817,7 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
       }
     }
     if (path) {
+      allow(*path);
       sweep_.path = std::move(path);
       sweep_.segment = 0;  // (a path refused before may have left it further on)
       sweep_.emitted = false;
@@ -1840,6 +1850,7 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
       sweep_.path = lat->pathFrom(robot, in.robot.yaw, !grid_.blockedAt(robot, Clearance::Turn));
       sweep_.segment = 0;
       sweep_.emitted = false;
+      if (sweep_.path) allow(*sweep_.path);
       if (!sweep_.path) {
         end(format("%.1f m off its lattice path, with no new one from there", off));
         plan.status = PlanStatus::Wait;

@@ -255,8 +255,10 @@ struct SweepConfig {
   // only as good as a voxel, and with it the space's bounding rays.
   double edge_m = 0.0;
   double tolerance_m = 0.05;  // the lattice path's end is reached this close
-  double timeout_s = 60.0;    // an attempt (the way there and the lattice path) ends after this
-  double stall_s = 15.0;      // … or when the way there got no shorter for this long
+  // An attempt (the way there and the lattice path) ends after this, or once a lattice path it
+  // drives has had half as long again as the lattice's time for it, and dwell_s, if later.
+  double timeout_s = 60.0;
+  double stall_s = 15.0;  // … or when the way there got no shorter for this long
   // The whole sweep ends after this, tried or not (a mission's time limit must not catch it).
   double budget_s = 150.0;
   int attempts = 1;            // per sector
@@ -591,6 +593,8 @@ class Planner {
     double best_m = 1e300;             // the shortest way to where the lattice starts so far
     TimeNs best_at = 0;                // … when it got that short
     TimeNs last_cycle = -1;            // the last cycle the sweep planned in
+    TimeNs due = 0;                    // it ends, not observed, after this (timeout_s, or the
+                                       // time its lattice path needs)
   };
   Sweep sweep_;
   struct Backout {  // the way an attempt's lattice path came, back out of where it ended

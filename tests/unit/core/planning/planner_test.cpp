@@ -863,6 +863,51 @@ TEST_F(SweepTest, WhereTheRoadmapNoLongerReachesTheLatticesStartTheRobotStopsAnd
   expectHeldSteps(standing);
 }
 
+// sweep.timeout_s bounds an attempt's way to where the lattice starts; a lattice path has the
+// lattice's time for it, half as long again, and the dwell at its end. (The first builds counted
+// timeout_s from the attempt's start only: in the factory a 9.2 m lattice path backing out at the
+// Husky's slow speed ran out of its 60 s with the robot still on it.)
+class SweepTimeoutTest : public SweepTest {
+ protected:
+  static PlannerConfig quick() {
+    PlannerConfig c = swept(true);
+    c.sweep.timeout_s = 2.0;
+    return c;
+  }
+  SweepTimeoutTest() : SweepTest(quick()) {}
+};
+
+TEST_F(SweepTimeoutTest, ALatticePathHasTheLatticesTimeForIt) {
+  giveUpSectorZero();
+  if (count("sweep_started") == 0) at(Vec2(-3, 0));
+  ASSERT_EQ(count("sweep_started"), 1);
+  ASSERT_FALSE(started_.lattice);  // by the roadmap (the fixture's room)
+  // Where the lattice starts is a goal already; blocked, the robot stopping on its way gets a
+  // lattice path from where it stands, 4 m or so.
+  const Vec2 entry = started_.path.back().p;
+  planner_.applyChanges(box(Vec3(entry.x() - 0.15, entry.y() - 0.15, 0.1),
+                            Vec3(entry.x() + 0.15, entry.y() + 0.15, 1.0), Occupancy::Occupied));
+  const Vec2 stand = Vec2(-1.5, 0.0);
+  at(stand);
+  const Plan p = at(stand);
+  ASSERT_EQ(p.status, PlanStatus::Path);
+  ASSERT_TRUE(p.lattice);
+  ASSERT_EQ(count("sweep_lattice"), 1);
+  const TimeNs lattice_at = t_ - 500 * kNsPerMs;
+  double length = 0.0;
+  for (std::size_t i = 1; i < p.path.size(); ++i) length += (p.path[i].p - p.path[i - 1].p).norm();
+  // The lattice's time for it is at least its length at the profile's slow speed.
+  const double least =
+      1.5 * length / husky().linear_speed_min_mps + planner_.config().semantic.dwell_s;
+  ASSERT_GT(least, planner_.config().sweep.timeout_s + 1.0);
+  // The robot stands where the path starts (a stand-in for one that drives it slowly): the attempt
+  // goes on past timeout_s, and ends once the path's time is up.
+  for (int k = 0; k < 400 && count("sweep_ended") == 0; ++k) at(stand);
+  ASSERT_EQ(count("sweep_ended"), 1);
+  EXPECT_NE(last("sweep_ended").find("not observed in"), std::string::npos) << last("sweep_ended");
+  EXPECT_GE(toSec(t_ - lattice_at), least) << last("sweep_ended");
+}
+
 // sweep.edge_m: a sector the model counts observed only from a place near its space's edge (a
 // voxel more or less of the model's box decides) is tried too, for a goal that much deeper in; a
 // view from there ends the attempt. Off, the same objects leave exploration complete.
