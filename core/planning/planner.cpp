@@ -1607,8 +1607,10 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
     const mapping::ObjectSummary* o = find(sweep_.object);
     if (!o || !pending(*o, sweep_.sector)) {
       end(o ? "observed" : "its model is gone");
-    } else if (in.refused_plan >= sweep_.first_sequence && !refusedNearer() &&
+    } else if (in.refused_plan >= sweep_.first_sequence && sweep_.path && !refusedNearer() &&
                ++sweep_.refusals > 2) {
+      // (Refusals of the way there by the roadmap do not count: the roadmap's path is planned
+      // again each cycle on the map as it is, and timeout_s and stall_s bound that way.)
       end("the safety task refused its path three times without the robot getting nearer");
     } else if (in.refused_plan >= sweep_.first_sequence) {
       // The map changed under the path (the robot sees the place closer up now): a new one

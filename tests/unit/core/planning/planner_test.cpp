@@ -713,8 +713,15 @@ class SweepTest : public SectorTargetTest {
     }
     return p;
   }
-  Plan at(const Vec2& q) {
-    const Plan p = cycle(Pose2{q.x(), q.y(), 0}, t_, objs_);
+  // A cycle with the robot at q, half a second after the one before; the safety task refused
+  // the plans up to `refused` (0: none).
+  Plan at(const Vec2& q, std::uint64_t refused = 0) {
+    PlanInput in;
+    in.robot = Pose2{q.x(), q.y(), 0};
+    in.stamp = t_;
+    in.objects = objs_;
+    in.refused_plan = refused;
+    const Plan p = planner_.plan(in);
     t_ += 500 * kNsPerMs;
     for (const auto& e : p.events) {
       events_.push_back(e.what + ": " + e.reason);
@@ -861,6 +868,32 @@ TEST_F(SweepTest, WhereTheRoadmapNoLongerReachesTheLatticesStartTheRobotStopsAnd
   EXPECT_TRUE(standing.lattice);
   EXPECT_LT((standing.path.front().p - way).norm(), 1e-9);
   expectHeldSteps(standing);
+}
+
+// The safety task refusing the way there by the roadmap (the map changed ahead) three times does
+// not end the attempt: that way is planned again each cycle. (In the office, seed 1, chair 12's
+// sector 0 was given up so, without a lattice path ever planned.)
+TEST_F(SweepTest, RefusalsOfTheWayThereByTheRoadmapDoNotEndTheAttempt) {
+  giveUpSectorZero();
+  if (count("sweep_started") == 0) at(Vec2(-3, 0));
+  ASSERT_EQ(count("sweep_started"), 1);
+  ASSERT_FALSE(started_.lattice);  // by the roadmap (the fixture's room)
+  const Vec2 entry = started_.path.back().p;
+  Plan p = started_;
+  Vec2 q = Vec2(-3, 0);
+  for (int k = 0; k < 4; ++k) {
+    q = q + 0.3 * (entry - q).normalized();  // on its way, the plan before refused
+    p = at(q, p.sequence);
+    ASSERT_EQ(count("sweep_ended"), 0) << last("sweep_ended");
+    ASSERT_EQ(count("sweep_replanned"), k + 1);
+    ASSERT_EQ(p.status, PlanStatus::Path);
+    EXPECT_FALSE(p.lattice);
+  }
+  // Where the lattice starts, the lattice path (or the stand there) goes on with the attempt.
+  at(entry);
+  at(entry);
+  EXPECT_EQ(count("sweep_ended"), 0) << last("sweep_ended");
+  EXPECT_EQ(count("sweep_lattice"), 1);
 }
 
 // sweep.timeout_s bounds an attempt's way to where the lattice starts; a lattice path has the
