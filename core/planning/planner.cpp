@@ -1580,28 +1580,46 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
     sweep_.started += gap;
     sweep_.due += gap;
     sweep_.best_at += gap;
+    sweep_.left_at += gap;
     if (sweep_.arrived >= 0) sweep_.arrived += gap;
   }
   sweep_.last_cycle = in.stamp;
-  // A refusal where the robot stands nearer the goal than at the one before (along the lattice
-  // path, by more than a body's step): the map narrowed ahead as it came closer, which is no
-  // reason yet to give up.
-  auto refusedNearer = [&]() {
-    if (!sweep_.path) return false;
+  // The way left along the lattice path from where the robot stands.
+  auto leftOnPath = [&]() {
     const LatticePath& lp = *sweep_.path;
     const std::size_t seg = std::min(sweep_.segment, lp.steps.size() - 1);
     double left = (lp.steps[seg].p - robot).norm();
     for (std::size_t k = seg + 1; k < lp.steps.size(); ++k)
       left += (lp.steps[k].p - lp.steps[k - 1].p).norm();
-    const bool nearer = left < std::min(sweep_.refused_left_m, lp.length_m) - 0.3;
+    return left;
+  };
+  // A refusal where the robot stands nearer the goal than at the one before (along the lattice
+  // path, by more than a body's step): the map narrowed ahead as it came closer, which is no
+  // reason yet to give up.
+  auto refusedNearer = [&]() {
+    if (!sweep_.path) return false;
+    const double left = leftOnPath();
+    const bool nearer = left < std::min(sweep_.refused_left_m, sweep_.path->length_m) - 0.3;
     sweep_.refused_left_m = std::min(sweep_.refused_left_m, left);
     return nearer;
   };
   // A lattice path taken from now on has the lattice's time for it half as long again, and the
-  // dwell at its end (at the lattice's slow speed, backing out of a tight place takes long).
+  // dwell at its end; and past that, for as long as the robot keeps getting on along it (the
+  // safety task holds it to a creep where the space behind a backing body is not verified free).
   auto allow = [&](const LatticePath& lp) {
     sweep_.due = std::max(sweep_.due, in.stamp + fromSec(1.5 * lp.cost_s + sc.dwell_s));
+    sweep_.left_m = 1e300;
+    sweep_.left_at = in.stamp;
   };
+  if (sweep_.active && sweep_.path) {
+    const double left = leftOnPath();
+    if (left < sweep_.left_m - 0.2) {
+      sweep_.left_m = left;
+      sweep_.left_at = in.stamp;
+    }
+  }
+  const bool getting_on =
+      sweep_.active && sweep_.path && toSec(in.stamp - sweep_.left_at) <= cfg.stall_s;
   // The attempt under way: observed, refused, out of time or dwelt at its end in vain.
   if (sweep_.active) {
     const mapping::ObjectSummary* o = find(sweep_.object);
@@ -1623,7 +1641,7 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
         sweep_.path.reset();
         sweep_.entry = robot;
       }
-    } else if (in.stamp > sweep_.due) {
+    } else if (in.stamp > sweep_.due && !getting_on) {
       end(format("not observed in %.0f s", toSec(in.stamp - sweep_.started)));
     } else if (sweep_.arrived >= 0 && toSec(in.stamp - sweep_.arrived) > sc.dwell_s) {
       // Stood there in vain (the model's space is only as good as its box): a goal deeper in,

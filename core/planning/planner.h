@@ -256,7 +256,8 @@ struct SweepConfig {
   double edge_m = 0.0;
   double tolerance_m = 0.05;  // the lattice path's end is reached this close
   // An attempt (the way there and the lattice path) ends after this, or once a lattice path it
-  // drives has had half as long again as the lattice's time for it, and dwell_s, if later.
+  // drives has had half as long again as the lattice's time for it, and dwell_s, if later, and
+  // the robot got no further along it in stall_s.
   double timeout_s = 60.0;
   double stall_s = 15.0;  // … or when the way there got no shorter for this long
   // The whole sweep ends after this, tried or not (a mission's time limit must not catch it).
@@ -594,7 +595,9 @@ class Planner {
     TimeNs best_at = 0;                // … when it got that short
     TimeNs last_cycle = -1;            // the last cycle the sweep planned in
     TimeNs due = 0;                    // it ends, not observed, after this (timeout_s, or the
-                                       // time its lattice path needs)
+                                       // time its lattice path needs) …
+    double left_m = 1e300;             // … unless the way left on its lattice path got shorter
+    TimeNs left_at = 0;                // (by 0.2 m) within stall_s: the shortest, and when
   };
   Sweep sweep_;
   struct Backout {  // the way an attempt's lattice path came, back out of where it ended

@@ -941,6 +941,40 @@ TEST_F(SweepTimeoutTest, ALatticePathHasTheLatticesTimeForIt) {
   EXPECT_GE(toSec(t_ - lattice_at), least) << last("sweep_ended");
 }
 
+// Past that, the attempt goes on for as long as the robot keeps getting on along the path: the
+// safety task holds a backing Husky to 0.15 m/s where the space behind it is not verified free
+// (the factory's arm 2, sector 1: 9.2 m, ended at 70 s with the robot still backing along it).
+TEST_F(SweepTimeoutTest, ARobotStillGettingOnAlongItsLatticePathIsNotTimedOut) {
+  giveUpSectorZero();
+  if (count("sweep_started") == 0) at(Vec2(-3, 0));
+  ASSERT_EQ(count("sweep_started"), 1);
+  const Vec2 entry = started_.path.back().p;
+  planner_.applyChanges(box(Vec3(entry.x() - 0.15, entry.y() - 0.15, 0.1),
+                            Vec3(entry.x() + 0.15, entry.y() + 0.15, 1.0), Occupancy::Occupied));
+  const Vec2 stand = Vec2(-1.5, 0.0);
+  at(stand);
+  const Plan p = at(stand);
+  ASSERT_TRUE(p.lattice);
+  const TimeNs lattice_at = t_ - 500 * kNsPerMs;
+  // Along it at 5 cm a cycle (0.1 m/s), to its end.
+  std::vector<Vec2> way;
+  for (std::size_t i = 1; i < p.path.size(); ++i) {
+    const Vec2 a = p.path[i - 1].p, b = p.path[i].p;
+    const int n = static_cast<int>(std::ceil((b - a).norm() / 0.05));
+    for (int k = 1; k <= n; ++k) way.push_back(a + (b - a) * (static_cast<double>(k) / n));
+  }
+  for (const Vec2& q : way) {
+    at(q);
+    ASSERT_EQ(count("sweep_ended"), 0) << last("sweep_ended") << " at " << q.transpose();
+  }
+  // Slower than the lattice's time for it, and than timeout_s, by far.
+  EXPECT_GT(toSec(t_ - lattice_at), 40.0);
+  // At its end it stands for the view, in vain, and goes deeper in.
+  for (int k = 0; k < 20 && count("sweep_deeper") == 0; ++k) at(way.back());
+  EXPECT_EQ(count("sweep_ended"), 0) << last("sweep_ended");
+  EXPECT_EQ(count("sweep_deeper"), 1);
+}
+
 // sweep.edge_m: a sector the model counts observed only from a place near its space's edge (a
 // voxel more or less of the model's box decides) is tried too, for a goal that much deeper in; a
 // view from there ends the attempt. Off, the same objects leave exploration complete.
