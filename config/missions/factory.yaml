@@ -11,7 +11,8 @@ sectors:
 mission:
   name: factory
   platform: sim
-  max_mission_time_s: 2400
+  # Exploration is done by about 1670 s; the last sweep below ends 800 s after it at most.
+  max_mission_time_s: 3000
 robot: husky
 planning:
   regions:
@@ -24,11 +25,11 @@ planning:
   # but cannot turn in: their viewpoints are looked for where it can turn first, and at least
   # 0.3 m (the SAESM's goal tolerance) inside their observation space, so that a robot stopping
   # short of one still stands in it.
-  # Measured (seed 1): complete at 1666.8 s, VP 87/88, map 99.8 %, 0 recoveries. Without
-  # edge_margin_m: complete at 2026.3 s, VP 82/88. Without prefer_turn_room, with
-  # 60 cells: complete at 2045.3 s, VP 75/88; with prefer_turn_room and 60 cells: VP 85/88 but not
-  # complete by the 2400 s limit; with prefer_turn_room and 120 cells: complete at 2372.3 s, VP
-  # 85/88 (too close to the limit); with the defaults: not complete, VP 73/88.
+  # Measured (seed 1, without the sweep): complete at 1666.8 s, VP 87/88, map 99.8 %, 0
+  # recoveries. Without edge_margin_m: complete at 2026.3 s, VP 82/88. Without prefer_turn_room,
+  # with 60 cells: complete at 2045.3 s, VP 75/88; with prefer_turn_room and 60 cells: VP 85/88
+  # but not complete by the 2400 s limit; with prefer_turn_room and 120 cells: complete at
+  # 2372.3 s, VP 85/88 (too close to the limit); with the defaults: not complete, VP 73/88.
   geometric:
     frontier_max_attempts: 1
   pdls:
@@ -36,6 +37,13 @@ planning:
   semantic:
     prefer_turn_room: true
     edge_margin_m: 0.3
+  # The last sweep on the (x, y, heading) lattice: arm 2's sector 1, which the Husky reaches only
+  # by a 9 m lattice path into the gap between the arm and its table, backing much of it at a
+  # creep. Seed 1: complete at 2508.3 s, VP 88/88, 1 recovery, against 87/88 in 1666.8 s without
+  # it (docs/experiments.md, "The last sweep on the lattice").
+  sweep:
+    enabled: true
+    budget_s: 800
 sim:
   scene: factory
   camera:

@@ -11,7 +11,9 @@ sectors:
 mission:
   name: warehouse
   platform: sim
-  max_mission_time_s: 2400
+  # Exploration is done by about 2080 s; the last sweep below ends 800 s after it at most, and
+  # what it turns up of the frontier takes another 160 s.
+  max_mission_time_s: 3600
 robot: husky
 planning:
   regions:
@@ -23,6 +25,12 @@ planning:
   # 54/62. With the build of 2026-12-24: complete at 2079.8 s, VP 56/62.
   pdls:
     min_new_coverage_cells: 60
+  # The last sweep on the (x, y, heading) lattice, with the time the warehouse's distances ask.
+  # Seed 1: complete at 3036.8 s, VP 60/62, 5 recoveries, against 56/62 in 2079.8 s without it
+  # (docs/experiments.md, "The last sweep on the lattice").
+  sweep:
+    enabled: true
+    budget_s: 800
 sim:
   scene: warehouse
   camera:
