@@ -713,6 +713,27 @@ class SweepTest : public SectorTargetTest {
     }
     return p;
   }
+  // Sector 0 given up and its sweep started by the roadmap; then something turns up where the
+  // lattice starts (so the roadmap no longer reaches it), and the robot, 1.5 m on its way, stops
+  // there: the plans of the cycle it drives and of the one it stands.
+  struct WayThere {
+    Vec2 way;
+    Plan moving, standing;
+  };
+  WayThere blockTheLatticesStartOnTheWay() {
+    giveUpSectorZero();
+    if (count("sweep_started") == 0) at(Vec2(-3, 0));
+    EXPECT_EQ(count("sweep_started"), 1);
+    EXPECT_FALSE(started_.lattice);  // by the roadmap (the fixture's room)
+    const Vec2 entry = started_.path.back().p;
+    planner_.applyChanges(box(Vec3(entry.x() - 0.15, entry.y() - 0.15, 0.1),
+                              Vec3(entry.x() + 0.15, entry.y() + 0.15, 1.0), Occupancy::Occupied));
+    WayThere w;
+    w.way = Vec2(-1.5, 0.0);
+    w.moving = at(w.way);
+    w.standing = at(w.way);
+    return w;
+  }
   // A cycle with the robot at q, half a second after the one before; the safety task refused
   // the plans up to `refused` (0: none).
   Plan at(const Vec2& q, std::uint64_t refused = 0) {
@@ -850,18 +871,8 @@ TEST_F(SweepTest, ASectorObservedOnTheWayEndsItsAttempt) {
 // no longer reaches it. The robot stops (the first builds ended the attempt there), and standing,
 // it gets the lattice path from where it is.
 TEST_F(SweepTest, WhereTheRoadmapNoLongerReachesTheLatticesStartTheRobotStopsAndGoesOn) {
-  giveUpSectorZero();
-  if (count("sweep_started") == 0) at(Vec2(-3, 0));
-  ASSERT_EQ(count("sweep_started"), 1);
-  ASSERT_FALSE(started_.lattice);  // by the roadmap (the fixture's room)
-  const Vec2 entry = started_.path.back().p;
-  planner_.applyChanges(box(Vec3(entry.x() - 0.15, entry.y() - 0.15, 0.1),
-                            Vec3(entry.x() + 0.15, entry.y() + 0.15, 1.0), Occupancy::Occupied));
-  const Vec2 way = Vec2(-1.5, 0.0);
-  const Plan moving = at(way);  // driving: 1.5 m on since the cycle before
-  EXPECT_EQ(moving.status, PlanStatus::Wait);
-  EXPECT_EQ(count("sweep_ended"), 0) << last("sweep_ended");
-  const Plan standing = at(way);
+  const auto [way, moving, standing] = blockTheLatticesStartOnTheWay();
+  EXPECT_EQ(moving.status, PlanStatus::Wait);  // driving: 1.5 m on since the cycle before
   EXPECT_EQ(count("sweep_ended"), 0) << last("sweep_ended");
   ASSERT_EQ(count("sweep_lattice"), 1);
   ASSERT_EQ(standing.status, PlanStatus::Path);
@@ -911,18 +922,9 @@ class SweepTimeoutTest : public SweepTest {
 };
 
 TEST_F(SweepTimeoutTest, ALatticePathHasTheLatticesTimeForIt) {
-  giveUpSectorZero();
-  if (count("sweep_started") == 0) at(Vec2(-3, 0));
-  ASSERT_EQ(count("sweep_started"), 1);
-  ASSERT_FALSE(started_.lattice);  // by the roadmap (the fixture's room)
   // Where the lattice starts is a goal already; blocked, the robot stopping on its way gets a
   // lattice path from where it stands, 4 m or so.
-  const Vec2 entry = started_.path.back().p;
-  planner_.applyChanges(box(Vec3(entry.x() - 0.15, entry.y() - 0.15, 0.1),
-                            Vec3(entry.x() + 0.15, entry.y() + 0.15, 1.0), Occupancy::Occupied));
-  const Vec2 stand = Vec2(-1.5, 0.0);
-  at(stand);
-  const Plan p = at(stand);
+  const auto [stand, moving, p] = blockTheLatticesStartOnTheWay();
   ASSERT_EQ(p.status, PlanStatus::Path);
   ASSERT_TRUE(p.lattice);
   ASSERT_EQ(count("sweep_lattice"), 1);
@@ -945,15 +947,7 @@ TEST_F(SweepTimeoutTest, ALatticePathHasTheLatticesTimeForIt) {
 // safety task holds a backing Husky to 0.15 m/s where the space behind it is not verified free
 // (the factory's arm 2, sector 1: 9.2 m, ended at 70 s with the robot still backing along it).
 TEST_F(SweepTimeoutTest, ARobotStillGettingOnAlongItsLatticePathIsNotTimedOut) {
-  giveUpSectorZero();
-  if (count("sweep_started") == 0) at(Vec2(-3, 0));
-  ASSERT_EQ(count("sweep_started"), 1);
-  const Vec2 entry = started_.path.back().p;
-  planner_.applyChanges(box(Vec3(entry.x() - 0.15, entry.y() - 0.15, 0.1),
-                            Vec3(entry.x() + 0.15, entry.y() + 0.15, 1.0), Occupancy::Occupied));
-  const Vec2 stand = Vec2(-1.5, 0.0);
-  at(stand);
-  const Plan p = at(stand);
+  const Plan p = blockTheLatticesStartOnTheWay().standing;
   ASSERT_TRUE(p.lattice);
   const TimeNs lattice_at = t_ - 500 * kNsPerMs;
   // Along it at 5 cm a cycle (0.1 m/s), to its end.
