@@ -362,6 +362,32 @@ nlohmann::json writeOutputs(const OutputInputs& in) {
                     {"matched", match.matched},
                     {"false_positive", match.false_positive},
                     {"fragments", match.fragments}};
+    // Each counted model as the planner saw it at the end: its box (whole voxels) and the
+    // sectors it counts observed, with where each one's best view was taken from. Beside the
+    // ground truth's `vp_sectors` it tells a sector the model counted and the ground truth did
+    // not (a box a voxel off) from one nobody saw.
+    nlohmann::json models = nlohmann::json::array();
+    for (std::size_t i = 0; i < summaries.size(); ++i) {
+      const mapping::ObjectSummary& o = summaries[i];
+      if (!o.confirmed || o.W_box.empty()) continue;
+      auto r2 = [](double v) { return std::round(v * 100.0) / 100.0; };
+      nlohmann::json observed = nlohmann::json::object();
+      for (std::size_t m = 0; m < o.sectors.size(); ++m) {
+        if (!o.sectors[m].observed) continue;
+        observed[std::to_string(m)] = {r2(o.sectors[m].W_from.x()), r2(o.sectors[m].W_from.y())};
+      }
+      const int g = match.mapped_to_gt[i];
+      models.push_back(
+          {{"id", o.id},
+           {"label", o.label},
+           {"gt", g >= 0 ? nlohmann::json(in.gt->objects[static_cast<std::size_t>(g)].name)
+                         : nlohmann::json(nullptr)},
+           {"box",
+            {r2(o.W_box.min.x()), r2(o.W_box.min.y()), r2(o.W_box.min.z()), r2(o.W_box.max.x()),
+             r2(o.W_box.max.y()), r2(o.W_box.max.z())}},
+           {"observed_from", std::move(observed)}});
+    }
+    s["models"] = std::move(models);
     for (auto& ro : report_objects) {
       for (std::size_t i = 0; i < summaries.size(); ++i) {
         if (summaries[i].id == ro.id) ro.matched = match.mapped_to_gt[i] >= 0;

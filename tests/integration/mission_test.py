@@ -65,6 +65,15 @@ def main() -> int:
         if s["vp_completeness"] < args.min_vp:
             failures.append(f"run {out.name}: vp_completeness {s['vp_completeness']:.3f} "
                             f"< {args.min_vp}")
+        # Every reported model is listed with its box and the ground-truth object it is.
+        models = s.get("models", [])
+        if len(models) != s["objects"]["mapped"]:
+            failures.append(f"run {out.name}: {len(models)} models listed, "
+                            f"{s['objects']['mapped']} mapped")
+        for m in models:
+            box = m.get("box", [])
+            if len(box) != 6 or any(box[i] > box[i + 3] for i in range(3)):
+                failures.append(f"run {out.name}: model {m.get('id')} has box {box}")
         fp = s["objects"]["false_positive"]
         if args.max_false_positives >= 0 and fp > args.max_false_positives:
             failures.append(f"run {out.name}: {fp} false-positive object models "
