@@ -121,6 +121,10 @@ void Saesm::buildCorridor(Corridor& c, const std::vector<Vec2>& path,
   const double turn = std::hypot(0.5 * robot_.length_m, 0.5 * robot_.width_m) + margin_m;
   auto add = [&](int x, int y, double s) {
     auto [it, inserted] = c.columns.try_emplace(columnKey(x, y));
+    if (inserted) {
+      it->second.x = x;
+      it->second.y = y;
+    }
     if (inserted || s < it->second.s) it->second.s = s;
   };
   for (std::size_t i = 0; i + 1 < path.size(); ++i) {
@@ -325,7 +329,7 @@ double Saesm::progressOn(const Corridor& c, const Vec2& p) const {
 }
 
 bool Saesm::backwardCheck(const Corridor& c, double progress, double* occupied_s,
-                          double* first_unverified) const {
+                          double* first_unverified, Vec2* occupied_at) const {
   const double end = c.s.empty() ? 0.0 : c.s.back();
   double occ = std::numeric_limits<double>::infinity();
   double unverified = std::numeric_limits<double>::infinity();
@@ -334,7 +338,10 @@ bool Saesm::backwardCheck(const Corridor& c, double progress, double* occupied_s
   for (const Column* col : c.backward) {
     if (col->s > end + 1e-6) continue;
     if (col->s < progress - 1e-6) break;
-    if (col->occupied > 0 && !col->tolerated) occ = col->s;
+    if (col->occupied > 0 && !col->tolerated) {
+      occ = col->s;
+      if (occupied_at) *occupied_at = Vec2((col->x + 0.5) * res_, (col->y + 0.5) * res_);
+    }
     if (!columnFree(*col)) unverified = col->s;
   }
   if (occupied_s) *occupied_s = occ;
@@ -379,7 +386,8 @@ bool Saesm::acceptPlan(const Plan& plan, const mapping::OccupancyMap& map, const
     buildCorridor(c, part, map, robot, true, -1.0, part_yaw);
     tolerateMarginAtStart(c, robot);
   }
-  if (!backwardCheck(c, 0.0, &occ, nullptr)) {
+  Vec2 at = Vec2::Zero();
+  if (!backwardCheck(c, 0.0, &occ, nullptr, &at)) {
     ++rejected_plans_;
     if (state_ != SaesmState::Executing) last_refused_seq_ = plan.sequence;
     // Said once per state, so that a robot that keeps refusing plans is visible in the log.
@@ -387,7 +395,8 @@ bool Saesm::acceptPlan(const Plan& plan, const mapping::OccupancyMap& map, const
       reject_reported_ = true;
       out.events.push_back(SaesmEvent{
           now, state_, state_,
-          fmt("plan refused: occupied cell within the safe margin %.1f m along it", occ)});
+          fmt("plan refused: occupied cell (%.2f, %.2f) within the safe margin %.1f m along it",
+              at.x(), at.y(), occ)});
     }
     return false;
   }
@@ -563,7 +572,8 @@ SaesmOutput Saesm::update(TimeNs now, const Pose2& robot, const mapping::Occupan
     const double progress = progressOn(corridor_, r);
     const double length = corridor_.s.empty() ? 0.0 : corridor_.s.back();
     double occ = 0.0, unverified = 0.0;
-    const bool safe = backwardCheck(corridor_, progress, &occ, &unverified);
+    Vec2 at = Vec2::Zero();
+    const bool safe = backwardCheck(corridor_, progress, &occ, &unverified, &at);
     const bool recovering = state_ == SaesmState::Recovering;
     if (!recovering) recordTrail(robot);
     if (!safe) {
@@ -571,11 +581,13 @@ SaesmOutput Saesm::update(TimeNs now, const Pose2& robot, const mapping::Occupan
       // paths keep turning unsafe on the way (a gap the map narrows as the robot nears it) is
       // abandoned like one whose plans are refused outright.
       if (!recovering) last_refused_seq_ = accepted_seq_;
-      transition(SaesmState::Exploring, now,
-                 fmt(recovering ? "recovery path blocked: occupied cell %.1f m ahead"
-                                : "path unsafe: occupied cell within the safe margin %.1f m ahead",
-                     occ - progress),
-                 out);
+      transition(
+          SaesmState::Exploring, now,
+          fmt(recovering ? "recovery path blocked: occupied cell %.1f m ahead, at (%.2f, %.2f)"
+                         : "path unsafe: occupied cell within the safe margin %.1f m ahead, at "
+                           "(%.2f, %.2f)",
+              occ - progress, at.x(), at.y()),
+          out);
     } else if ((corridor_.path.back() - r).norm() <= (corridor_.goal_tolerance_m > 0.0
                                                           ? corridor_.goal_tolerance_m
                                                           : config_.goal_tolerance_m) ||

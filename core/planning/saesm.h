@@ -138,6 +138,7 @@ class Saesm {
   // and their band cell counts, kept current from the map's journal.
   struct Column {
     double s = 0.0;
+    int x = 0, y = 0;  // its grid column (for what a refusal says)
     int occupied = 0;
     int free = 0;
     bool low = false;        // a low obstacle (counted in `occupied`)
@@ -171,9 +172,10 @@ class Saesm {
   double progressOn(const Corridor& c, const Vec2& p) const;
   // Backward check: walks the columns from the path's end towards the robot; returns false and
   // the arc length of the occupied column nearest the robot when one is ahead of it. Sets
-  // `first_unverified` to the smallest arc length ahead whose column is not known free.
+  // `first_unverified` to the smallest arc length ahead whose column is not known free, and
+  // `occupied_at` to the occupied column's centre.
   bool backwardCheck(const Corridor& c, double progress, double* occupied_s,
-                     double* first_unverified) const;
+                     double* first_unverified, Vec2* occupied_at = nullptr) const;
   bool acceptPlan(const Plan& plan, const mapping::OccupancyMap& map, const Pose2& robot,
                   TimeNs now, SaesmOutput& out);
   void recordTrail(const Pose2& robot);

@@ -124,6 +124,9 @@ TEST_F(SaesmTest, RejectsAPathThroughAnOccupiedCell) {
   EXPECT_EQ(out.events[0].from, SaesmState::Exploring);
   EXPECT_EQ(out.events[0].to, SaesmState::Exploring);
   EXPECT_NE(out.events[0].reason.find("plan refused"), std::string::npos) << out.events[0].reason;
+  // It names the cell: the obstacle's columns stand at x 2.0–2.1.
+  EXPECT_NE(out.events[0].reason.find("occupied cell (2.05, "), std::string::npos)
+      << out.events[0].reason;
   saesm_.onPlan(pathPlan(2, ms(20), {Vec2(0, 0), Vec2(3, 0)}));
   EXPECT_TRUE(saesm_.update(ms(30), Pose2{0, 0, 0}, map_).events.empty());
 }
