@@ -95,6 +95,7 @@ void deriveMissionSettings(cfg::Source& src) {
   ensure("sectors.min_radius_m", num(d.sectors.min_radius_m));
   ensure("sectors.narrow_edges", d.sectors.narrow_edges ? "true" : "false");
   ensure("sectors.narrow_min_radius", d.sectors.narrow_min_radius ? "true" : "false");
+  ensure("sectors.narrow_corners", d.sectors.narrow_corners ? "true" : "false");
   for (const char* p : {"mapping.occupancy.resolution_m", "mapping.dense.resolution_m",
                         "mapping.objects.resolution_m", "sim.ground_truth.resolution_m"}) {
     derive(src, p, "resolution_m");
@@ -117,6 +118,7 @@ void deriveMissionSettings(cfg::Source& src) {
   // ground truth uses the spaces as they are).
   derive(src, "planning.semantic.sectors.narrow_edges", "sectors.narrow_edges");
   derive(src, "planning.semantic.sectors.narrow_min_radius", "sectors.narrow_min_radius");
+  derive(src, "planning.semantic.sectors.narrow_corners", "sectors.narrow_corners");
   for (const char* p : {"planning.seed", "planning.global.atsp.seed", "mapping.dense.seed"}) {
     derive(src, p, "seed");
   }

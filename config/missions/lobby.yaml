@@ -9,10 +9,16 @@ sectors:
   count: 8
   radius_m: 2.0
   min_radius_m: 0.4
+  # A model's box stands up to a voxel beyond the chair on each side; off the box's corners only
+  # a box a voxel smaller says a place is within the radius of the chair (chair 7's sector 2 was
+  # counted from 1.88 m off its model and 2.05 m off the chair). With the longer sweep below,
+  # seeds 1-4: 315 of 316 sectors (79, 79, 79, 78), against 311 (78, 79, 75, 79); on in the
+  # lobby only: in the office it costs 4 sectors (docs/experiments.md).
+  narrow_corners: true
 mission:
   name: lobby
   platform: sim
-  max_mission_time_s: 900
+  max_mission_time_s: 1200
 robot:
   profile: spot
   linear_speed_max_mps: 0.9     # §V-C: 0.9 m/s and 0.6 rad/s in the lobby
@@ -39,6 +45,7 @@ planning:
   # (docs/experiments.md, "The last sweep on the lattice").
   sweep:
     enabled: true
+    budget_s: 400
 sim:
   scene: lobby
   camera:

@@ -28,8 +28,17 @@ struct SectorConfig {
   // object's surface where it stands off it at all, so a place min_radius_m from the model's
   // box is at least as far from the object's: the narrowing is needed at the outer radius only.
   bool narrow_min_radius = true;
+  // true: innerSectors narrows the spaces at the outer radius by shrinking the box by the margin
+  // on each side, not by taking the margin off the radius. The two agree where a place faces a
+  // side of the box; off a corner, a box a voxel too large on two sides brings the place up to
+  // √2 voxels nearer, and a view from outside the object's space passed for one from inside (in
+  // the lobby, seed 1, chair 7's sector 2 was counted from 1.88 m off its model's box, a voxel
+  // too large on x and y, and 2.05 m off the chair's: the ground truth's radius is 2.0 m).
+  bool narrow_corners = false;
   // How far inside the bounding rays a point must lie (set by innerSectors; 0: on them).
   double edge_margin_m = 0.0;
+  // By how much the box is shrunk on each side for the outer radius (set by innerSectors).
+  double outer_shrink_m = 0.0;
 
   template <class V>
   void visit(V& v) {
@@ -42,6 +51,8 @@ struct SectorConfig {
             "models count views, and viewpoints are looked for, a voxel inside the sectors' rays");
     v.field("narrow_min_radius", narrow_min_radius,
             "models count views, and viewpoints are looked for, a voxel beyond min_radius_m");
+    v.field("narrow_corners", narrow_corners,
+            "the outer radius is narrowed by shrinking the box a voxel, exact off its corners");
   }
   std::string validate() const {
     return min_radius_m < radius_m ? "" : "min_radius_m must be below radius_m";
@@ -63,6 +74,23 @@ inline double footprintDistance(const Aabb3& box, const Vec2& p) {
   return std::hypot(dx, dy);
 }
 
+// The box shrunk by `by` on each side in x and y (an axis it would turn inside out on collapses to
+// its middle).
+inline Aabb3 shrunkFootprint(const Aabb3& box, double by) {
+  if (by <= 0.0) return box;
+  Aabb3 out = box;
+  for (int a = 0; a < 2; ++a) {
+    const double lo = box.min[a] + by, hi = box.max[a] - by;
+    if (lo <= hi) {
+      out.min[a] = lo;
+      out.max[a] = hi;
+    } else {
+      out.min[a] = out.max[a] = 0.5 * (box.min[a] + box.max[a]);
+    }
+  }
+  return out;
+}
+
 // Distance from p to the nearer bounding ray of sector m around centre c (p in the sector).
 inline double rayDistance(const Vec2& c, const Vec2& p, int m, int M) {
   const Vec2 v = p - c;
@@ -78,7 +106,9 @@ inline double rayDistance(const Vec2& c, const Vec2& p, int m, int M) {
 // inside its bounding rays), else -1.
 inline int observationSector(const Aabb3& box, const Vec2& p, const SectorConfig& s) {
   const double d = footprintDistance(box, p);
-  if (d < s.min_radius_m || d > s.radius_m) return -1;
+  const double d_out =
+      s.outer_shrink_m > 0.0 ? footprintDistance(shrunkFootprint(box, s.outer_shrink_m), p) : d;
+  if (d < s.min_radius_m || d_out > s.radius_m) return -1;
   const Vec3 c3 = box.center();
   const Vec2 c(c3.x(), c3.y());
   const int m = sectorOf(c, p, s.count);
@@ -92,20 +122,28 @@ inline int observationSector(const Aabb3& box, const Vec2& p, const SectorConfig
 // sectors narrower than 180°: the footprint distance is a distance to a convex set.
 inline double sectorMargin(const Aabb3& box, const Vec2& p, int m, const SectorConfig& s) {
   const double d = footprintDistance(box, p);
+  const double d_out =
+      s.outer_shrink_m > 0.0 ? footprintDistance(shrunkFootprint(box, s.outer_shrink_m), p) : d;
   const Vec3 c3 = box.center();
   const double ray = rayDistance(Vec2(c3.x(), c3.y()), p, m, s.count);
   const double angular = ray < 0.0 ? -1.0 : ray - (s.count > 1 ? s.edge_margin_m : 0.0);
-  return std::min({d - s.min_radius_m, s.radius_m - d, angular});
+  return std::min({d - s.min_radius_m, s.radius_m - d_out, angular});
 }
 
-// The observation spaces narrowed by `margin` at both radii (and, with narrow_edges, at both
+// The observation spaces narrowed by `margin` at both radii (at the outer one, with
+// narrow_corners, by the box shrunk by it; and, with narrow_edges, at both
 // bounding rays): what a model (whose box may stand a voxel beyond the object's surface) and the
 // planner's viewpoints use, so that a view counted from inside the model's space is inside the
 // object's too.
 inline SectorConfig innerSectors(const SectorConfig& s, double margin) {
   SectorConfig out = s;
   out.min_radius_m = s.min_radius_m + (s.narrow_min_radius ? margin : 0.0);
-  out.radius_m = std::max(out.min_radius_m, s.radius_m - margin);
+  if (s.narrow_corners) {
+    out.radius_m = s.radius_m;
+    out.outer_shrink_m = margin;
+  } else {
+    out.radius_m = std::max(out.min_radius_m, s.radius_m - margin);
+  }
   out.edge_margin_m = s.narrow_edges ? margin : 0.0;
   return out;
 }

@@ -207,6 +207,39 @@ TEST(ObjectModel, AViewJustBeyondTheInnerRadiusCountsWithoutItsNarrowing) {
   }
 }
 
+// The outer radius is narrowed by a voxel for a box up to a voxel too large. Off a corner of the
+// box that takes shrinking the box (narrow_corners): a voxel off the radius is only √2 / 2 of one
+// per side there, and a view from beyond the object's radius counted (the lobby's chair 7).
+TEST(ObjectModel, AViewOffTheBoxsCornerCountsOnlyWithinTheRadiusOfTheBoxAVoxelSmaller) {
+  const ObjectModelConfig cfg;  // 0.1 m voxels
+  for (const bool corners : {true, false}) {
+    SectorConfig sectors;
+    sectors.radius_m = 2.0;
+    sectors.narrow_corners = corners;
+    ObjectModel m(0, "chair", cfg, sectors);
+    ASSERT_TRUE(
+        m.addObservation(measurement(surface(kChairLo, kChairHi), inSector(4), 1)).accepted);
+    const Aabb3 b = m.box();  // [0, 0.6] in x and y
+    ASSERT_NEAR(b.max.x(), 0.6, 1e-9);
+    // North-east of the box's corner, in sector 1: 1.87 m from the box, 2.02 m from it a voxel
+    // smaller on each side (the object's surface may be that far in).
+    const Vec3 off_corner(b.max.x() + 1.3, b.max.y() + 1.35, 0.6);
+    ASSERT_NEAR(footprintDistance(b, off_corner.head<2>()), 1.874, 1e-3);
+    ASSERT_EQ(observationSector(b, off_corner.head<2>(), sectors), 1);
+    m.addObservation(measurement(surface(kChairLo, kChairHi), off_corner, 2));
+    EXPECT_EQ(m.summary().sectors[1].observed, !corners) << "narrow_corners " << corners;
+    // Facing a side the two narrowings agree: north of the box, 1.85 m from it counts, 1.95 m
+    // does not.
+    const Vec3 north(0.2, b.max.y() + 1.85, 0.6), too_far(0.2, b.max.y() + 1.95, 0.6);
+    const SectorConfig inner = innerSectors(sectors, cfg.resolution_m);
+    EXPECT_EQ(observationSector(b, north.head<2>(), inner), 2);
+    EXPECT_EQ(observationSector(b, too_far.head<2>(), inner), -1);
+    EXPECT_NEAR(sectorMargin(b, north.head<2>(), 2, inner), 0.05, 1e-9);
+    m.addObservation(measurement(surface(kChairLo, kChairHi), north, 3));
+    EXPECT_TRUE(m.summary().sectors[2].observed);
+  }
+}
+
 TEST(ObjectModel, RejectsAFalsePositiveKeyframeByTheBernoulliTest) {
   ObjectModelConfig cfg;
   ASSERT_DOUBLE_EQ(cfg.t_p, 0.5);
