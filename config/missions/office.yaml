@@ -19,11 +19,16 @@ planning:
     grid_size_m: 15
     lph_half_m: 10
   # The last sweep on the (x, y, heading) lattice, as on Spot, with the time the office's
-  # distances ask (150 s by default). Seed 1: VP 88/94 in 2380.8 s against 84/94 in 1539.3 s
+  # distances ask (150 s by default). Seed 1: VP 88/94 in 2362.3 s against 84/94 in 1539.3 s
   # (docs/experiments.md, "The last sweep on the lattice").
   sweep:
     enabled: true
     budget_s: 800
+    # Lattice moves with less than 0.1 m to spare about the body cost twice their time, so a
+    # path keeps off the desks where there is room: a cell the map adds beside a path that hugs
+    # them had the safety task refuse it (chair 12's sector 0, three times). Seed 1: VP 89/94 in
+    # 2351.3 s against 88/94 in 2362.3 s; 0.2 m: 87/94.
+    clearance_cost: 1.0
 sim:
   scene: office
   camera:

@@ -70,29 +70,35 @@ Lattice::Lattice(const PlanningGrid& grid, const LatticeBody& body, const Vec2& 
   // The body's kernel per heading, for a box centred where the origin stands in its column.
   const Vec2 frac = origin - grid.columnCenter(base[0], base[1]);
   const double hx = body.half_length_m, hy = body.half_width_m, h = 0.5 * res_;
-  const int r = static_cast<int>(std::ceil((std::hypot(hx, hy) + res_) / res_));
+  const double grow = body.clearance_cost > 0.0 ? std::max(0.0, body.clearance_m) : 0.0;
+  const int r = static_cast<int>(std::ceil((std::hypot(hx + grow, hy + grow) + res_) / res_));
   int reach = 0;
-  kernel_.resize(kHeadings);
-  for (int k = 0; k < kHeadings; ++k) {
-    const double a = headingAngle(k);
-    const double c = std::cos(a), s = std::sin(a), ac = std::abs(c), as = std::abs(s);
-    const double ex = ac * hx + as * hy, ey = as * hx + ac * hy, sq = (ac + as) * h;
-    for (int cy = -r; cy <= r; ++cy) {
-      for (int cx = -r; cx <= r; ++cx) {
-        const Vec2 d = res_ * Vec2(cx, cy) - frac;
-        const double along = c * d.x() + s * d.y(), across = -s * d.x() + c * d.y();
-        // Separating axes of the oriented box and the column's square; or the column's centre
-        // within half a cell of the box along its own axes, the SAESM's test (a turned box's
-        // corners reach beyond the square test there).
-        if ((std::abs(along) <= hx + sq && std::abs(across) <= hy + sq &&
-             std::abs(d.x()) <= ex + h && std::abs(d.y()) <= ey + h) ||
-            (std::abs(along) <= hx + h && std::abs(across) <= hy + h)) {
-          kernel_[static_cast<std::size_t>(k)].push_back({cx, cy});
-          reach = std::max({reach, std::abs(cx), std::abs(cy)});
+  // The columns a box of half sizes bx, by at each heading touches.
+  auto boxKernel = [&](double bx, double by, std::vector<std::vector<std::array<int, 2>>>& out) {
+    out.assign(kHeadings, {});
+    for (int k = 0; k < kHeadings; ++k) {
+      const double a = headingAngle(k);
+      const double c = std::cos(a), s = std::sin(a), ac = std::abs(c), as = std::abs(s);
+      const double ex = ac * bx + as * by, ey = as * bx + ac * by, sq = (ac + as) * h;
+      for (int cy = -r; cy <= r; ++cy) {
+        for (int cx = -r; cx <= r; ++cx) {
+          const Vec2 d = res_ * Vec2(cx, cy) - frac;
+          const double along = c * d.x() + s * d.y(), across = -s * d.x() + c * d.y();
+          // Separating axes of the oriented box and the column's square; or the column's centre
+          // within half a cell of the box along its own axes, the SAESM's test (a turned box's
+          // corners reach beyond the square test there).
+          if ((std::abs(along) <= bx + sq && std::abs(across) <= by + sq &&
+               std::abs(d.x()) <= ex + h && std::abs(d.y()) <= ey + h) ||
+              (std::abs(along) <= bx + h && std::abs(across) <= by + h)) {
+            out[static_cast<std::size_t>(k)].push_back({cx, cy});
+            reach = std::max({reach, std::abs(cx), std::abs(cy)});
+          }
         }
       }
     }
-  }
+  };
+  boxKernel(hx, hy, kernel_);
+  if (grow > 0.0) boxKernel(hx + grow, hy + grow, roomy_kernel_);
   // The turn from heading k to k + 1: the columns the box sweeps strictly between the two (a
   // corner sweeps an arc beyond both end boxes), by the SAESM's centre test, at 1° or finer.
   turn_kernel_.resize(kHeadings);
@@ -125,6 +131,7 @@ Lattice::Lattice(const PlanningGrid& grid, const LatticeBody& body, const Vec2& 
   const std::size_t n = static_cast<std::size_t>(nx_) * static_cast<std::size_t>(ny_) * kHeadings;
   state_.assign(n, 0);
   turn_state_.assign(n, 0);
+  roomy_state_.assign(n, 0);
   cost_.assign(n, kInf);
 }
 
@@ -137,6 +144,7 @@ void Lattice::block(const std::vector<std::array<int, 2>>& columns) {
   }
   std::fill(state_.begin(), state_.end(), 0);
   std::fill(turn_state_.begin(), turn_state_.end(), 0);
+  std::fill(roomy_state_.begin(), roomy_state_.end(), 0);
 }
 
 std::optional<std::array<int, 2>> Lattice::cellOf(const Vec2& p) const {
@@ -164,6 +172,21 @@ bool Lattice::turnFree(int i, int j, int k, int nk) {
   const bool ok = clear(i, j, turn_kernel_[static_cast<std::size_t>(lo)]);
   st = ok ? 1 : 2;
   return ok;
+}
+
+bool Lattice::roomy(int i, int j, int k) {
+  if (roomy_kernel_.empty()) return true;
+  std::uint8_t& st = roomy_state_[index(i, j, k)];
+  if (st) return st == 1;
+  const bool ok = clear(i, j, roomy_kernel_[static_cast<std::size_t>(k)]);
+  st = ok ? 1 : 2;
+  return ok;
+}
+
+double Lattice::moveCost(int i, int j, int k, const Move& m) {
+  if (roomy_kernel_.empty()) return m.cost_s;
+  const bool room = roomy(i, j, k) && roomy(i + m.di, j + m.dj, k + m.dk);
+  return room ? m.cost_s : m.cost_s * (1.0 + body_.clearance_cost);
 }
 
 bool Lattice::clear(int i, int j, const std::vector<std::array<int, 2>>& kernel) {
@@ -229,7 +252,7 @@ void Lattice::run() {
       const int ni = i + m.di, nj = j + m.dj, nk = k + m.dk;
       if (!free(ni, nj, nk) || (m.dk != 0 && !turnFree(i, j, k, nk))) continue;
       const std::size_t nid = index(ni, nj, nk);
-      const double nc = c + m.cost_s;
+      const double nc = c + moveCost(i, j, k, m);
       if (nc < cost_[nid]) {
         cost_[nid] = nc;
         queue.push({nc, static_cast<std::uint32_t>(nid)});
@@ -288,8 +311,9 @@ std::optional<LatticePath> Lattice::pathFrom(const Vec2& p, double yaw, bool can
       const double c = cost(ni, nj, nk);
       if (!(c < here)) continue;
       if (m.dk != 0 && !turnFree(i, j, k, nk)) continue;
-      if (m.cost_s + c < best_c - 1e-12) {
-        best_c = m.cost_s + c;
+      const double mc = moveCost(i, j, k, m);
+      if (mc + c < best_c - 1e-12) {
+        best_c = mc + c;
         best = &m;
       }
     }

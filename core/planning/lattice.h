@@ -40,6 +40,12 @@ struct LatticeBody {
   double lateral_speed_mps = 0.0;
   double turn_rate_radps = 0.4;
   bool known_only = true;  // every column under the box must be known free (else: not occupied)
+  // Room to spare: a move from or to a state whose box, grown by clearance_m, meets a blocked
+  // column takes (1 + clearance_cost) times as long (0: no such cost). A path then keeps off the
+  // obstacles where the way is wide and goes as close as the box allows only where it must: a
+  // cell the map adds beside a path that hugs its obstacles has the safety task refuse it.
+  double clearance_m = 0.0;
+  double clearance_cost = 0.0;
 };
 
 // One straight piece of a lattice path: the body holds `yaw` (mod 180°) while it translates
@@ -135,6 +141,10 @@ class Lattice {
   void run();
   std::vector<Move> moves(int k) const;
   bool clear(int i, int j, const std::vector<std::array<int, 2>>& kernel);
+  // The box grown by clearance_m at (i, j), heading k, touches no blocked column.
+  bool roomy(int i, int j, int k);
+  // What move m from state (i, j, k) costs (its time, and the clearance cost where due).
+  double moveCost(int i, int j, int k, const Move& m);
 
   const PlanningGrid& grid_;
   LatticeBody body_;
@@ -143,13 +153,16 @@ class Lattice {
   int i0_ = 0, j0_ = 0, nx_ = 0, ny_ = 0;
   // Per heading, the column offsets the body box touches from the column of its centre.
   std::vector<std::vector<std::array<int, 2>>> kernel_;
+  // Per heading, the same for the box grown by clearance_m (empty: no clearance cost).
+  std::vector<std::vector<std::array<int, 2>>> roomy_kernel_;
   // Per heading k, the column offsets the box sweeps turning from k to k + 1 (between the two).
   std::vector<std::vector<std::array<int, 2>>> turn_kernel_;
   int base_ix_ = 0, base_iy_ = 0;  // the column of lattice point (0, 0)
   std::vector<std::uint8_t> bad_;  // per window column (with a border): 0 unknown, 1 ok, 2 bad
   int bx0_ = 0, by0_ = 0, bnx_ = 0, bny_ = 0;
-  std::vector<std::uint8_t> state_;       // per state: 0 unknown, 1 free, 2 blocked
-  std::vector<std::uint8_t> turn_state_;  // per state: its turn to the next heading, the same
+  std::vector<std::uint8_t> state_;        // per state: 0 unknown, 1 free, 2 blocked
+  std::vector<std::uint8_t> turn_state_;   // per state: its turn to the next heading, the same
+  std::vector<std::uint8_t> roomy_state_;  // per state: 0 unknown, 1 roomy, 2 not
   std::vector<double> cost_;
   std::vector<std::uint32_t> goal_cells_;
   static constexpr double kNoSeed = 1e300;

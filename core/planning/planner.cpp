@@ -1413,6 +1413,8 @@ std::unique_ptr<Lattice> Planner::sweepLattice(const mapping::ObjectSummary& o, 
   body.lateral_speed_mps = robot_.lateral_speed_max_mps;
   body.turn_rate_radps = robot_.angular_speed_min_radps;
   body.known_only = true;
+  body.clearance_m = config_.sweep.clearance_m;
+  body.clearance_cost = config_.sweep.clearance_cost;
   auto lat = std::make_unique<Lattice>(grid_, body, lo, hi, origin);
   // Columns the map may show free at the moment block the lattice too, for it takes the body as
   // close as the map allows:

@@ -255,6 +255,11 @@ struct SweepConfig {
   // only as good as a voxel, and with it the space's bounding rays.
   double edge_m = 0.0;
   double tolerance_m = 0.05;  // the lattice path's end is reached this close
+  // A lattice move where the body box grown by clearance_m meets a blocked column costs
+  // (1 + clearance_cost) times its time (LatticeBody; 0: not): the path keeps off the obstacles
+  // where there is room, so that a cell the map adds beside it does not have it refused.
+  double clearance_m = 0.1;
+  double clearance_cost = 0.0;
   // An attempt (the way there and the lattice path) ends after this, or once a lattice path it
   // drives has had half as long again as the lattice's time for it, and dwell_s, if later, and
   // the robot got no further along it in stall_s.
@@ -288,6 +293,12 @@ struct SweepConfig {
             cfg::Range{0, 1}, "m");
     v.field("tolerance_m", tolerance_m, "a lattice path's end is reached this close",
             cfg::Range{0.02, 1}, "m");
+    v.field("clearance_m", clearance_m,
+            "lattice moves with less room than this about the body cost clearance_cost more",
+            cfg::Range{0, 1}, "m");
+    v.field("clearance_cost", clearance_cost,
+            "what a lattice move short of clearance_m costs more, a share of its time",
+            cfg::Range{0, 100}, "");
     v.field("timeout_s", timeout_s, "an attempt on the lattice ends after this",
             cfg::Range{1, 3600}, "s");
     v.field("stall_s", stall_s, "an attempt ends when its way there got no shorter this long",

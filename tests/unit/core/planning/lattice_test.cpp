@@ -107,6 +107,43 @@ TEST(Lattice, DrivesStraightIntoAGapNarrowerThanItsTurningCircleAndTurnsOutside)
   EXPECT_FALSE(lat.free((*c)[0], (*c)[1], 4));
 }
 
+// With a clearance cost a path keeps off a wall where the room allows; without one it runs as
+// close as the body box fits.
+TEST(Lattice, AClearanceCostKeepsThePathOffAWallWhereThereIsRoom) {
+  PlanningGrid g = room();
+  wall(g, -3, 0.5, 3, 0.6);  // a wall along the robot's way, 0.1 m beside its box at y = 0
+  const Vec2 start(-3.5, 0.0);
+  // The largest y of the path's points with x in [-2.5, 2.5] (its steps sampled every 5 cm).
+  auto nearestToTheWall = [&](const LatticePath& path) {
+    double y_max = -std::numeric_limits<double>::infinity();
+    Vec2 from = path.start;
+    for (const LatticeStep& st : path.steps) {
+      for (int n = 0; n <= 200; ++n) {
+        const Vec2 q = from + (st.p - from) * (n / 200.0);
+        if (std::abs(q.x()) <= 2.5) y_max = std::max(y_max, q.y());
+      }
+      from = st.p;
+    }
+    return y_max;
+  };
+  for (const double cost : {0.0, 1.0}) {
+    LatticeBody body = huskyBody();
+    body.clearance_m = 0.1;
+    body.clearance_cost = cost;
+    Lattice lat(g, body, Vec2(-4.5, -2), Vec2(4.5, 2), start);
+    lat.solve([](const Vec2& p) { return p.x() >= 3.8; });
+    const auto path = lat.pathFrom(start, 0.0, false);
+    ASSERT_TRUE(path.has_value()) << "cost " << cost;
+    expectDrivable(lat, *path, false);
+    if (cost == 0.0) {
+      EXPECT_NEAR(nearestToTheWall(*path), 0.0, 1e-9) << "straight on along y = 0";
+    } else {
+      // The grown box (0.5 m across its half width) keeps off the wall's cells at y 0.5.
+      EXPECT_LE(nearestToTheWall(*path), -0.1 + 1e-9);
+    }
+  }
+}
+
 TEST(Lattice, BacksOutOfAGapToReachAPlaceBehindIt) {
   PlanningGrid g = room();
   // A corridor x -3..3, 1.0 m clear, open at both ends; the robot stands in it facing +x, and
