@@ -91,6 +91,13 @@ inline Aabb3 shrunkFootprint(const Aabb3& box, double by) {
   return out;
 }
 
+// The distance from p that the outer radius is tested against: to the box, or to the box shrunk
+// by outer_shrink_m (innerSectors with narrow_corners).
+inline double outerDistance(const Aabb3& box, const Vec2& p, const SectorConfig& s) {
+  return footprintDistance(s.outer_shrink_m > 0.0 ? shrunkFootprint(box, s.outer_shrink_m) : box,
+                           p);
+}
+
 // Distance from p to the nearer bounding ray of sector m around centre c (p in the sector).
 inline double rayDistance(const Vec2& c, const Vec2& p, int m, int M) {
   const Vec2 v = p - c;
@@ -106,9 +113,7 @@ inline double rayDistance(const Vec2& c, const Vec2& p, int m, int M) {
 // inside its bounding rays), else -1.
 inline int observationSector(const Aabb3& box, const Vec2& p, const SectorConfig& s) {
   const double d = footprintDistance(box, p);
-  const double d_out =
-      s.outer_shrink_m > 0.0 ? footprintDistance(shrunkFootprint(box, s.outer_shrink_m), p) : d;
-  if (d < s.min_radius_m || d_out > s.radius_m) return -1;
+  if (d < s.min_radius_m || outerDistance(box, p, s) > s.radius_m) return -1;
   const Vec3 c3 = box.center();
   const Vec2 c(c3.x(), c3.y());
   const int m = sectorOf(c, p, s.count);
@@ -122,8 +127,7 @@ inline int observationSector(const Aabb3& box, const Vec2& p, const SectorConfig
 // sectors narrower than 180°: the footprint distance is a distance to a convex set.
 inline double sectorMargin(const Aabb3& box, const Vec2& p, int m, const SectorConfig& s) {
   const double d = footprintDistance(box, p);
-  const double d_out =
-      s.outer_shrink_m > 0.0 ? footprintDistance(shrunkFootprint(box, s.outer_shrink_m), p) : d;
+  const double d_out = outerDistance(box, p, s);
   const Vec3 c3 = box.center();
   const double ray = rayDistance(Vec2(c3.x(), c3.y()), p, m, s.count);
   const double angular = ray < 0.0 ? -1.0 : ray - (s.count > 1 ? s.edge_margin_m : 0.0);
