@@ -98,7 +98,18 @@ Lattice::Lattice(const PlanningGrid& grid, const LatticeBody& body, const Vec2& 
     }
   };
   boxKernel(hx, hy, kernel_);
-  if (grow > 0.0) boxKernel(hx + grow, hy + grow, roomy_kernel_);
+  if (grow > 0.0) {
+    // The grown box's columns less the box's own (a subset: the tests grow with the box), so
+    // that roomy() tests only the ring beyond a state free() has already found clear.
+    boxKernel(hx + grow, hy + grow, roomy_ring_);
+    for (int k = 0; k < kHeadings; ++k) {
+      auto& ring = roomy_ring_[static_cast<std::size_t>(k)];
+      const auto& own = kernel_[static_cast<std::size_t>(k)];
+      std::erase_if(ring, [&](const std::array<int, 2>& c) {
+        return std::find(own.begin(), own.end(), c) != own.end();
+      });
+    }
+  }
   // The turn from heading k to k + 1: the columns the box sweeps strictly between the two (a
   // corner sweeps an arc beyond both end boxes), by the SAESM's centre test, at 1° or finer.
   turn_kernel_.resize(kHeadings);
@@ -175,16 +186,16 @@ bool Lattice::turnFree(int i, int j, int k, int nk) {
 }
 
 bool Lattice::roomy(int i, int j, int k) {
-  if (roomy_kernel_.empty()) return true;
+  if (roomy_ring_.empty()) return true;
   std::uint8_t& st = roomy_state_[index(i, j, k)];
   if (st) return st == 1;
-  const bool ok = clear(i, j, roomy_kernel_[static_cast<std::size_t>(k)]);
+  const bool ok = free(i, j, k) && clear(i, j, roomy_ring_[static_cast<std::size_t>(k)]);
   st = ok ? 1 : 2;
   return ok;
 }
 
 double Lattice::moveCost(int i, int j, int k, const Move& m) {
-  if (roomy_kernel_.empty()) return m.cost_s;
+  if (roomy_ring_.empty()) return m.cost_s;
   const bool room = roomy(i, j, k) && roomy(i + m.di, j + m.dj, k + m.dk);
   return room ? m.cost_s : m.cost_s * (1.0 + body_.clearance_cost);
 }

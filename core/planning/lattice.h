@@ -153,8 +153,9 @@ class Lattice {
   int i0_ = 0, j0_ = 0, nx_ = 0, ny_ = 0;
   // Per heading, the column offsets the body box touches from the column of its centre.
   std::vector<std::vector<std::array<int, 2>>> kernel_;
-  // Per heading, the same for the box grown by clearance_m (empty: no clearance cost).
-  std::vector<std::vector<std::array<int, 2>>> roomy_kernel_;
+  // Per heading, the columns the box grown by clearance_m touches beyond the box's own (empty:
+  // no clearance cost).
+  std::vector<std::vector<std::array<int, 2>>> roomy_ring_;
   // Per heading k, the column offsets the box sweeps turning from k to k + 1 (between the two).
   std::vector<std::vector<std::array<int, 2>>> turn_kernel_;
   int base_ix_ = 0, base_iy_ = 0;  // the column of lattice point (0, 0)
