@@ -14,10 +14,7 @@ namespace {
 constexpr double kRes = 0.1;
 
 void setBox(PlanningGrid& g, const Vec3& lo, const Vec3& hi, Occupancy s) {
-  for (CellChange c : test::cellBox(lo, hi, s, kRes)) {
-    c.before = g.state(c.key);
-    g.apply(c);
-  }
+  test::setBox(g, lo, hi, s, kRes);
 }
 
 // A 12 m × 12 m office room: free air to 2 m over a floor, four blocks of desks 1.6 m apart

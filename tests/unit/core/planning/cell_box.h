@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "core/mapping/occupancy_map.h"
+#include "core/planning/planning_grid.h"
 
 namespace vantage::planning::test {
 
@@ -23,6 +24,15 @@ inline std::vector<mapping::CellChange> cellBox(const Vec3& lo, const Vec3& hi,
     }
   }
   return out;
+}
+
+// Sets every cell of the box [lo, hi) of grid g to `s`, whatever it was.
+inline void setBox(PlanningGrid& g, const Vec3& lo, const Vec3& hi, mapping::Occupancy s,
+                   double res = 0.1) {
+  for (mapping::CellChange c : cellBox(lo, hi, s, res)) {
+    c.before = g.state(c.key);
+    g.apply(c);
+  }
 }
 
 }  // namespace vantage::planning::test

@@ -17,10 +17,7 @@ namespace {
 constexpr double kRes = 0.1;
 
 void setBox(PlanningGrid& g, const Vec3& lo, const Vec3& hi, Occupancy s) {
-  for (CellChange c : test::cellBox(lo, hi, s, kRes)) {
-    c.before = g.state(c.key);
-    g.apply(c);
-  }
+  test::setBox(g, lo, hi, s, kRes);
 }
 
 // An open room x, y in [-5, 5], floor and free air up to 2 m.
