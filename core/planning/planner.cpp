@@ -1554,6 +1554,19 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
     }
     sweep_ = Sweep{};
   };
+  if (sweep_began_ < 0 && start_new) {
+    sweep_began_ = in.stamp;
+    plan.events.push_back(
+        {in.stamp, "sweep_began", "exploration done: the sectors left are tried on the lattice"});
+  }
+  // Cycles further apart than this: exploration took over meanwhile (something new to see turned
+  // up), and the sweep's clocks stood still.
+  constexpr double kTakenOverS = 2.0;
+  if (sweep_began_ >= 0) {
+    if (sweep_last_cycle_ >= 0 && toSec(in.stamp - sweep_last_cycle_) <= kTakenOverS)
+      sweep_spent_s_ += toSec(in.stamp - sweep_last_cycle_);
+    sweep_last_cycle_ = in.stamp;
+  }
   if (backout_) {
     if ((robot - backout_->path.steps.back().p).norm() <= cfg.tolerance_m + 0.05) {
       backout_.reset();
@@ -1565,19 +1578,13 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
       return true;
     }
   }
-  if (sweep_began_ < 0 && start_new) {
-    sweep_began_ = in.stamp;
-    plan.events.push_back(
-        {in.stamp, "sweep_began", "exploration done: the sectors left are tried on the lattice"});
-  }
-  if (toSec(in.stamp - sweep_began_) > cfg.budget_s ||
-      (cfg.deadline_s > 0.0 && toSec(in.stamp) > cfg.deadline_s)) {
+  if (sweep_spent_s_ > cfg.budget_s || (cfg.deadline_s > 0.0 && toSec(in.stamp) > cfg.deadline_s)) {
     if (sweep_.active) end("the sweep's time is over");
     return false;
   }
-  // Exploration took over for a while (something new to see turned up): the attempt's clocks
-  // stood still meanwhile.
-  if (sweep_.active && sweep_.last_cycle >= 0 && toSec(in.stamp - sweep_.last_cycle) > 2.0) {
+  // Exploration took over for a while: the attempt's clocks stood still meanwhile too.
+  if (sweep_.active && sweep_.last_cycle >= 0 &&
+      toSec(in.stamp - sweep_.last_cycle) > kTakenOverS) {
     const TimeNs gap = in.stamp - sweep_.last_cycle;
     sweep_.started += gap;
     sweep_.due += gap;
@@ -1785,6 +1792,7 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
     sweep_.sector = pick_m;
     sweep_.depth_m = depth;
     sweep_.started = in.stamp;
+    sweep_.last_cycle = in.stamp;
     sweep_.due = in.stamp + fromSec(cfg.timeout_s);
     sweep_.first_sequence = plan.sequence;
     EntryChoice choice = chooseEntry(*lat);

@@ -265,7 +265,9 @@ struct SweepConfig {
   // the robot got no further along it in stall_s.
   double timeout_s = 60.0;
   double stall_s = 15.0;  // … or when the way there got no shorter for this long
-  // The whole sweep ends after this, tried or not (a mission's time limit must not catch it).
+  // The whole sweep ends once it has held the plan this long, tried or not: the time exploration
+  // takes over in between (something new to see turned up) does not count. (A mission's time
+  // limit must not catch it: deadline_s.)
   double budget_s = 150.0;
   int attempts = 1;            // per sector
   int solves_per_cycle = 2;    // lattice searches one planning cycle may run at most
@@ -303,7 +305,10 @@ struct SweepConfig {
             cfg::Range{1, 3600}, "s");
     v.field("stall_s", stall_s, "an attempt ends when its way there got no shorter this long",
             cfg::Range{1, 3600}, "s");
-    v.field("budget_s", budget_s, "the whole sweep ends after this", cfg::Range{1, 36000}, "s");
+    v.field(
+        "budget_s", budget_s,
+        "the whole sweep ends once it held the plan this long (exploration's turns not counted)",
+        cfg::Range{1, 36000}, "s");
     v.field("attempts", attempts, "lattice attempts per sector", cfg::Range{1, 10}, "");
     v.field("solves_per_cycle", solves_per_cycle, "lattice searches per planning cycle",
             cfg::Range{1, 100}, "");
@@ -619,6 +624,9 @@ class Planner {
   };
   std::optional<Backout> backout_;
   TimeNs sweep_began_ = -1;  // when the last sweep began (-1: not yet)
+  // The time the sweep held the plan since (budget_s counts that), and its last cycle.
+  double sweep_spent_s_ = 0.0;
+  TimeNs sweep_last_cycle_ = -1;
   // The robot's pose (x, y, yaw) at the last cycle, and whether it stood still since.
   TimeNs last_stamp_ = -1;
   Vec3 last_pose_ = Vec3::Zero();

@@ -907,6 +907,40 @@ TEST_F(SweepTest, RefusalsOfTheWayThereByTheRoadmapDoNotEndTheAttempt) {
   EXPECT_EQ(count("sweep_lattice"), 1);
 }
 
+// sweep.budget_s counts the time the sweep holds the plan: while exploration takes over (something
+// new to see turned up) its clock stands still. (The first builds counted from the sweep's start:
+// in the warehouse, seed 1, exploration took 545 of its 800 s, and forklift 2's sectors 3 and 4
+// were never tried.)
+class SweepBudgetTest : public SweepTest {
+ protected:
+  static PlannerConfig brief() {
+    PlannerConfig c = swept(true);
+    c.sweep.budget_s = 5.0;
+    return c;
+  }
+  SweepBudgetTest() : SweepTest(brief()) {}
+};
+
+TEST_F(SweepBudgetTest, TheSweepsBudgetCountsOnlyTheTimeItHoldsThePlan) {
+  giveUpSectorZero();
+  if (count("sweep_started") == 0) at(Vec2(-3, 0));
+  ASSERT_EQ(count("sweep_started"), 1);
+  const TimeNs began = t_ - 500 * kNsPerMs;
+  // A minute of exploration's cycles (the planner does not ask the sweep then).
+  t_ += 60 * kNsPerSec;
+  const Plan p = at(Vec2(-3, 0));
+  EXPECT_EQ(count("sweep_ended"), 0) << last("sweep_ended");
+  EXPECT_NE(p.status, PlanStatus::Complete);
+  // Its own cycles use the budget up: the attempt ends with the sweep's time, 5 s of them on.
+  for (int k = 0; k < 40 && count("sweep_ended") == 0; ++k) at(Vec2(-3, 0));
+  ASSERT_EQ(count("sweep_ended"), 1);
+  EXPECT_NE(last("sweep_ended").find("the sweep's time is over"), std::string::npos)
+      << last("sweep_ended");
+  const double held = toSec(t_ - began) - 60.0 - 0.5;
+  EXPECT_GE(held, planner_.config().sweep.budget_s);
+  EXPECT_LE(held, planner_.config().sweep.budget_s + 1.0);
+}
+
 // sweep.timeout_s bounds an attempt's way to where the lattice starts; a lattice path has the
 // lattice's time for it, half as long again, and the dwell at its end. (The first builds counted
 // timeout_s from the attempt's start only: in the factory a 9.2 m lattice path backing out at the
