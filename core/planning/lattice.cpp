@@ -139,6 +139,7 @@ Lattice::Lattice(const PlanningGrid& grid, const LatticeBody& body, const Vec2& 
   bnx_ = nx_ + 2 * reach;
   bny_ = ny_ + 2 * reach;
   bad_.assign(static_cast<std::size_t>(bnx_) * static_cast<std::size_t>(bny_), 0);
+  forced_.assign(bad_.size(), 0);
   const std::size_t n = static_cast<std::size_t>(nx_) * static_cast<std::size_t>(ny_) * kHeadings;
   state_.assign(n, 0);
   turn_state_.assign(n, 0);
@@ -150,8 +151,10 @@ void Lattice::block(const std::vector<std::array<int, 2>>& columns) {
   for (const auto& c : columns) {
     const int x = c[0] - bx0_, y = c[1] - by0_;
     if (x < 0 || y < 0 || x >= bnx_ || y >= bny_) continue;
-    bad_[static_cast<std::size_t>(y) * static_cast<std::size_t>(bnx_) +
-         static_cast<std::size_t>(x)] = 2;
+    const std::size_t b =
+        static_cast<std::size_t>(y) * static_cast<std::size_t>(bnx_) + static_cast<std::size_t>(x);
+    bad_[b] = 2;
+    forced_[b] = 1;
   }
   std::fill(state_.begin(), state_.end(), 0);
   std::fill(turn_state_.begin(), turn_state_.end(), 0);
@@ -214,6 +217,43 @@ bool Lattice::clear(int i, int j, const std::vector<std::array<int, 2>>& kernel)
     if (b == 2) return false;
   }
   return true;
+}
+
+Lattice::Misfit Lattice::misfit() const {
+  Misfit out;
+  int fewest = std::numeric_limits<int>::max();
+  for (const std::uint32_t cell : goal_cells_) {
+    const int i = static_cast<int>(cell % static_cast<std::uint32_t>(nx_));
+    const int j = static_cast<int>(cell / static_cast<std::uint32_t>(nx_));
+    const int cx = base_ix_ + i0_ + i, cy = base_iy_ + j0_ + j;
+    bool fits = false;
+    for (int k = 0; k < kHeadings && !fits; ++k) {
+      int occupied = 0, unknown = 0, blocked = 0;
+      for (const auto& o : kernel_[static_cast<std::size_t>(k)]) {
+        const int x = cx + o[0], y = cy + o[1];
+        if (forced_[static_cast<std::size_t>(y - by0_) * static_cast<std::size_t>(bnx_) +
+                    static_cast<std::size_t>(x - bx0_)]) {
+          ++blocked;
+        } else if (!grid_.inBounds2(x, y) || grid_.columnOccupied(x, y)) {
+          ++occupied;
+        } else if (body_.known_only && !grid_.columnKnownFree(x, y)) {
+          ++unknown;
+        }
+      }
+      const int n = occupied + unknown + blocked;
+      fits = n == 0;
+      if (n < fewest) {
+        fewest = n;
+        out.p = point(i, j);
+        out.yaw = headingAngle(k);
+        out.occupied = occupied;
+        out.unknown = unknown;
+        out.blocked = blocked;
+      }
+    }
+    out.fits += fits ? 1 : 0;
+  }
+  return out;
 }
 
 std::vector<Lattice::Move> Lattice::moves(int k) const {

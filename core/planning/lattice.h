@@ -122,6 +122,16 @@ class Lattice {
   double cost(int i, int j, int k) const { return cost_[index(i, j, k)]; }
   // The least cost over the headings at (i, j).
   double cost(int i, int j) const;
+  // Why the body stands at no goal point (after solve()): of the goal points and headings, the
+  // one whose box touches the fewest blocked columns, and what blocks those: the map's occupied
+  // columns, columns not known free, and columns block() added.
+  struct Misfit {
+    Vec2 p = Vec2::Zero();
+    double yaw = 0.0;
+    int fits = 0;  // goal points where the body stands at some heading
+    int occupied = 0, unknown = 0, blocked = 0;
+  };
+  Misfit misfit() const;
   // The path from a robot standing at p with heading yaw: it turns to the nearest heading on
   // the spot (or to the cheapest one, where it can turn around fully: `can_turn`), then
   // descends the costs. nullopt when p is off the window, not free, or no goal is reachable.
@@ -158,8 +168,9 @@ class Lattice {
   std::vector<std::vector<std::array<int, 2>>> roomy_ring_;
   // Per heading k, the column offsets the box sweeps turning from k to k + 1 (between the two).
   std::vector<std::vector<std::array<int, 2>>> turn_kernel_;
-  int base_ix_ = 0, base_iy_ = 0;  // the column of lattice point (0, 0)
-  std::vector<std::uint8_t> bad_;  // per window column (with a border): 0 unknown, 1 ok, 2 bad
+  int base_ix_ = 0, base_iy_ = 0;     // the column of lattice point (0, 0)
+  std::vector<std::uint8_t> bad_;     // per window column (with a border): 0 unknown, 1 ok, 2 bad
+  std::vector<std::uint8_t> forced_;  // per window column: 1 where block() put it
   int bx0_ = 0, by0_ = 0, bnx_ = 0, bny_ = 0;
   std::vector<std::uint8_t> state_;        // per state: 0 unknown, 1 free, 2 blocked
   std::vector<std::uint8_t> turn_state_;   // per state: its turn to the next heading, the same

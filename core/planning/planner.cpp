@@ -1382,6 +1382,22 @@ Plan Planner::plan(const PlanInput& in) {
   return plan;
 }
 
+namespace {
+// Where the body stands at none of a lattice's goal points: what blocks the nearest fit.
+std::string misfitText(const Lattice& lat) {
+  const Lattice::Misfit f = lat.misfit();
+  if (f.fits > 0) return "";
+  return format("; the body stands at none of them: the nearest fit, at (%.2f, %.2f) heading ",
+                f.p.x(), f.p.y()) +
+         format("%.0f°, meets %.0f occupied columns, ", f.yaw * 180.0 / kPi,
+                static_cast<double>(f.occupied)) +
+         format(
+             "%.0f not known free and %.0f seen occupied since the sweep began or an object "
+             "model's",
+             static_cast<double>(f.unknown), static_cast<double>(f.blocked));
+}
+}  // namespace
+
 std::unique_ptr<Lattice> Planner::sweepLattice(const mapping::ObjectSummary& o, int m,
                                                const Vec2& origin, int* goals,
                                                std::span<const mapping::ObjectSummary> objects,
@@ -1647,8 +1663,13 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
                                     sweep_.object, sweep_.sector)});
       sweep_.first_sequence = plan.sequence;
       if (sweep_.path) {
+        // On from where it stands: a way there of its own, with stall_s of its own (a recovery
+        // may take the robot back first; the first builds kept the way before's clock, and the
+        // attempt ended the moment the robot moved).
         sweep_.path.reset();
         sweep_.entry = robot;
+        sweep_.best_m = 1e300;
+        sweep_.best_at = in.stamp;
       }
     } else if (in.stamp > sweep_.due && !getting_on) {
       end(format("not observed in %.0f s", toSec(in.stamp - sweep_.started)));
@@ -1809,7 +1830,8 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
                format("the lattice reaches none of its %.0f places from where the roadmap goes ",
                       static_cast<double>(goals)) +
                format("(%.0f lattice points lead there, %.0f of them linked)", choice.reach,
-                      choice.linked)});
+                      choice.linked) +
+               misfitText(*lat)});
       continue;
     }
     sweep_.active = true;

@@ -301,5 +301,45 @@ TEST(Lattice, ColumnsBlockedFromOutsideTheMapKeepTheBoxAwayFromThem) {
   }
 }
 
+// Where the body stands at no goal point, misfit() says what the nearest fit meets: the map's
+// occupied columns, columns not known free, or columns block() added (the sweep's skipped
+// sectors name it).
+TEST(Lattice, SaysWhatKeepsTheBodyFromEveryGoal) {
+  auto near = [](const Vec2& c) { return [c](const Vec2& p) { return (p - c).norm() < 0.15; }; };
+  {
+    PlanningGrid g = room();
+    const Vec2 start(-2.0, 0.0);
+    Lattice lat(g, huskyBody(), Vec2(-4, -3), Vec2(4, 3), start);
+    ASSERT_GT(lat.solve(near(Vec2(2.0, 0.0))), 0);
+    EXPECT_GT(lat.misfit().fits, 0);  // the open room: it stands there
+  }
+  {
+    // A corridor 0.7 m wide along x; the box with its margin is 0.8 m across.
+    PlanningGrid g = room();
+    wall(g, 1, 0.35, 3, 0.45);
+    wall(g, 1, -0.45, 3, -0.35);
+    Lattice lat(g, huskyBody(), Vec2(-4, -3), Vec2(4, 3), Vec2(-2.0, 0.0));
+    ASSERT_GT(lat.solve(near(Vec2(2.0, 0.0))), 0);
+    const Lattice::Misfit f = lat.misfit();
+    EXPECT_EQ(f.fits, 0);
+    EXPECT_GT(f.occupied, 0);
+    EXPECT_EQ(f.unknown, 0);
+    EXPECT_EQ(f.blocked, 0);
+    EXPECT_LT((f.p - Vec2(2.0, 0.0)).norm(), 0.2);
+  }
+  {
+    // The map unknown on one side, and a column blocked from outside it on the other.
+    PlanningGrid g = room();
+    setBox(g, Vec3(1.5, 0.2, 0.1), Vec3(2.5, 0.5, 2.0), Occupancy::Unknown);
+    Lattice lat(g, huskyBody(), Vec2(-4, -3), Vec2(4, 3), Vec2(-2.0, 0.0));
+    lat.block({g.columnOf(Vec2(2.05, -0.25))});
+    ASSERT_GT(lat.solve(near(Vec2(2.0, 0.0))), 0);
+    const Lattice::Misfit f = lat.misfit();
+    EXPECT_EQ(f.fits, 0);
+    EXPECT_EQ(f.occupied, 0);
+    EXPECT_GT(f.unknown + f.blocked, 0);
+  }
+}
+
 }  // namespace
 }  // namespace vantage::planning

@@ -941,6 +941,47 @@ TEST_F(SweepBudgetTest, TheSweepsBudgetCountsOnlyTheTimeItHoldsThePlan) {
   EXPECT_LE(held, planner_.config().sweep.budget_s + 1.0);
 }
 
+// A lattice path the safety task refuses is planned again from where the robot stands; a
+// recovery may take it back some way first. That way back to where it stood has stall_s of its
+// own. (The first builds kept the clock of the way to where the lattice started: in the office,
+// seed 1, chair 5's sector 3 and chair 8's sector 1 ended so, "got no shorter in 15 s", the moment
+// the robot moved.)
+TEST_F(SweepTest, AfterARefusedLatticePathTheWayBackHasItsOwnStallTime) {
+  giveUpSectorZero();
+  if (count("sweep_started") == 0) at(Vec2(-3, 0));
+  ASSERT_EQ(count("sweep_started"), 1);
+  ASSERT_FALSE(started_.lattice);  // by the roadmap (the fixture's room)
+  const Vec2 entry = started_.path.back().p;
+  // Along the roadmap's way to where the lattice starts (one of its goals, in the fixture's
+  // room), 0.23 m a cycle: its way there got shorter last on arriving.
+  const Vec2 from(-3, 0);
+  for (int k = 1; k <= 30; ++k) at(from + (entry - from) * (k / 30.0));
+  const TimeNs arrived = t_;
+  // Standing there in vain, a lattice path deeper in, which it does not take (a stand-in for one
+  // it takes slowly), till stall_s after it arrived.
+  const SweepConfig& cfg = planner_.config().sweep;
+  Plan p;
+  while (toSec(t_ - arrived) < cfg.stall_s + 1.0) {
+    p = at(entry);
+    ASSERT_EQ(count("sweep_ended"), 0) << last("sweep_ended");
+  }
+  ASSERT_GE(count("sweep_deeper"), 1);
+  ASSERT_TRUE(p.lattice);
+  // A recovery takes the robot back, driving, and the safety task refuses the path meanwhile.
+  const Vec2 away = (from - entry).normalized();
+  at(entry + 0.15 * away, p.sequence);
+  ASSERT_EQ(count("sweep_replanned"), 1);
+  for (double d : {0.3, 0.45, 0.6}) {
+    at(entry + d * away);
+    ASSERT_EQ(count("sweep_ended"), 0) << last("sweep_ended") << " " << d << " m back";
+  }
+  // Standing, the lattice path from there.
+  at(entry + 0.6 * away);
+  at(entry + 0.6 * away);
+  EXPECT_EQ(count("sweep_ended"), 0) << last("sweep_ended");
+  EXPECT_EQ(count("sweep_lattice"), 2);
+}
+
 // sweep.timeout_s bounds an attempt's way to where the lattice starts; a lattice path has the
 // lattice's time for it, half as long again, and the dwell at its end. (The first builds counted
 // timeout_s from the attempt's start only: in the factory a 9.2 m lattice path backing out at the
