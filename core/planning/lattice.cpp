@@ -231,11 +231,11 @@ Lattice::Misfit Lattice::misfit() const {
       int occupied = 0, unknown = 0, blocked = 0;
       for (const auto& o : kernel_[static_cast<std::size_t>(k)]) {
         const int x = cx + o[0], y = cy + o[1];
-        if (forced_[static_cast<std::size_t>(y - by0_) * static_cast<std::size_t>(bnx_) +
-                    static_cast<std::size_t>(x - bx0_)]) {
-          ++blocked;
-        } else if (!grid_.inBounds2(x, y) || grid_.columnOccupied(x, y)) {
+        if (!grid_.inBounds2(x, y) || grid_.columnOccupied(x, y)) {
           ++occupied;
+        } else if (forced_[static_cast<std::size_t>(y - by0_) * static_cast<std::size_t>(bnx_) +
+                           static_cast<std::size_t>(x - bx0_)]) {
+          ++blocked;
         } else if (body_.known_only && !grid_.columnKnownFree(x, y)) {
           ++unknown;
         }

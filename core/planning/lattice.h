@@ -124,7 +124,7 @@ class Lattice {
   double cost(int i, int j) const;
   // Why the body stands at no goal point (after solve()): of the goal points and headings, the
   // one whose box touches the fewest blocked columns, and what blocks those: the map's occupied
-  // columns, columns not known free, and columns block() added.
+  // columns, columns block() added (the map shows them free), and columns not known free.
   struct Misfit {
     Vec2 p = Vec2::Zero();
     double yaw = 0.0;

@@ -1392,9 +1392,9 @@ std::string misfitText(const Lattice& lat) {
          format("%.0f°, meets %.0f occupied columns, ", f.yaw * 180.0 / kPi,
                 static_cast<double>(f.occupied)) +
          format(
-             "%.0f not known free and %.0f seen occupied since the sweep began or an object "
-             "model's",
-             static_cast<double>(f.unknown), static_cast<double>(f.blocked));
+             "%.0f free on the map but seen occupied since the sweep began or an object "
+             "model's, and %.0f not known free",
+             static_cast<double>(f.blocked), static_cast<double>(f.unknown));
 }
 }  // namespace
 
