@@ -1570,15 +1570,15 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
     }
     sweep_ = Sweep{};
   };
-  if (sweep_began_ < 0 && start_new) {
-    sweep_began_ = in.stamp;
+  if (!sweep_begun_ && start_new) {
+    sweep_begun_ = true;
     plan.events.push_back(
         {in.stamp, "sweep_began", "exploration done: the sectors left are tried on the lattice"});
   }
   // Cycles further apart than this: exploration took over meanwhile (something new to see turned
   // up), and the sweep's clocks stood still.
   constexpr double kTakenOverS = 2.0;
-  if (sweep_began_ >= 0) {
+  if (sweep_begun_) {
     if (sweep_last_cycle_ >= 0 && toSec(in.stamp - sweep_last_cycle_) <= kTakenOverS)
       sweep_spent_s_ += toSec(in.stamp - sweep_last_cycle_);
     sweep_last_cycle_ = in.stamp;

@@ -623,7 +623,7 @@ class Planner {
     std::uint64_t first_sequence = 0;
   };
   std::optional<Backout> backout_;
-  TimeNs sweep_began_ = -1;  // when the last sweep began (-1: not yet)
+  bool sweep_begun_ = false;  // exploration was done once, and the sweep began
   // The time the sweep held the plan since (budget_s counts that), and its last cycle.
   double sweep_spent_s_ = 0.0;
   TimeNs sweep_last_cycle_ = -1;
