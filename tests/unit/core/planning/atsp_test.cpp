@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <numeric>
 #include <sstream>
 #include <string>
@@ -308,14 +309,34 @@ struct Gap {
 // machine's jitter fit in the rest of the 10 ms), so that a machine slower than this one trades
 // quality for time rather than the other way round. The clock is read at every 8th poll only:
 // reading the thread CPU clock is a system call, about 1 µs.
+//
+// The time is then measured on that same work, replayed: the stop fires at the same poll, which
+// gives the same tour (checked), and the best of three replays counts. On a virtual machine the
+// thread CPU clock also counts time the host took the core away (once 2.8 ms in one solve in
+// CI, with 8 kicks of about 7 µs between two readings), which one sample cannot tell from work.
 Gap solveTimed(const Family& f, const CostMatrix& c, double ref) {
   const AtspConfig config;
   int polls = 0;
+  int fired_at = std::numeric_limits<int>::max();
   const double t0 = threadCpuMs();
-  const AtspResult r =
-      solveAs(f, c, config, [&] { return ++polls % 8 == 0 && threadCpuMs() - t0 > 8.5; });
-  const double ms = threadCpuMs() - t0;
+  const AtspResult r = solveAs(f, c, config, [&] {
+    if (++polls % 8 != 0 || threadCpuMs() - t0 <= 8.5) return false;
+    fired_at = polls;
+    return true;
+  });
   EXPECT_TRUE(isPermutationFrom(r.tour, c.size(), 0));
+  double ms = std::numeric_limits<double>::infinity();
+  for (int replay = 0; replay < 3; ++replay) {
+    int replay_polls = 0;
+    const double start = threadCpuMs();
+    const AtspResult again = solveAs(f, c, config, [&] {
+      if (++replay_polls % 8 != 0) return false;
+      (void)threadCpuMs();  // the same clock readings as the timed solve
+      return replay_polls >= fired_at;
+    });
+    ms = std::min(ms, threadCpuMs() - start);
+    EXPECT_EQ(again.tour, r.tour) << "the replay did different work";
+  }
   return {(r.cost / ref - 1.0) * 100.0, ms};
 }
 
