@@ -1401,7 +1401,7 @@ std::string misfitText(const Lattice& lat) {
 std::unique_ptr<Lattice> Planner::sweepLattice(const mapping::ObjectSummary& o, int m,
                                                const Vec2& origin, int* goals,
                                                std::span<const mapping::ObjectSummary> objects,
-                                               double deeper_m) {
+                                               double deeper_m, double max_occluded) {
   const SemanticConfig& sc = config_.semantic;
   const SectorConfig inner = innerSectors(sc.sectors, grid_.resolution());
   const double reach = sc.sectors.radius_m + config_.sweep.window_m;
@@ -1481,7 +1481,7 @@ std::unique_ptr<Lattice> Planner::sweepLattice(const mapping::ObjectSummary& o, 
     if (margin < need) return no;
     const ObservationScore sc2 =
         observationScore(o, Vec3(p.x(), p.y(), camera_z_), grid_, pano_, sc);
-    if (sc2.occluded_fraction > sc.max_occluded_fraction ||
+    if (sc2.occluded_fraction > (max_occluded >= 0.0 ? max_occluded : sc.max_occluded_fraction) ||
         sc2.incomplete_fraction > sc.max_incomplete_fraction)
       return no;
     const double depth = margin - need - camera;
@@ -1680,8 +1680,9 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
       if (sweep_.deeper < cfg.deeper && o) {
         int goals = 0;
         const double extra = sweep_.depth_m + (sweep_.deeper + 1) * cfg.deeper_m;
-        deeper = sweepLattice(*o, sweep_.sector, robot, &goals, in.objects, extra)
-                     ->pathFrom(robot, in.robot.yaw, !grid_.blockedAt(robot, Clearance::Turn));
+        deeper =
+            sweepLattice(*o, sweep_.sector, robot, &goals, in.objects, extra, sweep_.max_occluded)
+                ->pathFrom(robot, in.robot.yaw, !grid_.blockedAt(robot, Clearance::Turn));
         ++sweep_.deeper;
         if (deeper) {
           allow(*deeper);
@@ -1799,40 +1800,56 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
       return true;
     }
     ++swept_[{pick->id, pick_m}];
-    int goals = 0;
     const double depth = pick_edge ? cfg.edge_m : 0.0;
-    lat = sweepLattice(*pick, pick_m, robot, &goals, in.objects, depth);
     const std::string what = format("object %.0f sector %.0f: ", pick->id, pick_m);
-    if (goals == 0) {
-      plan.events.push_back(
-          {in.stamp, "sweep_skipped", what + "no place in its observation space sees the model"});
+    // Goals with the model in clear view first; where none is reached, the fallback's, which may
+    // hide more of it (another solve).
+    const bool fallback = cfg.fallback_occluded_fraction > sc.max_occluded_fraction;
+    EntryChoice choice;
+    std::string why;
+    double occluded = -1.0;
+    for (const double limit : {-1.0, cfg.fallback_occluded_fraction}) {
+      if (limit >= 0.0) {
+        if (!fallback) break;
+        ++solves;
+      }
+      int goals = 0;
+      occluded = limit;
+      lat = sweepLattice(*pick, pick_m, robot, &goals, in.objects, depth, limit);
+      choice = EntryChoice{};
+      if (goals == 0) {
+        why = "no place in its observation space sees the model";
+        continue;
+      }
+      choice = chooseEntry(*lat);
+      if (choice.entry || choice.direct) break;
+      why = format("the lattice reaches none of its %.0f places from where the roadmap goes ",
+                   static_cast<double>(goals)) +
+            format("(%.0f lattice points lead there, %.0f of them linked)", choice.reach,
+                   choice.linked) +
+            misfitText(*lat);
+    }
+    if (!choice.entry && !choice.direct) {
+      if (fallback)
+        why += format(" (goals hiding up to %.0f %% of the model allowed)",
+                      100.0 * cfg.fallback_occluded_fraction);
+      plan.events.push_back({in.stamp, "sweep_skipped", what + why});
       continue;
     }
     sweep_ = Sweep{};
     sweep_.object = pick->id;
     sweep_.sector = pick_m;
     sweep_.depth_m = depth;
+    sweep_.max_occluded = occluded;
     sweep_.started = in.stamp;
     sweep_.last_cycle = in.stamp;
     sweep_.due = in.stamp + fromSec(cfg.timeout_s);
     sweep_.first_sequence = plan.sequence;
-    EntryChoice choice = chooseEntry(*lat);
     if (choice.entry) {
       sweep_.entry = choice.entry;
-    } else if (choice.direct) {
+    } else {
       allow(*choice.direct);
       sweep_.path = std::move(choice.direct);
-    } else {
-      sweep_ = Sweep{};
-      plan.events.push_back(
-          {in.stamp, "sweep_skipped",
-           what +
-               format("the lattice reaches none of its %.0f places from where the roadmap goes ",
-                      static_cast<double>(goals)) +
-               format("(%.0f lattice points lead there, %.0f of them linked)", choice.reach,
-                      choice.linked) +
-               misfitText(*lat)});
-      continue;
     }
     sweep_.active = true;
     plan.events.push_back(
@@ -1845,7 +1862,11 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
                            sweep_.entry->x(), sweep_.entry->y())) +
              (depth > 0.0 ? format(" (observed within %.0f cm of its space's edge only)",
                                    100.0 * cfg.edge_m)
-                          : std::string())});
+                          : std::string()) +
+             (occluded >= 0.0 ? format(" (no place with the model in clear view is reached: "
+                                       "its goals hide up to %.0f %% of it)",
+                                       100.0 * occluded)
+                              : std::string())});
   }
   const mapping::ObjectSummary* o = find(sweep_.object);
   // Driving to where the lattice starts: stopped there (or anywhere on the way), the path from
@@ -1854,12 +1875,15 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
   // the lattice never checked.)
   if (!sweep_.path && sweep_.entry && stopped_) {
     int goals = 0;
-    if (!lat) lat = sweepLattice(*o, sweep_.sector, robot, &goals, in.objects, sweep_.depth_m);
+    if (!lat)
+      lat = sweepLattice(*o, sweep_.sector, robot, &goals, in.objects, sweep_.depth_m,
+                         sweep_.max_occluded);
     const bool can_turn = !grid_.blockedAt(robot, Clearance::Turn);
     auto path = lat->pathFrom(robot, in.robot.yaw, can_turn);
     if (!path && (robot - *sweep_.entry).norm() < 0.35) {
       // Stopped short of where the lattice starts: on to there, then the lattice path from it.
-      path = sweepLattice(*o, sweep_.sector, *sweep_.entry, &goals, in.objects, sweep_.depth_m)
+      path = sweepLattice(*o, sweep_.sector, *sweep_.entry, &goals, in.objects, sweep_.depth_m,
+                          sweep_.max_occluded)
                  ->pathFrom(*sweep_.entry, in.robot.yaw,
                             !grid_.blockedAt(*sweep_.entry, Clearance::Turn));
       if (path) {
@@ -1898,7 +1922,9 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
     }
     if (off > 0.4 || (off > 0.12 && stopped_)) {
       int goals = 0;
-      if (!lat) lat = sweepLattice(*o, sweep_.sector, robot, &goals, in.objects, sweep_.depth_m);
+      if (!lat)
+        lat = sweepLattice(*o, sweep_.sector, robot, &goals, in.objects, sweep_.depth_m,
+                           sweep_.max_occluded);
       sweep_.path = lat->pathFrom(robot, in.robot.yaw, !grid_.blockedAt(robot, Clearance::Turn));
       sweep_.segment = 0;
       sweep_.emitted = false;
@@ -1957,7 +1983,9 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
       if (!stopped_) return true;
       ++sweep_.entries;
       int goals = 0;
-      if (!lat) lat = sweepLattice(*o, sweep_.sector, robot, &goals, in.objects, sweep_.depth_m);
+      if (!lat)
+        lat = sweepLattice(*o, sweep_.sector, robot, &goals, in.objects, sweep_.depth_m,
+                           sweep_.max_occluded);
       const EntryChoice choice = chooseEntry(*lat);
       if (choice.entry) {
         sweep_.entry = choice.entry;

@@ -269,7 +269,12 @@ struct SweepConfig {
   // takes over in between (something new to see turned up) does not count. (A mission's time
   // limit must not catch it: deadline_s.)
   double budget_s = 150.0;
-  int attempts = 1;            // per sector
+  int attempts = 1;  // per sector
+  // Where no goal with at most semantic.max_occluded_fraction of the model hidden is reached (or
+  // none is there), the goals may hide up to this much of it (0: off). Between a desk's panels
+  // the view of a chair is a gap in them; the detector needs only part of it (a sector counts
+  // observed from any valid detection).
+  double fallback_occluded_fraction = 0.0;
   int solves_per_cycle = 2;    // lattice searches one planning cycle may run at most
   double reach_robot_m = 5.0;  // a robot this close to the window is taken into it
   // Not a setting: the mission time (PlanInput::stamp) by which the sweep ends, 0: none. The
@@ -310,6 +315,9 @@ struct SweepConfig {
         "the whole sweep ends once it held the plan this long (exploration's turns not counted)",
         cfg::Range{1, 36000}, "s");
     v.field("attempts", attempts, "lattice attempts per sector", cfg::Range{1, 10}, "");
+    v.field("fallback_occluded_fraction", fallback_occluded_fraction,
+            "where no goal hiding less of the model is reached, goals may hide this much (0: off)",
+            cfg::Range{0, 1}, "");
     v.field("solves_per_cycle", solves_per_cycle, "lattice searches per planning cycle",
             cfg::Range{1, 100}, "");
     v.field("reach_robot_m", reach_robot_m, "a robot this close to the window is taken into it",
@@ -535,7 +543,7 @@ class Planner {
   // its goals `deeper_m` further inside than the margin. `objects`' voxels block columns.
   std::unique_ptr<Lattice> sweepLattice(const mapping::ObjectSummary& o, int m, const Vec2& origin,
                                         int* goals, std::span<const mapping::ObjectSummary> objects,
-                                        double deeper_m = 0.0);
+                                        double deeper_m = 0.0, double max_occluded = -1.0);
 
   PlannerConfig config_;
   RobotProfile robot_;
@@ -607,6 +615,7 @@ class Planner {
     int entries = 0;                   // places it started from again, the roadmap changed
     double depth_m = 0.0;              // its goals' depth beyond margin_m (edge_m: observed at
                                        // the edge only)
+    double max_occluded = -1.0;        // its goals' occlusion limit (< 0: the semantic one)
     double best_m = 1e300;             // the shortest way to where the lattice starts so far
     TimeNs best_at = 0;                // … when it got that short
     TimeNs last_cycle = -1;            // the last cycle the sweep planned in

@@ -941,6 +941,61 @@ TEST_F(SweepBudgetTest, TheSweepsBudgetCountsOnlyTheTimeItHoldsThePlan) {
   EXPECT_LE(held, planner_.config().sweep.budget_s + 1.0);
 }
 
+// A low wall before the crate's sector 0 hides the crate's lower part from every place in the
+// space, more than semantic.max_occluded_fraction of it, so that exploration has no viewpoint
+// for the sector and leaves it to the sweep; the sweep skips it too, unless
+// sweep.fallback_occluded_fraction lets goals hide that much (in the office, seed 1, chair 3's
+// sector 0 was seen only between a desk's panels, and never tried).
+class SweepFallbackTest : public SweepTest {
+ protected:
+  static PlannerConfig fallback(double f) {
+    PlannerConfig c = swept(true);
+    c.sweep.fallback_occluded_fraction = f;
+    return c;
+  }
+  explicit SweepFallbackTest(double f = 0.8) : SweepTest(fallback(f)) {}
+  void wallBeforeSectorZero() {
+    planner_.applyChanges(box(Vec3(2.25, -0.5, 0.1), Vec3(2.35, 0.9, 0.55), Occupancy::Occupied));
+  }
+};
+
+class SweepNoFallbackTest : public SweepFallbackTest {
+ protected:
+  SweepNoFallbackTest() : SweepFallbackTest(0.0) {}
+};
+
+TEST_F(SweepNoFallbackTest, ASectorSeenOnlyPartlyHiddenIsSkipped) {
+  onlySectorZeroLeft();
+  wallBeforeSectorZero();
+  for (int k = 0; k < 3 && count("sweep_skipped") == 0; ++k) at(Vec2(-3, 0));
+  EXPECT_EQ(count("sweep_started"), 0) << last("sweep_started");
+  EXPECT_NE(last("sweep_skipped")
+                .find("object 4 sector 0: no place in its observation space "
+                      "sees the model"),
+            std::string::npos)
+      << last("sweep_skipped");
+}
+
+TEST_F(SweepFallbackTest, ASectorSeenOnlyPartlyHiddenIsTriedWithTheFallbacksGoals) {
+  onlySectorZeroLeft();
+  wallBeforeSectorZero();
+  for (int k = 0; k < 3 && count("sweep_started") == 0; ++k) at(Vec2(-3, 0));
+  ASSERT_EQ(count("sweep_started"), 1) << last("sweep_skipped");
+  EXPECT_NE(last("sweep_started").find("its goals hide up to 80 % of it"), std::string::npos)
+      << last("sweep_started");
+  // Its goal stands in sector 0's space, where the wall hides more of the crate than the
+  // semantic limit and no more than the fallback's.
+  Plan p = started_;
+  Vec2 end = p.path.back().p;
+  if (!p.lattice) {
+    at(end);
+    p = at(end);
+    if (p.status == PlanStatus::Path) end = p.path.back().p;
+  }
+  const SectorConfig inner = innerSectors(planner_.config().semantic.sectors, kRes);
+  EXPECT_GE(sectorMargin(objs_[0].W_box, end, 0, inner), planner_.config().sweep.margin_m - 1e-9);
+}
+
 // A lattice path the safety task refuses is planned again from where the robot stands; a
 // recovery may take it back some way first. That way back to where it stood has stall_s of its
 // own. (The first builds kept the clock of the way to where the lattice started: in the office,
