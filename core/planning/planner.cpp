@@ -127,13 +127,27 @@ double Planner::computeIg(const Vec2& p, std::vector<int>* bins) const {
   return grid_.informationGain(Vec3(p.x(), p.y(), sensor_z_), rays_, config_.sensor.range_m, bins);
 }
 
+void Planner::applyToGrid(std::span<const CellChange> changes) {
+  if (!sweep_begun_) {
+    grid_.apply(changes);
+    return;
+  }
+  grid_.recordOccupiedColumns(&turned_occupied_);
+  grid_.apply(changes);
+  grid_.recordOccupiedColumns(nullptr);
+  for (const auto& c : turned_occupied_)
+    sweep_occupied_.insert((static_cast<std::int64_t>(c[0]) << 32) |
+                           static_cast<std::uint32_t>(c[1]));
+  turned_occupied_.clear();
+}
+
 void Planner::syncMap(const PlanInput& in, Plan& plan) {
   if (!in.map) return;
   const std::uint64_t version = in.map->version();
   if (started_ && version == map_version_) return;
   changes_.clear();
   if (started_ && in.map->changesSince(map_version_, changes_)) {
-    grid_.apply(changes_);
+    applyToGrid(changes_);
     plan.stats.map_changes = changes_.size();
   } else {
     // First cycle, or the journal no longer reaches back: rebuild the mirror from the map.

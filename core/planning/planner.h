@@ -401,7 +401,7 @@ class Planner {
 
   Plan plan(const PlanInput& in);
   // Feeds map changes to the mirror directly (tests, replays).
-  void applyChanges(std::span<const CellChange> changes) { grid_.apply(changes); }
+  void applyChanges(std::span<const CellChange> changes) { applyToGrid(changes); }
 
   const PlannerConfig& config() const { return config_; }
   const PlanningGrid& grid() const { return grid_; }
@@ -641,8 +641,15 @@ class Planner {
   Vec3 last_pose_ = Vec3::Zero();
   bool stopped_ = false;
   std::map<std::pair<int, int>, int> swept_;  // (object, sector) → lattice attempts made
-  // Columns (x << 32 | y) the lattice windows have seen occupied since the sweep began.
+  // Columns (x << 32 | y) seen occupied since the sweep began: in the lattice windows when they
+  // were solved, and any that turned occupied in the map's changes since (a cell that flickers
+  // between two solves had the safety task refuse a path through it, chair 12's sector 0 in the
+  // office, seed 1, three times over).
   std::unordered_set<std::int64_t> sweep_occupied_;
+  std::vector<std::array<int, 2>> turned_occupied_;
+  // The map's changes into the mirror, and the columns they turn occupied into sweep_occupied_
+  // once the sweep began.
+  void applyToGrid(std::span<const CellChange> changes);
 };
 
 }  // namespace vantage::planning

@@ -156,6 +156,7 @@ void PlanningGrid::refreshFrontier(int ix, int iy, int iz) {
 }
 
 void PlanningGrid::setColumnOccupied(int ix, int iy, bool occupied) {
+  if (occupied && occupied_sink_) occupied_sink_->push_back({ix, iy});
   for (int c = 0; c < 3; ++c) {
     for (const auto& d : disc_[c]) {
       const int x = ix + d[0], y = iy + d[1];

@@ -101,6 +101,10 @@ class PlanningGrid {
   void apply(const CellChange& change);
   // Forgets everything (all unknown), e.g. before a rescan when the journal ran out.
   void clear();
+  // From now on every column that turns occupied is appended here too, by its (x, y) indices
+  // (nullptr: none recorded): a column that is occupied between two reads of the mirror and free
+  // at both is seen so.
+  void recordOccupiedColumns(std::vector<std::array<int, 2>>* sink) { occupied_sink_ = sink; }
 
   // --- cells (3D) --------------------------------------------------------------------------
   bool inBounds(int ix, int iy, int iz) const {
@@ -245,6 +249,7 @@ class PlanningGrid {
   int band_lo_, band_hi_, fband_lo_, fband_hi_;
   int min_free_cells_;
   std::vector<std::uint8_t> col_occ_, col_free_, col_assumed_, col_low_;
+  std::vector<std::array<int, 2>>* occupied_sink_ = nullptr;
   std::array<std::vector<std::uint16_t>, 3> infl_;
   std::array<std::vector<std::array<int, 2>>, 3> disc_;
   // Frontier bins.

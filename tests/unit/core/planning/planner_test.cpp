@@ -856,6 +856,32 @@ TEST_F(SweepTest, AGivenUpSectorIsTriedOnceMoreOnTheLatticeBeforeExplorationEnds
   EXPECT_EQ(final.status, PlanStatus::Complete);
 }
 
+// Columns that turn occupied after the sweep began block its lattice even when the map shows
+// them free again by the next solve: here all about the robot, where it stands in vain at the
+// lattice path's end, flicker occupied and free, and the lattice has no way deeper in from there.
+// (The first builds read the map only when they solved: a cell that flickered in between had the
+// safety task refuse chair 12's sector 0 in the office, seed 1, three times over.)
+TEST_F(SweepTest, ColumnsSeenOccupiedBetweenTwoSolvesBlockTheNext) {
+  giveUpSectorZero();
+  if (count("sweep_started") == 0) at(Vec2(-3, 0));
+  ASSERT_EQ(count("sweep_started"), 1);
+  Plan p = started_;
+  Vec2 end = p.path.back().p;
+  if (!p.lattice) {
+    at(end);
+    p = at(end);
+    if (p.status == PlanStatus::Path) end = p.path.back().p;
+  }
+  at(end);
+  const Vec3 lo(end.x() - 2.0, end.y() - 2.0, 0.1), hi(end.x() + 2.0, end.y() + 2.0, 0.5);
+  planner_.applyChanges(box(lo, hi, Occupancy::Occupied));
+  planner_.applyChanges(box(lo, hi, Occupancy::Free));
+  for (int k = 0; k < 40 && count("sweep_ended") == 0; ++k) at(end);
+  EXPECT_EQ(count("sweep_deeper"), 0) << last("sweep_deeper");
+  EXPECT_NE(last("sweep_ended").find("not observed after"), std::string::npos)
+      << last("sweep_ended");
+}
+
 TEST_F(SweepTest, ASectorObservedOnTheWayEndsItsAttempt) {
   giveUpSectorZero();
   ASSERT_EQ(at(Vec2(-3, 0)).status, PlanStatus::Path);
