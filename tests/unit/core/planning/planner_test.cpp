@@ -699,6 +699,12 @@ class SweepTest : public SectorTargetTest {
     c.sweep.enabled = on;
     return c;
   }
+  // The sweep on, with one of its settings changed.
+  static PlannerConfig sweptWith(double SweepConfig::*field, double value) {
+    PlannerConfig c = swept(true);
+    c.sweep.*field = value;
+    return c;
+  }
   explicit SweepTest(bool on = true) : SectorTargetTest(swept(on)) {}
   explicit SweepTest(const PlannerConfig& c) : SectorTargetTest(c) {}
   // Sector 0 (towards +x) left, given up after two visits 0.25 m short of its viewpoint.
@@ -939,12 +945,7 @@ TEST_F(SweepTest, RefusalsOfTheWayThereByTheRoadmapDoNotEndTheAttempt) {
 // were never tried.)
 class SweepBudgetTest : public SweepTest {
  protected:
-  static PlannerConfig brief() {
-    PlannerConfig c = swept(true);
-    c.sweep.budget_s = 5.0;
-    return c;
-  }
-  SweepBudgetTest() : SweepTest(brief()) {}
+  SweepBudgetTest() : SweepTest(sweptWith(&SweepConfig::budget_s, 5.0)) {}
 };
 
 TEST_F(SweepBudgetTest, TheSweepsBudgetCountsOnlyTheTimeItHoldsThePlan) {
@@ -974,12 +975,8 @@ TEST_F(SweepBudgetTest, TheSweepsBudgetCountsOnlyTheTimeItHoldsThePlan) {
 // sector 0 was seen only between a desk's panels, and never tried).
 class SweepFallbackTest : public SweepTest {
  protected:
-  static PlannerConfig fallback(double f) {
-    PlannerConfig c = swept(true);
-    c.sweep.fallback_occluded_fraction = f;
-    return c;
-  }
-  explicit SweepFallbackTest(double f = 0.8) : SweepTest(fallback(f)) {}
+  explicit SweepFallbackTest(double f = 0.8)
+      : SweepTest(sweptWith(&SweepConfig::fallback_occluded_fraction, f)) {}
   void wallBeforeSectorZero() {
     planner_.applyChanges(box(Vec3(2.25, -0.5, 0.1), Vec3(2.35, 0.9, 0.55), Occupancy::Occupied));
   }
@@ -1069,12 +1066,7 @@ TEST_F(SweepTest, AfterARefusedLatticePathTheWayBackHasItsOwnStallTime) {
 // Husky's slow speed ran out of its 60 s with the robot still on it.)
 class SweepTimeoutTest : public SweepTest {
  protected:
-  static PlannerConfig quick() {
-    PlannerConfig c = swept(true);
-    c.sweep.timeout_s = 2.0;
-    return c;
-  }
-  SweepTimeoutTest() : SweepTest(quick()) {}
+  SweepTimeoutTest() : SweepTest(sweptWith(&SweepConfig::timeout_s, 2.0)) {}
 };
 
 TEST_F(SweepTimeoutTest, ALatticePathHasTheLatticesTimeForIt) {
@@ -1130,12 +1122,8 @@ TEST_F(SweepTimeoutTest, ARobotStillGettingOnAlongItsLatticePathIsNotTimedOut) {
 // view from there ends the attempt. Off, the same objects leave exploration complete.
 class SweepEdgeTest : public SweepTest {
  protected:
-  static PlannerConfig edged(double edge_m) {
-    PlannerConfig c = swept(true);
-    c.sweep.edge_m = edge_m;
-    return c;
-  }
-  explicit SweepEdgeTest(double edge_m = 0.0) : SweepTest(edged(edge_m)) {}
+  explicit SweepEdgeTest(double edge_m = 0.0)
+      : SweepTest(sweptWith(&SweepConfig::edge_m, edge_m)) {}
   // Every sector observed, each from deep inside its space but sector 0, from 3 cm inside its
   // bounding ray along +x.
   void observeAllSectorZeroAtItsEdge() {
