@@ -762,6 +762,18 @@ class SweepTest : public SectorTargetTest {
     }
     return "";
   }
+  // From the plan the attempt started with: where its lattice path ends, the robot standing
+  // where the lattice starts (by the roadmap) for the path, or there when that is a goal already.
+  Vec2 whereTheLatticePathEnds() {
+    Plan p = started_;
+    Vec2 end = p.path.back().p;
+    if (!p.lattice) {
+      at(end);
+      p = at(end);
+      if (p.status == PlanStatus::Path) end = p.path.back().p;
+    }
+    return end;
+  }
   Plan started_;  // the plan of the cycle the sweep's attempt started in
   int count(const std::string& what) const {
     return static_cast<int>(std::count_if(events_.begin(), events_.end(), [&](const auto& e) {
@@ -871,13 +883,7 @@ TEST_F(SweepTest, ColumnsSeenOccupiedBetweenTwoSolvesBlockTheNext) {
   giveUpSectorZero();
   if (count("sweep_started") == 0) at(Vec2(-3, 0));
   ASSERT_EQ(count("sweep_started"), 1);
-  Plan p = started_;
-  Vec2 end = p.path.back().p;
-  if (!p.lattice) {
-    at(end);
-    p = at(end);
-    if (p.status == PlanStatus::Path) end = p.path.back().p;
-  }
+  const Vec2 end = whereTheLatticePathEnds();
   at(end);
   const Vec3 lo(end.x() - 2.0, end.y() - 2.0, 0.1), hi(end.x() + 2.0, end.y() + 2.0, 0.5);
   planner_.applyChanges(box(lo, hi, Occupancy::Occupied));
@@ -1008,13 +1014,7 @@ TEST_F(SweepFallbackTest, ASectorSeenOnlyPartlyHiddenIsTriedWithTheFallbacksGoal
       << last("sweep_started");
   // Its goal stands in sector 0's space, where the wall hides more of the crate than the
   // semantic limit and no more than the fallback's.
-  Plan p = started_;
-  Vec2 end = p.path.back().p;
-  if (!p.lattice) {
-    at(end);
-    p = at(end);
-    if (p.status == PlanStatus::Path) end = p.path.back().p;
-  }
+  const Vec2 end = whereTheLatticePathEnds();
   const SectorConfig inner = innerSectors(planner_.config().semantic.sectors, kRes);
   EXPECT_GE(sectorMargin(objs_[0].W_box, end, 0, inner), planner_.config().sweep.margin_m - 1e-9);
 }
