@@ -128,7 +128,7 @@ double Planner::computeIg(const Vec2& p, std::vector<int>* bins) const {
 }
 
 void Planner::applyToGrid(std::span<const CellChange> changes) {
-  if (!sweep_begun_) {
+  if (!sweep_begun_ || !config_.sweep.keep_flickers) {
     grid_.apply(changes);
     return;
   }

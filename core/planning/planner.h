@@ -275,6 +275,11 @@ struct SweepConfig {
   // the view of a chair is a gap in them; the detector needs only part of it (a sector counts
   // observed from any valid detection).
   double fallback_occluded_fraction = 0.0;
+  // Columns that turn occupied in the map's changes after the sweep began block the lattice
+  // too, not only those occupied when it solves (false): a cell that flickers between two solves
+  // had the safety task refuse a lattice path through it. Off: it reached the office's chair 12's
+  // sector 0 but lost more than it gained (docs/experiments.md).
+  bool keep_flickers = false;
   int solves_per_cycle = 2;    // lattice searches one planning cycle may run at most
   double reach_robot_m = 5.0;  // a robot this close to the window is taken into it
   // Not a setting: the mission time (PlanInput::stamp) by which the sweep ends, 0: none. The
@@ -318,6 +323,8 @@ struct SweepConfig {
     v.field("fallback_occluded_fraction", fallback_occluded_fraction,
             "where no goal hiding less of the model is reached, goals may hide this much (0: off)",
             cfg::Range{0, 1}, "");
+    v.field("keep_flickers", keep_flickers,
+            "columns that turn occupied between two lattice solves block the next one too");
     v.field("solves_per_cycle", solves_per_cycle, "lattice searches per planning cycle",
             cfg::Range{1, 100}, "");
     v.field("reach_robot_m", reach_robot_m, "a robot this close to the window is taken into it",
@@ -642,9 +649,8 @@ class Planner {
   bool stopped_ = false;
   std::map<std::pair<int, int>, int> swept_;  // (object, sector) → lattice attempts made
   // Columns (x << 32 | y) seen occupied since the sweep began: in the lattice windows when they
-  // were solved, and any that turned occupied in the map's changes since (a cell that flickers
-  // between two solves had the safety task refuse a path through it, chair 12's sector 0 in the
-  // office, seed 1, three times over).
+  // were solved, and (SweepConfig::keep_flickers) any that turned occupied in the map's changes
+  // since.
   std::unordered_set<std::int64_t> sweep_occupied_;
   std::vector<std::array<int, 2>> turned_occupied_;
   // The map's changes into the mirror, and the columns they turn occupied into sweep_occupied_

@@ -874,21 +874,48 @@ TEST_F(SweepTest, AGivenUpSectorIsTriedOnceMoreOnTheLatticeBeforeExplorationEnds
   EXPECT_EQ(final.status, PlanStatus::Complete);
 }
 
-// Columns that turn occupied after the sweep began block its lattice even when the map shows
-// them free again by the next solve: here all about the robot, where it stands in vain at the
-// lattice path's end, flicker occupied and free, and the lattice has no way deeper in from there.
-// (The first builds read the map only when they solved: a cell that flickered in between had the
-// safety task refuse chair 12's sector 0 in the office, seed 1, three times over.)
-TEST_F(SweepTest, ColumnsSeenOccupiedBetweenTwoSolvesBlockTheNext) {
-  giveUpSectorZero();
-  if (count("sweep_started") == 0) at(Vec2(-3, 0));
-  ASSERT_EQ(count("sweep_started"), 1);
-  const Vec2 end = whereTheLatticePathEnds();
-  at(end);
-  const Vec3 lo(end.x() - 2.0, end.y() - 2.0, 0.1), hi(end.x() + 2.0, end.y() + 2.0, 0.5);
-  planner_.applyChanges(box(lo, hi, Occupancy::Occupied));
-  planner_.applyChanges(box(lo, hi, Occupancy::Free));
-  for (int k = 0; k < 40 && count("sweep_ended") == 0; ++k) at(end);
+// sweep.keep_flickers: columns that turn occupied after the sweep began block its lattice even
+// when the map shows them free again by the next solve. Here all about the robot, where it stands
+// in vain at the lattice path's end, flicker occupied and free: with the option the lattice has
+// no way deeper in from there, without it the tries deeper in go on. (Reading the map only when
+// it solves, a cell that flickered in between had the safety task refuse chair 12's sector 0 in
+// the office, seed 1, three times over.)
+class SweepFlickerTest : public SweepTest {
+ protected:
+  explicit SweepFlickerTest(bool keep = true) : SweepTest(kept(keep)) {}
+  static PlannerConfig kept(bool keep) {
+    PlannerConfig c = swept(true);
+    c.sweep.keep_flickers = keep;
+    return c;
+  }
+  // The robot at the end of the attempt's lattice path, where all about it flickers occupied and
+  // free; then it stands there till the attempt ends or goes deeper in.
+  void flickerAboutTheLatticePathsEnd() {
+    giveUpSectorZero();
+    if (count("sweep_started") == 0) at(Vec2(-3, 0));
+    ASSERT_EQ(count("sweep_started"), 1);
+    const Vec2 end = whereTheLatticePathEnds();
+    at(end);
+    const Vec3 lo(end.x() - 2.0, end.y() - 2.0, 0.1), hi(end.x() + 2.0, end.y() + 2.0, 0.5);
+    planner_.applyChanges(box(lo, hi, Occupancy::Occupied));
+    planner_.applyChanges(box(lo, hi, Occupancy::Free));
+    for (int k = 0; k < 40 && count("sweep_ended") == 0 && count("sweep_deeper") == 0; ++k) at(end);
+  }
+};
+
+class SweepNoFlickerTest : public SweepFlickerTest {
+ protected:
+  SweepNoFlickerTest() : SweepFlickerTest(false) {}
+};
+
+TEST_F(SweepNoFlickerTest, ByDefaultOnlyColumnsOccupiedWhenItSolvesBlockTheLattice) {
+  flickerAboutTheLatticePathsEnd();
+  EXPECT_EQ(count("sweep_deeper"), 1);
+  EXPECT_EQ(count("sweep_ended"), 0) << last("sweep_ended");
+}
+
+TEST_F(SweepFlickerTest, ColumnsSeenOccupiedBetweenTwoSolvesBlockTheNext) {
+  flickerAboutTheLatticePathsEnd();
   EXPECT_EQ(count("sweep_deeper"), 0) << last("sweep_deeper");
   EXPECT_NE(last("sweep_ended").find("not observed after"), std::string::npos)
       << last("sweep_ended");
