@@ -26,6 +26,11 @@ struct MissionSettings {
   // scans: a robot whose first scans come late (no pose yet, a loaded computer) has a map with
   // no frontier at all, which is not a finished one.
   int min_scans_to_complete = 20;
+  // The mission fails when the robot stays within stuck_radius_m of one place this long while
+  // it explores (0 = never). The default missions stay at most 49 s in one place; a Husky wedged
+  // between two low obstacles stayed there for good.
+  double stuck_timeout_s = 300;
+  double stuck_radius_m = 0.5;
 
   template <class V>
   void visit(V& v) {
@@ -36,6 +41,11 @@ struct MissionSettings {
             cfg::Range{1, 86400}, "s");
     v.field("min_scans_to_complete", min_scans_to_complete,
             "scans the map must hold before exploration can be complete", cfg::Range{0, 1e6}, "");
+    v.field("stuck_timeout_s", stuck_timeout_s,
+            "the mission fails when the robot stays in one place this long (0 = never)",
+            cfg::Range{0, 86400}, "s");
+    v.field("stuck_radius_m", stuck_radius_m, "how far the robot must move to count as moving",
+            cfg::Range{0.01, 100}, "m");
   }
 };
 

@@ -27,6 +27,7 @@
 #include "firmware/mission/pipeline.h"
 #include "firmware/mission/platform_io.h"
 #include "firmware/mission/safety_task.h"
+#include "firmware/mission/stuck_watch.h"
 #include "firmware/output/atomic_file.h"
 #include "firmware/task_table.h"
 #include "firmware/watchdog.h"
@@ -125,6 +126,8 @@ struct Mission::Impl {
   Vec3 prev_pose = Vec3::Zero();
   std::string mission_state = "idle";
   std::string failure;
+  StuckWatch stuck_watch{0.0, 0.5};  // set from mission settings when exploring starts
+  bool stuck = false;
   TimeNs complete_time = -1;
   TimeNs next_checkpoint = 0;
   std::atomic<bool> finished{false};
@@ -267,6 +270,7 @@ MissionResult Mission::run() {
   m.watchdog.ready("mission " + cfg.mission.name + " running");
   m.log(0, "mission", "idle -> exploring: mission " + cfg.mission.name + " on " + cfg.robot.name);
   m.mission_state = "exploring";
+  m.stuck_watch = StuckWatch(cfg.mission.stuck_timeout_s, cfg.mission.stuck_radius_m);
   const TimeNs until = m.opt.duration_s > 0 ? fromSec(m.opt.duration_s)
                                             : fromSec(cfg.mission.max_mission_time_s) + kNsPerSec;
   if (cfg.output.checkpoint_period_s > 0) m.ck_thread = std::thread([&m] { m.checkpointWriter(); });
@@ -545,6 +549,7 @@ void Mission::Impl::taskStatus(sched::TickContext& c, sched::Scheduler& s) {
     if (have_prev_pose) path_length_m += (p - prev_pose).head<2>().norm();
     prev_pose = p;
     have_prev_pose = true;
+    if (mission_state == "exploring") stuck = stuck_watch.update(c.now, p.head<2>());
   }
   const std::string saesm_state = st ? planning::toString(st->state) : "exploring";
   if (o) {
@@ -639,6 +644,11 @@ void Mission::Impl::taskStatus(sched::TickContext& c, sched::Scheduler& s) {
              snap->scans >= static_cast<std::uint64_t>(cfg.mission.min_scans_to_complete)) {
     mission_state = "complete";
     complete_time = c.now;
+  } else if (stuck) {
+    mission_state = "failed";
+    failure = fmt::format("stuck: the robot stayed within {:g} m of ({:.2f}, {:.2f}) for {:g} s",
+                          cfg.mission.stuck_radius_m, stuck_watch.anchor().x(),
+                          stuck_watch.anchor().y(), cfg.mission.stuck_timeout_s);
   } else if (c.now > fromSec(cfg.mission.max_mission_time_s)) {
     mission_state = "failed";
     failure =

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """A mission survives being stopped: SIGTERM (systemctl stop) aborts cleanly with every output
 written; SIGTERM while the outputs are written still leaves the maps and the summary, without
-the evaluation; kill -9 leaves the last checkpoint — whole files that parse, never torn ones."""
+the evaluation; a robot stuck in one place fails the mission with its outputs written; kill -9
+leaves the last checkpoint — whole files that parse, never torn ones."""
 
 import argparse
 import json
@@ -92,6 +93,26 @@ def main() -> int:
     for f in ("report.html", "occupancy.bt", "background.ply", "trajectory.csv", "events.log"):
         if not (out / f).exists():
             failures.append(f"SIGTERM in the output phase: {f} missing")
+
+    # A robot that stays in one place fails the mission, with the maps so far written. Here
+    # "one place" is the whole site (a 100 m radius), so any run is stuck after 5 s.
+    out = work / "stuck"
+    p = start(args, out,
+              ["--set", "mission.stuck_timeout_s=5", "--set", "mission.stuck_radius_m=100"])
+    rc = p.wait(timeout=300)
+    s = json.loads((out / "summary.json").read_text())
+    print(f"stuck: exit {rc}, status {s['status']}, runtime {s['runtime_s']} s, "
+          f"failure {s['failure']}")
+    if rc != 1 or s["status"] != "failed" or not (s["failure"] or "").startswith("stuck: "):
+        failures.append(f"stuck run: exit {rc}, status {s['status']}, failure {s['failure']}")
+    elif not 5.0 <= s["runtime_s"] <= 6.0:
+        failures.append(f"stuck run: failed at {s['runtime_s']} s, not just after 5 s")
+    events = (out / "events.log").read_text() if (out / "events.log").exists() else ""
+    if "exploring -> failed: stuck: " not in events:
+        failures.append("stuck run: events.log does not record the failure")
+    for f in ("report.html", "occupancy.bt", "background.ply", "trajectory.csv"):
+        if not (out / f).exists():
+            failures.append(f"stuck run: {f} missing")
 
     # kill -9: the last checkpoint is whole.
     out = work / "kill"
