@@ -700,7 +700,8 @@ class SweepTest : public SectorTargetTest {
     return c;
   }
   // The sweep on, with one of its settings changed.
-  static PlannerConfig sweptWith(double SweepConfig::*field, double value) {
+  template <class T>
+  static PlannerConfig sweptWith(T SweepConfig::*field, T value) {
     PlannerConfig c = swept(true);
     c.sweep.*field = value;
     return c;
@@ -882,12 +883,8 @@ TEST_F(SweepTest, AGivenUpSectorIsTriedOnceMoreOnTheLatticeBeforeExplorationEnds
 // the office, seed 1, three times over.)
 class SweepFlickerTest : public SweepTest {
  protected:
-  explicit SweepFlickerTest(bool keep = true) : SweepTest(kept(keep)) {}
-  static PlannerConfig kept(bool keep) {
-    PlannerConfig c = swept(true);
-    c.sweep.keep_flickers = keep;
-    return c;
-  }
+  explicit SweepFlickerTest(bool keep = true)
+      : SweepTest(sweptWith(&SweepConfig::keep_flickers, keep)) {}
   // The robot at the end of the attempt's lattice path, where all about it flickers occupied and
   // free; then it stands there till the attempt ends or goes deeper in.
   void flickerAboutTheLatticePathsEnd() {
