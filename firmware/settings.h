@@ -124,6 +124,9 @@ struct SafetySettings {
   double slow_margin_m = 0.5;      // occupied cells this close to the body: the slow speed
   double stop_lookahead_s = 0.6;   // how far ahead along the motion the body is checked
   double unknown_speed_mps = 0.0;  // speed cap where the path is unverified (0 = slow profile)
+  // Where turning on the spot towards a path that leads off behind is blocked, drive the path
+  // backwards instead of escaping (on in warehouse.yaml; the office loses sectors with it).
+  bool back_along_path = false;
   control::FollowerConfig follower;
   planning::SaesmConfig saesm;
 
@@ -140,6 +143,8 @@ struct SafetySettings {
             cfg::Range{0, 5}, "m");
     v.field("no_progress_s", no_progress_s, "executing without progress this long recovers",
             cfg::Range{1, 600}, "s");
+    v.field("back_along_path", back_along_path,
+            "a robot that cannot turn towards a path leading off behind it drives it backwards");
     v.field("blocked_replan_s", blocked_replan_s,
             "time blocked by the obstacle stop before the path is dropped", cfg::Range{0.05, 60},
             "s");

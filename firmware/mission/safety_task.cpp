@@ -99,6 +99,28 @@ std::optional<VelocityCommand> SafetyController::escape(const MapSnapshot& map, 
   return std::nullopt;
 }
 
+bool SafetyController::canBackAlong(const MapSnapshot& map, const Pose2& pose,
+                                    const planning::SaesmOutput& out, double margin_m,
+                                    TimeNs now) const {
+  if (!cfg_.safety.back_along_path || out.reverse || out.steps || !out.yaw.empty() ||
+      follower_.reverse() || out.path.size() < 2)
+    return false;
+  // The direction the path leads off in: to its first point 0.3 m or more from the robot.
+  const Vec2 r(pose.x, pose.y);
+  const Vec2* ahead = nullptr;
+  for (const Vec2& q : out.path) {
+    if ((q - r).norm() >= 0.3) {
+      ahead = &q;
+      break;
+    }
+  }
+  if (!ahead) return false;
+  const Vec2 d = *ahead - r;
+  if (std::abs(wrapAngle(std::atan2(d.y(), d.x()) - pose.yaw)) < 2.0 * kPi / 3.0) return false;
+  const VelocityCommand back{now, -cfg_.robot.linear_speed_min_mps, 0.0};
+  return !sweepHits(map, pose, back, margin_m);
+}
+
 void SafetyController::logSaesm(TimeNs now, const std::vector<planning::SaesmEvent>& events) {
   for (const auto& e : events) {
     events_.add(now, "safety",
@@ -137,12 +159,14 @@ SafetyStatus SafetyController::step(TimeNs now, const Odometry* o, const MapSnap
     st.refused_plan = saesm_.lastRefusedSequence();
     st.path = out.path;
     st.reverse = out.reverse;
-    if (out.path != follower_.path() || out.reverse != follower_.reverse() ||
+    if (!backed_path_.empty() && backed_path_ != out.path) backed_path_.clear();
+    const bool reverse = out.reverse || !backed_path_.empty();
+    if (out.path != follower_.path() || reverse != follower_.reverse() ||
         out.steps != follower_.steps() || !control::sameHeadings(out.yaw, follower_.yaw())) {
       if (out.path.empty()) {
         follower_.clear();
       } else {
-        follower_.setPath(out.path, out.reverse, out.yaw, out.steps);
+        follower_.setPath(out.path, reverse, out.yaw, out.steps);
       }
     }
     // A robot that keeps moving without getting anywhere (an escape and the follower undoing
@@ -220,6 +244,16 @@ SafetyStatus SafetyController::step(TimeNs now, const Odometry* o, const MapSnap
         std::optional<VelocityCommand> esc;
         if (std::abs(turn.w_radps) > 1e-3 && !sweepHits(*snap, pose, turn, margin)) {
           st.cmd = control::limitCommand(turn, last_cmd_, cfg_.robot, dt_s_);
+        } else if (canBackAlong(*snap, pose, out, margin, now)) {
+          // No room to turn towards a path that leads off behind: drive it backwards (escaping
+          // forwards and back, or turning a little each way, gets nowhere).
+          backed_path_ = out.path;
+          follower_.setPath(out.path, true, out.yaw, out.steps);
+          char b[128];
+          std::snprintf(b, sizeof b, "no room to turn at (%.2f, %.2f): driving the path backwards",
+                        pose.x, pose.y);
+          events_.add(now, "safety", b);
+          hold(now, "", st, false);
         } else if ((esc = escape(*snap, pose, hit_w, margin, now))) {
           // Boxed in: move a little away from the obstacle, then the follower tries again.
           escape_cmd_ = *esc;

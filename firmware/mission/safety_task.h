@@ -46,6 +46,12 @@ class SafetyController {
   // clear and that takes the body farthest from it; none clear → nullopt.
   std::optional<VelocityCommand> escape(const MapSnapshot& map, const Pose2& pose, const Vec3& hit,
                                         double margin_m, TimeNs now) const;
+  // With safety.back_along_path, where turning on the spot towards the path is blocked:
+  // whether the path leads off behind
+  // the robot (more than 120° off its heading) with backing up clear, so that it can be driven
+  // backwards. Paths with held headings (lattice paths, sideways steps) are left as they are.
+  bool canBackAlong(const MapSnapshot& map, const Pose2& pose, const planning::SaesmOutput& out,
+                    double margin_m, TimeNs now) const;
 
   const VantageConfig& cfg_;
   EventLog& events_;
@@ -65,6 +71,8 @@ class SafetyController {
   TimeNs progress_t_ = -1;
   VelocityCommand escape_cmd_;  // the escape being driven, until escape_until_
   TimeNs escape_until_ = -1;
+  // The SAESM's path that the safety task drives backwards (canBackAlong), while it keeps it.
+  std::vector<Vec2> backed_path_;
 };
 
 }  // namespace vantage

@@ -241,5 +241,84 @@ TEST(SafetyController, BoxedInWhereItCannotTurnItMovesAwayInsteadOfHoldingForeve
   }
 }
 
+VantageConfig huskyConfig() {
+  VantageConfig cfg;
+  cfg.robot.name = "husky";
+  cfg.robot.length_m = 0.99;
+  cfg.robot.width_m = 0.67;
+  cfg.robot.height_m = 0.85;
+  cfg.robot.ground_clearance_m = 0.03;
+  cfg.robot.linear_speed_min_mps = 0.5;
+  cfg.robot.linear_speed_max_mps = 2.2;
+  cfg.robot.angular_speed_min_radps = 0.5;
+  cfg.robot.angular_speed_max_radps = 1.2;
+  cfg.robot.linear_accel_mps2 = 1.0;
+  cfg.robot.linear_decel_mps2 = 2.5;
+  cfg.robot.angular_accel_radps2 = 2.0;
+  return cfg;
+}
+
+// The warehouse's wedge (seed 1 with sectors.narrow_min_radius off): a Husky at the end of a
+// 1.2 m channel it drove into, a little askew, and a path that leads back out behind it. Turning
+// on the spot needs 1.2 m plus the margins; driving back out straight needs only its width.
+// The channel's walls: cells at y ±0.65 (free from −0.6 to 0.6), its end across at x 0.75.
+MapSnapshot channel() {
+  std::vector<Vec3f> walls;
+  for (float x = -3.45f; x < 0.8f; x += 0.1f) {
+    for (float z = 0.15f; z < 0.8f; z += 0.1f) {
+      walls.emplace_back(x, 0.65f, z);
+      walls.emplace_back(x, -0.65f, z);
+    }
+  }
+  for (float y = -0.55f; y < 0.6f; y += 0.1f) {
+    for (float z = 0.15f; z < 0.8f; z += 0.1f) walls.emplace_back(0.75f, y, z);
+  }
+  return mapWith(walls);
+}
+
+TEST(SafetyController, AtTheEndOfAChannelTooNarrowToTurnInItBacksOut) {
+  VantageConfig cfg = huskyConfig();
+  cfg.safety.back_along_path = true;
+  EventLog events;
+  SafetyController sc(cfg, events);
+  const MapSnapshot snap = channel();
+  const TimeNs t0 = 5 * kNsPerSec;
+  const planning::Plan plan = straightPlan(1, t0, Vec2(0, 0), Vec2(-3.0, 0));
+  const auto poses = drive(sc, snap, Pose2{0, 0, 0.26}, plan, 30.0, t0);
+  const Pose2 end = poses.back();
+  EXPECT_LT(end.x, -2.0) << "end (" << end.x << ", " << end.y << ", " << end.yaw << ")\n"
+                         << events.text();
+  EXPECT_EQ(events.count("safety", "no room to turn at (0.00, 0.00): driving the path backwards"),
+            1u)
+      << events.text();
+  // The body's corners stay off the walls' cells (|y| < 0.6) and the end's (x < 0.7).
+  for (const Pose2& p : poses) {
+    for (const double sx : {-0.495, 0.495}) {
+      for (const double sy : {-0.335, 0.335}) {
+        const double cx = p.x + sx * std::cos(p.yaw) - sy * std::sin(p.yaw);
+        const double cy = p.y + sx * std::sin(p.yaw) + sy * std::cos(p.yaw);
+        ASSERT_TRUE(std::abs(cy) < 0.6 && cx < 0.7)
+            << "a corner at (" << cx << ", " << cy << ") with the robot at (" << p.x << ", " << p.y
+            << ", " << p.yaw << ")";
+      }
+    }
+  }
+}
+
+// By default (safety.back_along_path off) the safety task only escapes there, turning a little
+// each way: the mission's stuck watch ends such a mission.
+TEST(SafetyController, ByDefaultItDoesNotDriveThePathBackwards) {
+  const VantageConfig cfg = huskyConfig();
+  EventLog events;
+  SafetyController sc(cfg, events);
+  const MapSnapshot snap = channel();
+  const TimeNs t0 = 5 * kNsPerSec;
+  const planning::Plan plan = straightPlan(1, t0, Vec2(0, 0), Vec2(-3.0, 0));
+  const Pose2 end = drive(sc, snap, Pose2{0, 0, 0.26}, plan, 10.0, t0).back();
+  EXPECT_EQ(events.count("safety", "no room to turn"), 0u) << events.text();
+  EXPECT_GE(events.count("safety", "obstacle at"), 1u) << events.text();
+  EXPECT_GT(end.x, -0.5);
+}
+
 }  // namespace
 }  // namespace vantage
