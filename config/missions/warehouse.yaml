@@ -8,6 +8,11 @@ sectors:
   count: 8
   radius_m: 3.0
   min_radius_m: 0.5
+  # Forklift 2's sectors 3 and 4 are seen only from a strip 0.53 m from it, in a 1.2 m aisle:
+  # narrowed by a voxel at the inner radius, the planner's space put the body into the rack.
+  # Off, with safety.back_along_path below, seed 1 observes all 62 sectors (60/62 with both at
+  # their defaults; off alone, the Husky wedged beside forklift 4 at 528 s).
+  narrow_min_radius: false
 mission:
   name: warehouse
   platform: sim
@@ -31,6 +36,9 @@ planning:
   sweep:
     enabled: true
     budget_s: 800
+safety:
+  # No room to turn on the spot towards a path that leads off behind: drive it backwards.
+  back_along_path: true
 sim:
   scene: warehouse
   camera:
