@@ -8,9 +8,11 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "core/mapping/occupancy_map.h"
+#include "firmware/settings.h"
 
 namespace vantage {
 namespace {
@@ -241,21 +243,10 @@ TEST(SafetyController, BoxedInWhereItCannotTurnItMovesAwayInsteadOfHoldingForeve
   }
 }
 
-VantageConfig huskyConfig() {
-  VantageConfig cfg;
-  cfg.robot.name = "husky";
-  cfg.robot.length_m = 0.99;
-  cfg.robot.width_m = 0.67;
-  cfg.robot.height_m = 0.85;
-  cfg.robot.ground_clearance_m = 0.03;
-  cfg.robot.linear_speed_min_mps = 0.5;
-  cfg.robot.linear_speed_max_mps = 2.2;
-  cfg.robot.angular_speed_min_radps = 0.5;
-  cfg.robot.angular_speed_max_radps = 1.2;
-  cfg.robot.linear_accel_mps2 = 1.0;
-  cfg.robot.linear_decel_mps2 = 2.5;
-  cfg.robot.angular_accel_radps2 = 2.0;
-  return cfg;
+// The warehouse mission's Husky and safety settings (back_along_path on), or with overrides.
+VantageConfig warehouseHusky(const std::vector<std::string>& overrides = {}) {
+  return loadVantageConfig(std::string(VANTAGE_SOURCE_DIR) + "/config/missions/warehouse.yaml",
+                           overrides);
 }
 
 // The warehouse's wedge (seed 1 with sectors.narrow_min_radius off): a Husky at the end of a
@@ -277,8 +268,8 @@ MapSnapshot channel() {
 }
 
 TEST(SafetyController, AtTheEndOfAChannelTooNarrowToTurnInItBacksOut) {
-  VantageConfig cfg = huskyConfig();
-  cfg.safety.back_along_path = true;
+  const VantageConfig cfg = warehouseHusky();
+  ASSERT_TRUE(cfg.safety.back_along_path);
   EventLog events;
   SafetyController sc(cfg, events);
   const MapSnapshot snap = channel();
@@ -305,10 +296,10 @@ TEST(SafetyController, AtTheEndOfAChannelTooNarrowToTurnInItBacksOut) {
   }
 }
 
-// By default (safety.back_along_path off) the safety task only escapes there, turning a little
+// Without safety.back_along_path (the default) the safety task only escapes there, turning a little
 // each way: the mission's stuck watch ends such a mission.
 TEST(SafetyController, ByDefaultItDoesNotDriveThePathBackwards) {
-  const VantageConfig cfg = huskyConfig();
+  const VantageConfig cfg = warehouseHusky({"safety.back_along_path=false"});
   EventLog events;
   SafetyController sc(cfg, events);
   const MapSnapshot snap = channel();
