@@ -158,9 +158,9 @@ SafetyStatus SafetyController::step(TimeNs now, const Odometry* o, const MapSnap
     st.exploration_complete = out.exploration_complete;
     st.refused_plan = saesm_.lastRefusedSequence();
     st.path = out.path;
-    st.reverse = out.reverse;
     if (!backed_path_.empty() && backed_path_ != out.path) backed_path_.clear();
     const bool reverse = out.reverse || !backed_path_.empty();
+    st.reverse = reverse;  // what the follower is given: the SAESM's, or the safety task's own
     if (out.path != follower_.path() || reverse != follower_.reverse() ||
         out.steps != follower_.steps() || !control::sameHeadings(out.yaw, follower_.yaw())) {
       if (out.path.empty()) {

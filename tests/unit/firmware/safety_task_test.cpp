@@ -108,8 +108,10 @@ TEST(SafetyController, HoldsWhileOdometryOrLidarIsStale) {
 
 // Drives the controller with a perfect unicycle (that also steps sideways when told) for
 // `seconds`; returns the poses.
+// `reversed`, if given, gets each step's SafetyStatus::reverse.
 std::vector<Pose2> drive(SafetyController& sc, const MapSnapshot& snap, Pose2 pose,
-                         const planning::Plan& plan, double seconds, TimeNs t0) {
+                         const planning::Plan& plan, double seconds, TimeNs t0,
+                         std::vector<bool>* reversed = nullptr) {
   std::vector<Pose2> poses;
   VelocityCommand cmd;
   for (TimeNs t = t0; t < t0 + static_cast<TimeNs>(seconds * kNsPerSec); t += kTick) {
@@ -117,6 +119,7 @@ std::vector<Pose2> drive(SafetyController& sc, const MapSnapshot& snap, Pose2 po
     const TimeNs scan = t - 20 * kNsPerMs;
     const SafetyStatus st = sc.step(t, &o, &snap, &plan, &scan);
     cmd = st.cmd;
+    if (reversed) reversed->push_back(st.reverse);
     const double dt = toSec(kTick);
     pose.x += (cmd.v_mps * std::cos(pose.yaw) - cmd.vy_mps * std::sin(pose.yaw)) * dt;
     pose.y += (cmd.v_mps * std::sin(pose.yaw) + cmd.vy_mps * std::cos(pose.yaw)) * dt;
@@ -275,8 +278,11 @@ TEST(SafetyController, AtTheEndOfAChannelTooNarrowToTurnInItBacksOut) {
   const MapSnapshot snap = channel();
   const TimeNs t0 = 5 * kNsPerSec;
   const planning::Plan plan = straightPlan(1, t0, Vec2(0, 0), Vec2(-3.0, 0));
-  const auto poses = drive(sc, snap, Pose2{0, 0, 0.26}, plan, 30.0, t0);
+  std::vector<bool> reversed;
+  const auto poses = drive(sc, snap, Pose2{0, 0, 0.26}, plan, 30.0, t0, &reversed);
   const Pose2 end = poses.back();
+  // The status says the path is driven backwards (the SAESM's own path is a forward one).
+  EXPECT_GT(std::count(reversed.begin(), reversed.end(), true), 100);
   EXPECT_LT(end.x, -2.0) << "end (" << end.x << ", " << end.y << ", " << end.yaw << ")\n"
                          << events.text();
   EXPECT_EQ(events.count("safety", "no room to turn at (0.00, 0.00): driving the path backwards"),
