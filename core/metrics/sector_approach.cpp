@@ -71,4 +71,18 @@ std::vector<SectorApproach> sectorApproaches(const Aabb3& W_box, const SectorCon
   return out;
 }
 
+PointApproach closestApproach(const Vec2& q, std::span<const PathSample> path) {
+  PointApproach a;
+  double best2 = std::numeric_limits<double>::infinity();
+  for (const PathSample& s : path) {
+    const double d2 = (s.p - q).squaredNorm();
+    if (d2 < best2) {
+      best2 = d2;
+      a.t_s = s.t_s;
+    }
+  }
+  a.distance_m = std::sqrt(best2);
+  return a;
+}
+
 }  // namespace vantage::metrics

@@ -37,4 +37,11 @@ std::vector<SectorApproach> sectorApproaches(const Aabb3& W_box, const SectorCon
                                              std::span<const PathSample> path,
                                              double sample_m = 0.05);
 
+// How near the path came to one place (the samples' positions; infinite without a path).
+struct PointApproach {
+  double distance_m = std::numeric_limits<double>::infinity();
+  double t_s = 0;  // when
+};
+PointApproach closestApproach(const Vec2& q, std::span<const PathSample> path);
+
 }  // namespace vantage::metrics

@@ -212,6 +212,19 @@ nlohmann::json vpSectors(const sim::GroundTruth& gt, const VpStatus& vp,
         } else {
           j["closest_m"] = nullptr;
         }
+        // Why the ground truth expects it: the place found to see it, and how near the robot came.
+        if (m < static_cast<int>(o.sector_witness.size()) && o.sector_witness[m].allFinite()) {
+          const Vec2 w = o.sector_witness[m];
+          nlohmann::json wj = {{"at", {round(w.x(), 1000), round(w.y(), 1000)}},
+                               {"sees", o.sector_witness_seen[m]},
+                               {"of", o.sector_samples}};
+          const metrics::PointApproach near = metrics::closestApproach(w, path);
+          if (std::isfinite(near.distance_m)) {
+            wj["closest_m"] = round(near.distance_m, 100);
+            wj["closest_t_s"] = round(near.t_s, 10);
+          }
+          j["witness"] = std::move(wj);
+        }
         missed.push_back(std::move(j));
       }
     }

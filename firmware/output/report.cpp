@@ -191,14 +191,28 @@ std::string renderReportHtml(const ReportData& d, const std::string& out_dir) {
         } else {
           where << "no path";
         }
+        std::ostringstream why;
+        if (m.contains("witness") && m["witness"].is_object()) {
+          const auto& w = m["witness"];
+          why.setf(std::ios::fixed);
+          why.precision(2);
+          if (w.contains("at") && w["at"].is_array() && w["at"].size() == 2) {
+            why << "(" << w["at"][0].get<double>() << ", " << w["at"][1].get<double>() << ") sees "
+                << w.value("sees", 0) << " of " << w.value("of", 0) << " samples";
+          }
+          if (w.contains("closest_m") && w["closest_m"].is_number())
+            why << "; the robot came within " << w["closest_m"].get<double>() << " m of it";
+        }
         rows << "<tr><td>" << htmlEscape(o.value("name", std::string())) << "</td><td>"
              << htmlEscape(o.value("label", std::string())) << "</td><td class=\"n\">"
-             << m.value("sector", -1) << "</td><td>" << htmlEscape(where.str()) << "</td></tr>";
+             << m.value("sector", -1) << "</td><td>" << htmlEscape(where.str()) << "</td><td>"
+             << htmlEscape(why.str()) << "</td></tr>";
       }
     }
     if (n > 0) {
       h << "<h2>Sectors not observed (" << n << ")</h2><table><tr><th>object</th><th>label</th>"
-        << "<th>sector</th><th>how near the robot came</th></tr>" << rows.str() << "</table>";
+        << "<th>sector</th><th>how near the robot came</th><th>why it is expected</th></tr>"
+        << rows.str() << "</table>";
     }
   }
 

@@ -13,6 +13,7 @@
 #include <deque>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <thread>
 
@@ -23,7 +24,7 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr std::uint32_t kMagic = 0x31544756;  // "VGT1"
-constexpr std::uint32_t kVersion = 5;         // bump whenever the algorithm changes
+constexpr std::uint32_t kVersion = 6;         // bump whenever the algorithm changes
 
 // ---------------------------------------------------------------- obstacle raster
 
@@ -602,6 +603,8 @@ GroundTruth computeGroundTruth(const World& world, const GroundTruthSettings& s)
     obj.label = inst.label;
     obj.W_box = inst.W_box;
     obj.sector_expected.assign(M, 0);
+    obj.sector_witness.assign(M, Vec2::Constant(std::numeric_limits<double>::quiet_NaN()));
+    obj.sector_witness_seen.assign(M, 0);
     Samples& smp = samples[id - 1];
     std::vector<Vec3f> probe;
     const std::size_t n = smp.points.size();
@@ -609,6 +612,7 @@ GroundTruth computeGroundTruth(const World& world, const GroundTruthSettings& s)
         std::min<std::size_t>(n, static_cast<std::size_t>(c.visibility_samples));
     for (std::size_t i = 0; i < want; ++i) probe.push_back(smp.points[i * n / want]);
     const int need = std::max(3, static_cast<int>(std::ceil(c.min_visible_fraction * want)));
+    obj.sector_samples = static_cast<int>(probe.size());
     // Candidate poses per sector.
     std::vector<std::vector<Vec2>> cand(M);
     const Aabb3 area = inst.W_box.inflated(c.sectors.radius_m);
@@ -633,16 +637,20 @@ GroundTruth computeGroundTruth(const World& world, const GroundTruthSettings& s)
       for (const Vec2& p : cand[m]) {
         const Vec3f cam(static_cast<float>(p.x()), static_cast<float>(p.y()),
                         static_cast<float>(s.camera_height_m));
-        int seen_n = 0;
-        for (std::size_t i = 0; i < probe.size() && seen_n < need; ++i) {
+        auto sees = [&](std::size_t i) {
           const Vec3f dv = probe[i] - cam;
           const float dist = dv.norm();
           RayHit hit;
-          if (world.intersect(cam, dv / dist, 0.0f, dist + 0.05f, &hit) && hit.instance == id)
-            ++seen_n;
-        }
+          return world.intersect(cam, dv / dist, 0.0f, dist + 0.05f, &hit) && hit.instance == id;
+        };
+        int seen_n = 0;
+        std::size_t i = 0;
+        for (; i < probe.size() && seen_n < need; ++i) seen_n += sees(i) ? 1 : 0;
         if (seen_n >= need) {
+          for (; i < probe.size(); ++i) seen_n += sees(i) ? 1 : 0;  // the witness's full count
           obj.sector_expected[m] = 1;
+          obj.sector_witness[m] = p;
+          obj.sector_witness_seen[m] = static_cast<std::uint16_t>(seen_n);
           break;
         }
       }
@@ -719,6 +727,9 @@ void saveGroundTruth(const GroundTruth& gt, const std::string& path) {
       putStr(o, ob.label);
       putBox(o, ob.W_box);
       putVec(o, ob.sector_expected);
+      putVec(o, ob.sector_witness);
+      putVec(o, ob.sector_witness_seen);
+      put(o, ob.sector_samples);
       putVec(o, ob.points);
       putVec(o, ob.normals);
     }
@@ -755,8 +766,9 @@ bool loadGroundTruth(const std::string& path, std::uint64_t expected_key, Ground
   gt.objects.resize(n);
   for (auto& ob : gt.objects) {
     if (!get(in, ob.instance) || !getStr(in, ob.name) || !getStr(in, ob.label) ||
-        !getBox(in, ob.W_box) || !getVec(in, ob.sector_expected) || !getVec(in, ob.points) ||
-        !getVec(in, ob.normals)) {
+        !getBox(in, ob.W_box) || !getVec(in, ob.sector_expected) ||
+        !getVec(in, ob.sector_witness) || !getVec(in, ob.sector_witness_seen) ||
+        !get(in, ob.sector_samples) || !getVec(in, ob.points) || !getVec(in, ob.normals)) {
       return false;
     }
   }

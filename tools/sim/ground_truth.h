@@ -112,7 +112,12 @@ struct GroundTruthObject {
   std::string label;
   Aabb3 W_box;
   std::vector<std::uint8_t> sector_expected;  // [M] 1 = a reachable pose inside sees it
-  std::vector<Vec3f> points, normals;         // observable surface samples
+  // [M] for an expected sector, the first reachable pose found that sees it (x, y) and how many of
+  // the visibility samples it sees (of sector_samples); NaN and 0 for one not expected.
+  std::vector<Vec2> sector_witness;
+  std::vector<std::uint16_t> sector_witness_seen;
+  int sector_samples = 0;              // visibility samples tried per pose
+  std::vector<Vec3f> points, normals;  // observable surface samples
 };
 
 struct GroundTruth {

@@ -47,8 +47,9 @@ double msSince(std::chrono::steady_clock::time_point t0) {
 
 struct Common {
   std::string scene = "office";
-  std::string robot;   // "" = the scene's default
-  double range_m = 0;  // 0 = the scene's default
+  std::string robot;                                     // "" = the scene's default
+  double range_m = 0;                                    // 0 = the scene's default
+  double sector_radius_m = 0, sector_min_radius_m = -1;  // observation spaces (0 / -1: default)
   std::uint64_t seed = 1;
 };
 
@@ -57,6 +58,10 @@ void addCommon(CLI::App* app, Common& c) {
   app->add_option("--robot", c.robot, "robot profile name or YAML (default: the scene's)");
   app->add_option("--range", c.range_m, "effective mapping range, m (default: the scene's)");
   app->add_option("--seed", c.seed, "simulation seed");
+  app->add_option("--sector-radius", c.sector_radius_m,
+                  "observation space radius r, m (a mission's sectors.radius_m)");
+  app->add_option("--sector-min-radius", c.sector_min_radius_m,
+                  "closest usable distance, m (a mission's sectors.min_radius_m)");
 }
 
 SimConfig simConfig(const Common& c) {
@@ -65,6 +70,10 @@ SimConfig simConfig(const Common& c) {
   cfg.scene = scene.file;
   cfg.robot = loadRobotProfile(c.robot.empty() ? scene.config.robot : c.robot);
   cfg.ground_truth.effective_range_m = c.range_m > 0 ? c.range_m : scene.config.effective_range_m;
+  if (c.sector_radius_m > 0) cfg.ground_truth.sectors.radius_m = c.sector_radius_m;
+  if (c.sector_min_radius_m >= 0) cfg.ground_truth.sectors.min_radius_m = c.sector_min_radius_m;
+  const std::string bad = cfg.ground_truth.sectors.validate();
+  if (!bad.empty()) throw std::runtime_error("sectors: " + bad);
   return cfg;
 }
 
@@ -205,6 +214,13 @@ int main(int argc, char** argv) {
             "(%.2f, %.2f, %.2f)\n",
             o.name.c_str(), o.label.c_str(), sectors.c_str(), e, o.points.size(), o.W_box.min.x(),
             o.W_box.min.y(), o.W_box.min.z(), o.W_box.max.x(), o.W_box.max.y(), o.W_box.max.z());
+        // Where each expected sector is seen from (the first reachable place found).
+        for (std::size_t m = 0; m < o.sector_witness.size(); ++m) {
+          if (!o.sector_expected[m]) continue;
+          std::printf("    sector %zu from (%.2f, %.2f): %d of %d samples seen\n", m,
+                      o.sector_witness[m].x(), o.sector_witness[m].y(), o.sector_witness_seen[m],
+                      o.sector_samples);
+        }
       }
       std::printf("  %zu targets, %d expected sectors\n", g.objects.size(), expected);
     } else if (hil->parsed()) {

@@ -1,6 +1,8 @@
 // summary.json's "vp_sectors" and the report's table of the sectors a mission left unobserved.
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "firmware/mission/outputs.h"
 #include "firmware/output/report.h"
 
@@ -15,6 +17,12 @@ TEST(VpSectors, ListsExpectedObservedAndHowNearThePathCameToTheRest) {
   o.label = "chair";
   o.W_box = Aabb3(Vec3(0, 0, 0), Vec3(1, 1, 1));
   o.sector_expected = {1, 1, 0, 0, 1, 0, 0, 0};  // sectors 0, 1 and 4
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  o.sector_witness.assign(8, Vec2(nan, nan));
+  o.sector_witness_seen.assign(8, 0);
+  o.sector_witness[4] = Vec2(-1.0, 0.5);  // where the ground truth saw sector 4 from
+  o.sector_witness_seen[4] = 40;
+  o.sector_samples = 160;
   gt.objects.push_back(o);
   VpStatus vp;
   vp.observed.insert({4, 1});
@@ -43,6 +51,12 @@ TEST(VpSectors, ListsExpectedObservedAndHowNearThePathCameToTheRest) {
   EXPECT_EQ(m4["entries"], 0);
   EXPECT_NEAR(m4["closest_m"].get<double>(), 2.5, 0.04);  // from (2.0, 0.5) to (-0.5, 0.5)
   EXPECT_EQ(m4["closest_at"], nlohmann::json({2.0, 0.5}));
+  EXPECT_EQ(m4["witness"]["at"], nlohmann::json({-1.0, 0.5}));
+  EXPECT_EQ(m4["witness"]["sees"], 40);
+  EXPECT_EQ(m4["witness"]["of"], 160);
+  EXPECT_DOUBLE_EQ(m4["witness"]["closest_m"].get<double>(), 3.0);  // from (2.0, 0.5)
+  EXPECT_DOUBLE_EQ(m4["witness"]["closest_t_s"].get<double>(), 0.0);
+  EXPECT_FALSE(m0.contains("witness"));  // sector 0 has none recorded
 
   out::ReportData r;
   r.summary = {{"scene", "lobby"}, {"status", "complete"}, {"vp_sectors", j}};
@@ -50,6 +64,9 @@ TEST(VpSectors, ListsExpectedObservedAndHowNearThePathCameToTheRest) {
   EXPECT_NE(html.find("Sectors not observed (2)"), std::string::npos);
   EXPECT_NE(html.find("inside 1×, 10.0 s"), std::string::npos);
   EXPECT_NE(html.find(" m away at t = 0.0 s"), std::string::npos) << html;
+  EXPECT_NE(html.find("(-1.00, 0.50) sees 40 of 160 samples; the robot came within 3.00 m of it"),
+            std::string::npos)
+      << html;
 }
 
 }  // namespace

@@ -49,6 +49,9 @@ TEST(SimGroundTruth, ComputesOnceThenLoadsTheSameContentFromTheCache) {
   EXPECT_EQ(a.reachable, b.reachable);
   ASSERT_EQ(b.objects.size(), 1u);
   EXPECT_EQ(a.objects[0].sector_expected, b.objects[0].sector_expected);
+  EXPECT_EQ(a.objects[0].sector_witness, b.objects[0].sector_witness);
+  EXPECT_EQ(a.objects[0].sector_witness_seen, b.objects[0].sector_witness_seen);
+  EXPECT_EQ(a.objects[0].sector_samples, b.objects[0].sector_samples);
   EXPECT_EQ(a.objects[0].points.size(), b.objects[0].points.size());
   EXPECT_EQ(a.background_points.size(), b.background_points.size());
   // Exactly one cache file, no temporaries left behind.
@@ -101,6 +104,19 @@ TEST(SimGroundTruth, ObservableVoxelsAreInsideTheRoomAndSurfacesAreSampledFromMe
   EXPECT_EQ(chair.name, "chair_01");
   // The chair is in the open: seen from every sector.
   EXPECT_EQ(chair.sector_expected, std::vector<std::uint8_t>(8, 1));
+  // Each with the reachable place in it that was found to see it, and how much it sees.
+  const GroundTruthSettings settings = smallSettings();
+  ASSERT_EQ(chair.sector_witness.size(), 8u);
+  ASSERT_EQ(chair.sector_witness_seen.size(), 8u);
+  EXPECT_EQ(chair.sector_samples, settings.config.visibility_samples);
+  for (int m = 0; m < 8; ++m) {
+    const Vec2& p = chair.sector_witness[static_cast<std::size_t>(m)];
+    EXPECT_EQ(observationSector(chair.W_box, p, settings.config.sectors), m) << p.transpose();
+    EXPECT_TRUE(gt.isReachable(p.x(), p.y())) << p.transpose();
+    const int seen = chair.sector_witness_seen[static_cast<std::size_t>(m)];
+    EXPECT_GE(seen, settings.config.min_visible_fraction * chair.sector_samples);
+    EXPECT_LE(seen, chair.sector_samples);
+  }
   // Dense samples on the chair (≈ 1 per cm²), all on its box, with unit normals.
   EXPECT_GT(chair.points.size(), 5000u);
   for (std::size_t i = 0; i < chair.points.size(); ++i) {

@@ -78,5 +78,14 @@ TEST(SectorApproach, WithoutAPathNothingIsNear) {
   }
 }
 
+TEST(SectorApproach, ClosestApproachToAPlaceIsTheNearestSample) {
+  const std::vector<PathSample> path = {
+      {0, Vec2(0.0, 0.0)}, {1, Vec2(1.0, 0.0)}, {2, Vec2(2.0, 0.0)}, {3, Vec2(3.0, 0.0)}};
+  const PointApproach a = closestApproach(Vec2(2.2, 1.0), path);
+  EXPECT_NEAR(a.distance_m, std::hypot(0.2, 1.0), 1e-12);
+  EXPECT_EQ(a.t_s, 2.0);
+  EXPECT_TRUE(std::isinf(closestApproach(Vec2(0, 0), {}).distance_m));
+}
+
 }  // namespace
 }  // namespace vantage::metrics
