@@ -219,40 +219,57 @@ bool Lattice::clear(int i, int j, const std::vector<std::array<int, 2>>& kernel)
   return true;
 }
 
+void Lattice::countBlockers(int i, int j, int k, Misfit& out) const {
+  const int cx = base_ix_ + i0_ + i, cy = base_iy_ + j0_ + j;
+  out.occupied = out.unknown = out.blocked = 0;
+  for (const auto& o : kernel_[static_cast<std::size_t>(k)]) {
+    const int x = cx + o[0], y = cy + o[1];
+    if (!grid_.inBounds2(x, y) || grid_.columnOccupied(x, y)) {
+      ++out.occupied;
+    } else if (forced_[static_cast<std::size_t>(y - by0_) * static_cast<std::size_t>(bnx_) +
+                       static_cast<std::size_t>(x - bx0_)]) {
+      ++out.blocked;
+    } else if (body_.known_only && !grid_.columnKnownFree(x, y)) {
+      ++out.unknown;
+    }
+  }
+}
+
 Lattice::Misfit Lattice::misfit() const {
   Misfit out;
   int fewest = std::numeric_limits<int>::max();
   for (const std::uint32_t cell : goal_cells_) {
     const int i = static_cast<int>(cell % static_cast<std::uint32_t>(nx_));
     const int j = static_cast<int>(cell / static_cast<std::uint32_t>(nx_));
-    const int cx = base_ix_ + i0_ + i, cy = base_iy_ + j0_ + j;
     bool fits = false;
     for (int k = 0; k < kHeadings && !fits; ++k) {
-      int occupied = 0, unknown = 0, blocked = 0;
-      for (const auto& o : kernel_[static_cast<std::size_t>(k)]) {
-        const int x = cx + o[0], y = cy + o[1];
-        if (!grid_.inBounds2(x, y) || grid_.columnOccupied(x, y)) {
-          ++occupied;
-        } else if (forced_[static_cast<std::size_t>(y - by0_) * static_cast<std::size_t>(bnx_) +
-                           static_cast<std::size_t>(x - bx0_)]) {
-          ++blocked;
-        } else if (body_.known_only && !grid_.columnKnownFree(x, y)) {
-          ++unknown;
-        }
-      }
-      const int n = occupied + unknown + blocked;
+      Misfit here;
+      countBlockers(i, j, k, here);
+      const int n = here.occupied + here.unknown + here.blocked;
       fits = n == 0;
       if (n < fewest) {
         fewest = n;
         out.p = point(i, j);
         out.yaw = headingAngle(k);
-        out.occupied = occupied;
-        out.unknown = unknown;
-        out.blocked = blocked;
+        out.occupied = here.occupied;
+        out.unknown = here.unknown;
+        out.blocked = here.blocked;
       }
     }
     out.fits += fits ? 1 : 0;
   }
+  return out;
+}
+
+std::optional<Lattice::Misfit> Lattice::misfitAt(const Vec2& p, double yaw) const {
+  const auto cell = cellOf(p);
+  if (!cell) return std::nullopt;
+  Misfit out;
+  const int k = nearestHeading(yaw);
+  countBlockers((*cell)[0], (*cell)[1], k, out);
+  out.p = point((*cell)[0], (*cell)[1]);
+  out.yaw = headingAngle(k);
+  out.fits = out.occupied + out.unknown + out.blocked == 0 ? 1 : 0;
   return out;
 }
 

@@ -132,6 +132,10 @@ class Lattice {
     int occupied = 0, unknown = 0, blocked = 0;
   };
   Misfit misfit() const;
+  // What the body's box at the lattice point nearest p, at the heading nearest yaw, touches
+  // (fits: none of it), counted as misfit() does; nullopt off the window. Says why a robot
+  // standing there has no path: its own box, or (fits) no way from it to a goal.
+  std::optional<Misfit> misfitAt(const Vec2& p, double yaw) const;
   // The path from a robot standing at p with heading yaw: it turns to the nearest heading on
   // the spot (or to the cheapest one, where it can turn around fully: `can_turn`), then
   // descends the costs. nullopt when p is off the window, not free, or no goal is reachable.
@@ -151,6 +155,8 @@ class Lattice {
   void run();
   std::vector<Move> moves(int k) const;
   bool clear(int i, int j, const std::vector<std::array<int, 2>>& kernel);
+  // The blocked columns the box at (i, j), heading k, touches, by kind (misfit()'s counts).
+  void countBlockers(int i, int j, int k, Misfit& out) const;
   // The box grown by clearance_m at (i, j), heading k, touches no blocked column.
   bool roomy(int i, int j, int k);
   // What move m from state (i, j, k) costs (its time, and the clearance cost where due).

@@ -1410,6 +1410,21 @@ std::string misfitText(const Lattice& lat) {
              "model's, and %.0f not known free",
              static_cast<double>(f.blocked), static_cast<double>(f.unknown));
 }
+
+// Why a lattice path from where the robot stands was not found: its own box there, or no way on.
+std::string startText(const Lattice& lat, const Vec2& p, double yaw) {
+  const std::optional<Lattice::Misfit> f = lat.misfitAt(p, yaw);
+  if (!f) return " (it stands off the lattice's window)";
+  if (f->fits > 0)
+    return format(" (its box, at heading %.0f°, fits there; no way leads on to a goal)",
+                  f->yaw * 180.0 / kPi);
+  return format(" (its box there, at heading %.0f°, meets %.0f occupied columns, ",
+                f->yaw * 180.0 / kPi, static_cast<double>(f->occupied)) +
+         format(
+             "%.0f free on the map but seen occupied since the sweep began or an object "
+             "model's, and %.0f not known free)",
+             static_cast<double>(f->blocked), static_cast<double>(f->unknown));
+}
 }  // namespace
 
 std::unique_ptr<Lattice> Planner::sweepLattice(const mapping::ObjectSummary& o, int m,
@@ -1917,7 +1932,7 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
                format("a lattice path of %.0f steps, %.1f m",
                       static_cast<double>(sweep_.path->steps.size()), sweep_.path->length_m)});
     } else if ((robot - *sweep_.entry).norm() < 0.35) {
-      end("no lattice path from where it was to start");
+      end("no lattice path from where it was to start" + startText(*lat, robot, in.robot.yaw));
       plan.status = PlanStatus::Wait;
       return true;
     }
@@ -1944,7 +1959,8 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
       sweep_.emitted = false;
       if (sweep_.path) allow(*sweep_.path);
       if (!sweep_.path) {
-        end(format("%.1f m off its lattice path, with no new one from there", off));
+        end(format("%.1f m off its lattice path, with no new one from there", off) +
+            startText(*lat, robot, in.robot.yaw));
         plan.status = PlanStatus::Wait;
         return true;
       }

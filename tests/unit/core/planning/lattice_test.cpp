@@ -176,6 +176,18 @@ TEST(Lattice, FindsNoPathIntoASealedPocketOrFromABlockedStart) {
   Lattice lat2(g, huskyBody(), Vec2(-4, -3), Vec2(4, 3), Vec2(0.6, 0.0));
   lat2.solve([](const Vec2& p) { return p.x() < -3.0; });
   EXPECT_FALSE(lat2.pathFrom(Vec2(0.6, 0.0), 0.0, false).has_value());
+  // misfitAt says which: the sealed pocket's start has room, the second start's box meets the
+  // pocket's west wall, and a place off the window is off it.
+  const auto at = lat.misfitAt(start, 0.0);
+  ASSERT_TRUE(at.has_value());
+  EXPECT_EQ(at->fits, 1);
+  const auto at2 = lat2.misfitAt(Vec2(0.6, 0.0), 0.0);
+  ASSERT_TRUE(at2.has_value());
+  EXPECT_EQ(at2->fits, 0);
+  EXPECT_GT(at2->occupied, 0);
+  EXPECT_EQ(at2->blocked + at2->unknown, 0);
+  EXPECT_NEAR(at2->yaw, 0.0, 1e-12);
+  EXPECT_FALSE(lat.misfitAt(Vec2(10.0, 0.0), 0.0).has_value());
 }
 
 TEST(Lattice, StepsSidewaysIntoANicheOnlyABaseThatCanStepSidewaysReaches) {
