@@ -11,8 +11,9 @@ sectors:
 mission:
   name: office
   platform: sim
-  # Exploration is done by about 1540 s; the last sweep below ends 800 s after it at most.
-  max_mission_time_s: 3000
+  # Exploration is done by about 1540 s; the last sweep below ends 800 s after it at most (the
+  # turns exploration takes in between not counted), about 2950 s with seed 1.
+  max_mission_time_s: 3600
 robot: husky
 planning:
   regions:
@@ -29,6 +30,11 @@ planning:
     # them had the safety task refuse it (chair 12's sector 0, three times). Seed 1: VP 89/94 in
     # 2351.3 s against 88/94 in 2362.3 s; 0.2 m: 87/94.
     clearance_cost: 1.0
+    # Where no goal with the model in clear view (at most 25 % of it hidden) is reached, or none
+    # is there, solve once more with goals that hide up to 95 % of it: three of the office's
+    # chairs are seen only under desks or through a gap in the panels (chair 3's sector 0,
+    # chair 13's sector 2). Seed 1: VP 92/94 in 2945.8 s against 90/94 in 2294.8 s.
+    fallback_occluded_fraction: 0.95
 sim:
   scene: office
   camera:
