@@ -1397,18 +1397,22 @@ Plan Planner::plan(const PlanInput& in) {
 }
 
 namespace {
+// What a box on the lattice meets, by kind.
+std::string meetsText(const Lattice::Misfit& f) {
+  return format("meets %.0f occupied columns, ", static_cast<double>(f.occupied)) +
+         format(
+             "%.0f free on the map but seen occupied since the sweep began or an object "
+             "model's, and %.0f not known free",
+             static_cast<double>(f.blocked), static_cast<double>(f.unknown));
+}
+
 // Where the body stands at none of a lattice's goal points: what blocks the nearest fit.
 std::string misfitText(const Lattice& lat) {
   const Lattice::Misfit f = lat.misfit();
   if (f.fits > 0) return "";
   return format("; the body stands at none of them: the nearest fit, at (%.2f, %.2f) heading ",
                 f.p.x(), f.p.y()) +
-         format("%.0f°, meets %.0f occupied columns, ", f.yaw * 180.0 / kPi,
-                static_cast<double>(f.occupied)) +
-         format(
-             "%.0f free on the map but seen occupied since the sweep began or an object "
-             "model's, and %.0f not known free",
-             static_cast<double>(f.blocked), static_cast<double>(f.unknown));
+         format("%.0f°, ", f.yaw * 180.0 / kPi) + meetsText(f);
 }
 
 // Why a lattice path from where the robot stands was not found: its own box there, or no way on.
@@ -1418,12 +1422,7 @@ std::string startText(const Lattice& lat, const Vec2& p, double yaw) {
   if (f->fits > 0)
     return format(" (its box, at heading %.0f°, fits there; no way leads on to a goal)",
                   f->yaw * 180.0 / kPi);
-  return format(" (its box there, at heading %.0f°, meets %.0f occupied columns, ",
-                f->yaw * 180.0 / kPi, static_cast<double>(f->occupied)) +
-         format(
-             "%.0f free on the map but seen occupied since the sweep began or an object "
-             "model's, and %.0f not known free)",
-             static_cast<double>(f->blocked), static_cast<double>(f->unknown));
+  return format(" (its box there, at heading %.0f°, ", f->yaw * 180.0 / kPi) + meetsText(*f) + ")";
 }
 }  // namespace
 
