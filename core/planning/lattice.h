@@ -118,6 +118,8 @@ class Lattice {
     run();
     return static_cast<int>(goal_cells_.size());
   }
+  // The goal points of the last solve().
+  int goals() const { return static_cast<int>(goal_cells_.size()); }
   // The cost to the goal from lattice point (i, j) at heading k (infinity: none).
   double cost(int i, int j, int k) const { return cost_[index(i, j, k)]; }
   // The least cost over the headings at (i, j).

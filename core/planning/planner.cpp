@@ -1419,9 +1419,16 @@ std::string misfitText(const Lattice& lat) {
 std::string startText(const Lattice& lat, const Vec2& p, double yaw) {
   const std::optional<Lattice::Misfit> f = lat.misfitAt(p, yaw);
   if (!f) return " (it stands off the lattice's window)";
+  if (f->fits > 0 && lat.goals() == 0)
+    return format(
+        " (its box, at heading %.0f°, fits there; no place in its observation space "
+        "sees the model on the map as it is now)",
+        f->yaw * 180.0 / kPi);
   if (f->fits > 0)
-    return format(" (its box, at heading %.0f°, fits there; no way leads on to a goal)",
-                  f->yaw * 180.0 / kPi);
+    return format(
+        " (its box, at heading %.0f°, fits there; no way leads on to any of its %.0f "
+        "goal places)",
+        f->yaw * 180.0 / kPi, static_cast<double>(lat.goals()));
   return format(" (its box there, at heading %.0f°, ", f->yaw * 180.0 / kPi) + meetsText(*f) + ")";
 }
 }  // namespace
@@ -1897,27 +1904,102 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
                               : std::string())});
   }
   const mapping::ObjectSummary* o = find(sweep_.object);
+  // No lattice path from where the robot stands to the attempt's goals. The lattice's points lie
+  // at multiples of its resolution from the robot, and where the body fits into the observation
+  // space only along a strip narrower than that (between a desk's edge and the space's bound:
+  // the office's chair 5, sector 3), none of them may lie in it: the lattices from points a few
+  // centimetres along the robot's heading (it drives there straight, then on along the lattice
+  // path). Then, where the attempt's goals keep the model in clear view, the fallback's goals,
+  // from the robot and from those points, as when an attempt starts (the map changed since: a
+  // cell newly seen occupied, the edge of a table at the LiDAR's height, may hide the view from
+  // every place there was: the office's chair 8, sector 1). One such solve a cycle.
+  const bool can_fall_back = cfg.fallback_occluded_fraction > sc.max_occluded_fraction;
+  // The tries left after a solve from the robot found no path (its lattice's goals: `goals`).
+  auto planRetries = [&](int goals) {
+    sweep_.retries.clear();
+    sweep_.next_retry = 0;
+    constexpr std::array<double, 6> kShifts = {0.05, -0.05, 0.025, -0.025, 0.075, -0.075};
+    if (goals > 0) {
+      for (const double d : kShifts) sweep_.retries.push_back({d, sweep_.max_occluded});
+    }
+    if (can_fall_back && sweep_.max_occluded < cfg.fallback_occluded_fraction) {
+      sweep_.retries.push_back({0.0, cfg.fallback_occluded_fraction});
+      for (const double d : kShifts) sweep_.retries.push_back({d, cfg.fallback_occluded_fraction});
+    }
+  };
+  // The next try: its lattice into `l`, and its path (from the robot) where it has one.
+  auto retry = [&](std::unique_ptr<Lattice>& l) -> std::optional<LatticePath> {
+    const Sweep::Retry r = sweep_.retries[sweep_.next_retry++];
+    const double h = Lattice::headingAngle(Lattice::nearestHeading(in.robot.yaw));
+    const Vec2 q = robot + r.shift_m * Vec2(std::cos(h), std::sin(h));
+    int goals = 0;
+    l = sweepLattice(*o, sweep_.sector, q, &goals, in.objects, sweep_.depth_m, r.max_occluded);
+    auto path = l->pathFrom(q, h, !grid_.blockedAt(q, Clearance::Turn));
+    if (!path) return path;
+    if (r.shift_m != 0.0) {
+      path->start = robot;
+      path->start_yaw = in.robot.yaw;
+      path->steps.insert(path->steps.begin(), LatticeStep{q, h});
+      path->length_m += std::abs(r.shift_m);
+      path->cost_s += std::abs(r.shift_m) / std::max(1e-3, robot_.linear_speed_min_mps);
+    }
+    const bool fell_back = r.max_occluded != sweep_.max_occluded;
+    sweep_.max_occluded = r.max_occluded;
+    sweep_.retries.clear();
+    plan.events.push_back(
+        {in.stamp, fell_back ? "sweep_fallback" : "sweep_shifted",
+         format("object %.0f sector %.0f: ", sweep_.object, sweep_.sector) +
+             format("no lattice path from (%.2f, %.2f)", robot.x(), robot.y()) +
+             (fell_back ? std::string(" to a place with the model in clear view") : "") +
+             format(": one of %.0f steps, %.1f m", static_cast<double>(path->steps.size()),
+                    path->length_m) +
+             (r.shift_m != 0.0 ? format(", from %.1f cm along its heading", 100.0 * r.shift_m)
+                               : std::string()) +
+             (fell_back ? format(", to a place hiding up to %.0f %% of it", 100.0 * r.max_occluded)
+                        : std::string())});
+    return path;
+  };
+  // What an attempt that found no path after its tries says.
+  auto triedText = [&]() {
+    std::string t = sweep_.no_path_why;
+    if (sweep_.next_retry > 0)
+      t += format(" (nor after %.0f tries from points along its heading",
+                  static_cast<double>(sweep_.next_retry)) +
+           (can_fall_back ? format(" and with goals hiding up to %.0f %% of the model)",
+                                   100.0 * cfg.fallback_occluded_fraction)
+                          : std::string(")"));
+    return t;
+  };
   // Driving to where the lattice starts: stopped there (or anywhere on the way), the path from
   // the robot. (Not while it drives: by the time the safety task has the plan, the robot would
   // stand off the path's first step, and the piece it drives from there to the step's end is one
   // the lattice never checked.)
   if (!sweep_.path && sweep_.entry && stopped_) {
-    int goals = 0;
-    if (!lat)
-      lat = sweepLattice(*o, sweep_.sector, robot, &goals, in.objects, sweep_.depth_m,
-                         sweep_.max_occluded);
-    const bool can_turn = !grid_.blockedAt(robot, Clearance::Turn);
-    auto path = lat->pathFrom(robot, in.robot.yaw, can_turn);
-    if (!path && (robot - *sweep_.entry).norm() < 0.35) {
-      // Stopped short of where the lattice starts: on to there, then the lattice path from it.
-      path = sweepLattice(*o, sweep_.sector, *sweep_.entry, &goals, in.objects, sweep_.depth_m,
-                          sweep_.max_occluded)
-                 ->pathFrom(*sweep_.entry, in.robot.yaw,
-                            !grid_.blockedAt(*sweep_.entry, Clearance::Turn));
-      if (path) {
-        path->start = robot;
-        path->steps.insert(path->steps.begin(),
-                           LatticeStep{*sweep_.entry, std::numeric_limits<double>::quiet_NaN()});
+    const bool at_entry = (robot - *sweep_.entry).norm() < 0.35;
+    std::optional<LatticePath> path;
+    if (!sweep_.retries.empty() && sweep_.next_retry < sweep_.retries.size()) {
+      path = retry(lat);
+    } else if (sweep_.retries.empty()) {
+      int goals = 0;
+      if (!lat)
+        lat = sweepLattice(*o, sweep_.sector, robot, &goals, in.objects, sweep_.depth_m,
+                           sweep_.max_occluded);
+      const bool can_turn = !grid_.blockedAt(robot, Clearance::Turn);
+      path = lat->pathFrom(robot, in.robot.yaw, can_turn);
+      if (!path && at_entry) {
+        sweep_.no_path_why = startText(*lat, robot, in.robot.yaw);
+        // Stopped short of where the lattice starts: on to there, then the lattice path from it.
+        path = sweepLattice(*o, sweep_.sector, *sweep_.entry, &goals, in.objects, sweep_.depth_m,
+                            sweep_.max_occluded)
+                   ->pathFrom(*sweep_.entry, in.robot.yaw,
+                              !grid_.blockedAt(*sweep_.entry, Clearance::Turn));
+        if (path) {
+          path->start = robot;
+          path->steps.insert(path->steps.begin(),
+                             LatticeStep{*sweep_.entry, std::numeric_limits<double>::quiet_NaN()});
+        } else {
+          planRetries(lat->goals());
+        }
       }
     }
     if (path) {
@@ -1925,13 +2007,17 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
       sweep_.path = std::move(path);
       sweep_.segment = 0;  // (a path refused before may have left it further on)
       sweep_.emitted = false;
+      sweep_.retries.clear();
       plan.events.push_back(
           {in.stamp, "sweep_lattice",
            format("object %.0f sector %.0f: ", sweep_.object, sweep_.sector) +
                format("a lattice path of %.0f steps, %.1f m",
                       static_cast<double>(sweep_.path->steps.size()), sweep_.path->length_m)});
-    } else if ((robot - *sweep_.entry).norm() < 0.35) {
-      end("no lattice path from where it was to start" + startText(*lat, robot, in.robot.yaw));
+    } else if (!sweep_.retries.empty() && sweep_.next_retry < sweep_.retries.size()) {
+      plan.status = PlanStatus::Wait;  // the next try next cycle
+      return true;
+    } else if (at_entry || !sweep_.retries.empty()) {
+      end("no lattice path from where it was to start" + triedText());
       plan.status = PlanStatus::Wait;
       return true;
     }
@@ -1958,8 +2044,17 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
       sweep_.emitted = false;
       if (sweep_.path) allow(*sweep_.path);
       if (!sweep_.path) {
-        end(format("%.1f m off its lattice path, with no new one from there", off) +
-            startText(*lat, robot, in.robot.yaw));
+        // The tries from where it stands, once it stands (as after a refusal).
+        sweep_.no_path_why =
+            format(" (%.1f m off its lattice path)", off) + startText(*lat, robot, in.robot.yaw);
+        sweep_.entry = robot;
+        sweep_.best_m = 1e300;
+        sweep_.best_at = in.stamp;
+        planRetries(lat->goals());
+        if (sweep_.retries.empty()) {
+          end(format("%.1f m off its lattice path, with no new one from there", off) +
+              startText(*lat, robot, in.robot.yaw));
+        }
         plan.status = PlanStatus::Wait;
         return true;
       }

@@ -630,6 +630,15 @@ class Planner {
                                        // time its lattice path needs) …
     double left_m = 1e300;             // … unless the way left on its lattice path got shorter
     TimeNs left_at = 0;                // (by 0.2 m) within stall_s: the shortest, and when
+    // Where no lattice path led on from where the robot stood: the solves still to try, from a
+    // point shift_m along its heading, with goals hiding up to max_occluded of the model.
+    struct Retry {
+      double shift_m = 0.0;
+      double max_occluded = -1.0;
+    };
+    std::vector<Retry> retries;
+    std::size_t next_retry = 0;
+    std::string no_path_why;  // why the solve from the robot found none
   };
   Sweep sweep_;
   struct Backout {  // the way an attempt's lattice path came, back out of where it ended

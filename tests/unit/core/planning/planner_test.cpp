@@ -559,7 +559,8 @@ class SectorTargetTest : public PlannerTest {
     return c;
   }
   explicit SectorTargetTest(bool on = true) : SectorTargetTest(strict(on)) {}
-  explicit SectorTargetTest(const PlannerConfig& c) : PlannerTest(c) {
+  explicit SectorTargetTest(const PlannerConfig& c, const RobotProfile& r = husky())
+      : PlannerTest(c, r) {
     openRoom();
     closeRoom();
     objs_ = {object(4)};
@@ -707,7 +708,8 @@ class SweepTest : public SectorTargetTest {
     return c;
   }
   explicit SweepTest(bool on = true) : SectorTargetTest(swept(on)) {}
-  explicit SweepTest(const PlannerConfig& c) : SectorTargetTest(c) {}
+  explicit SweepTest(const PlannerConfig& c, const RobotProfile& r = husky())
+      : SectorTargetTest(c, r) {}
   // Sector 0 (towards +x) left, given up after two visits 0.25 m short of its viewpoint.
   Plan giveUpSectorZero() {
     onlySectorZeroLeft();
@@ -741,11 +743,11 @@ class SweepTest : public SectorTargetTest {
     w.standing = at(w.way);
     return w;
   }
-  // A cycle with the robot at q, half a second after the one before; the safety task refused
-  // the plans up to `refused` (0: none).
-  Plan at(const Vec2& q, std::uint64_t refused = 0) {
+  // A cycle with the robot at q (facing yaw), half a second after the one before; the safety
+  // task refused the plans up to `refused` (0: none).
+  Plan at(const Vec2& q, std::uint64_t refused = 0, double yaw = 0.0) {
     PlanInput in;
-    in.robot = Pose2{q.x(), q.y(), 0};
+    in.robot = Pose2{q.x(), q.y(), yaw};
     in.stamp = t_;
     in.objects = objs_;
     in.refused_plan = refused;
@@ -1039,6 +1041,121 @@ TEST_F(SweepFallbackTest, ASectorSeenOnlyPartlyHiddenIsTriedWithTheFallbacksGoal
   // Its goal stands in sector 0's space, where the wall hides more of the crate than the
   // semantic limit and no more than the fallback's.
   const Vec2 end = whereTheLatticePathEnds();
+  const SectorConfig inner = innerSectors(planner_.config().semantic.sectors, kRes);
+  EXPECT_GE(sectorMargin(objs_[0].W_box, end, 0, inner), planner_.config().sweep.margin_m - 1e-9);
+}
+
+// The map changes under an attempt begun with the model in clear view: as the robot comes to
+// where the lattice starts, the low wall turns up, and no place of the sector keeps the model
+// in clear view now. The attempt goes on to the fallback's goals, as one does that starts so;
+// without the fallback it ends, saying why. (In the office, seed 1, chair 8's sector 1 ended
+// so, "fits there; no way leads on to a goal", when the meeting table's edge turned up at the
+// LiDAR's height.)
+class SweepFallbackUnderWayTest : public SweepFallbackTest {
+ protected:
+  explicit SweepFallbackUnderWayTest(double f = 0.8) : SweepFallbackTest(f) {}
+  // The attempt by the roadmap to where the lattice starts; the robot comes there, the wall
+  // turns up, and the robot stands: the plan of that cycle.
+  Plan wallOnArriving() {
+    giveUpSectorZero();
+    if (count("sweep_started") == 0) at(Vec2(-3, 0));
+    EXPECT_EQ(count("sweep_started"), 1);
+    EXPECT_EQ(last("sweep_started").find("hide up to"), std::string::npos) << last("sweep_started");
+    EXPECT_FALSE(started_.lattice);  // by the roadmap (the fixture's room)
+    const Vec2 entry = started_.path.back().p;
+    at(entry);
+    wallBeforeSectorZero();
+    Plan p = at(entry);
+    for (int k = 0; k < 20 && count("sweep_fallback") + count("sweep_ended") == 0; ++k)
+      p = at(entry);
+    return p;
+  }
+};
+
+class SweepNoFallbackUnderWayTest : public SweepFallbackUnderWayTest {
+ protected:
+  SweepNoFallbackUnderWayTest() : SweepFallbackUnderWayTest(0.0) {}
+};
+
+TEST_F(SweepFallbackUnderWayTest, AnAttemptWhoseClearViewsAreGoneGoesOnWithTheFallbacksGoals) {
+  const Plan p = wallOnArriving();
+  EXPECT_EQ(count("sweep_ended"), 0) << last("sweep_ended");
+  ASSERT_EQ(count("sweep_fallback"), 1);
+  EXPECT_NE(last("sweep_fallback").find("to a place hiding up to 80 % of it"), std::string::npos)
+      << last("sweep_fallback");
+  // Its lattice path ends in sector 0's space (or the robot stands at its end already, for the
+  // view).
+  const SectorConfig inner = innerSectors(planner_.config().semantic.sectors, kRes);
+  Vec2 end = started_.path.back().p;
+  if (p.status == PlanStatus::Path) {
+    EXPECT_TRUE(p.lattice);
+    end = p.path.back().p;
+  } else {
+    EXPECT_EQ(p.status, PlanStatus::Wait);
+  }
+  EXPECT_GE(sectorMargin(objs_[0].W_box, end, 0, inner), planner_.config().sweep.margin_m - 1e-9);
+}
+
+TEST_F(SweepNoFallbackUnderWayTest, WithoutTheFallbackItEndsSayingNoPlaceSeesTheModel) {
+  wallOnArriving();
+  EXPECT_EQ(count("sweep_fallback"), 0) << last("sweep_fallback");
+  ASSERT_EQ(count("sweep_ended"), 1);
+  EXPECT_NE(last("sweep_ended")
+                .find("fits there; no place in its observation space sees the "
+                      "model on the map as it is now"),
+            std::string::npos)
+      << last("sweep_ended");
+}
+
+// The lattice's points lie at multiples of its resolution from where the robot stands: where the
+// body fits into the observation space only along a strip narrower than that, they may all miss
+// it. Here the robot is the Husky's 0.67 m across (0.77 m with the margin), and sector 0's space
+// walled off (low, so that the view stays clear) but for a corridor along x, 0.8 m wide, where
+// the box fits only with its centre within 1.5 cm of the corridor's middle (y = 1.3). Facing +y
+// at y = 1.25, the robot had a lattice path into the space, and the walls turn up: the safety
+// task refuses it, and no point of the robot's lattice lies in the strip; from 5 cm along its
+// heading, one does. (In the office, seed 1, chair 5's sector 3 ended so: "fits there; no way
+// leads on to any of its 123 goal places", between a desk's edge and the space's bound.)
+class SweepWideTest : public SweepTest {
+ protected:
+  static RobotProfile wide() {
+    RobotProfile r = husky();
+    r.width_m = 0.67;
+    return r;
+  }
+  SweepWideTest() : SweepTest(swept(true), wide()) {}
+};
+
+TEST_F(SweepWideTest, WhereTheLatticeFromTheRobotMissesANarrowStripAShiftedOneIsTried) {
+  giveUpSectorZero();
+  if (count("sweep_started") == 0) at(Vec2(-3, 0));
+  ASSERT_EQ(count("sweep_started"), 1);
+  const Vec2 stand(1.0, 1.25);
+  const double up = 0.5 * kPi;
+  at(stand, 0, up);
+  const Plan before = at(stand, 0, up);
+  ASSERT_EQ(count("sweep_lattice"), 1) << last("sweep_ended");
+  ASSERT_TRUE(before.lattice);
+  planner_.applyChanges(box(Vec3(2.6, 0.2, 0.1), Vec3(4.6, 0.9, 0.3), Occupancy::Occupied));
+  planner_.applyChanges(box(Vec3(2.6, 1.7, 0.1), Vec3(4.6, 2.9, 0.3), Occupancy::Occupied));
+  Plan p = at(stand, before.sequence, up);
+  ASSERT_EQ(count("sweep_replanned"), 1);
+  for (int k = 0; k < 20 && count("sweep_shifted") + count("sweep_ended") == 0; ++k)
+    p = at(stand, 0, up);
+  EXPECT_EQ(count("sweep_ended"), 0) << last("sweep_ended");
+  ASSERT_EQ(count("sweep_shifted"), 1);
+  EXPECT_NE(last("sweep_shifted").find("from 5.0 cm along its heading"), std::string::npos)
+      << last("sweep_shifted");
+  // Straight along its heading to the shifted lattice's origin, then on that lattice into the
+  // corridor, held headings all the way, to a goal in sector 0's space.
+  ASSERT_EQ(p.status, PlanStatus::Path);
+  ASSERT_TRUE(p.lattice);
+  ASSERT_GE(p.path.size(), 3u);
+  EXPECT_LT((p.path[0].p - stand).norm(), 1e-9);
+  EXPECT_LT((p.path[1].p - Vec2(1.0, 1.3)).norm(), 1e-9);
+  expectHeldSteps(p);
+  const Vec2 end = p.path.back().p;
+  EXPECT_NEAR(end.y(), 1.3, 1e-9);
   const SectorConfig inner = innerSectors(planner_.config().semantic.sectors, kRes);
   EXPECT_GE(sectorMargin(objs_[0].W_box, end, 0, inner), planner_.config().sweep.margin_m - 1e-9);
 }
