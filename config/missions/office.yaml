@@ -35,6 +35,11 @@ planning:
     # chairs are seen only under desks or through a gap in the panels (chair 3's sector 0,
     # chair 13's sector 2). Seed 1: VP 92/94 in 2945.8 s against 90/94 in 2294.8 s.
     fallback_occluded_fraction: 0.95
+    # Where the lattice from the robot reaches no goal place from the roadmap, once more on one
+    # half a cell over: its points may all miss a strip where the body only just fits (chair
+    # 13's sector 2, in the gap in the panels). Seed 1: VP 93/94 in 2914.3 s against 92/94 in
+    # 2942.8 s; seed 2: the same run (91/94).
+    entry_shift: true
 sim:
   scene: office
   camera:

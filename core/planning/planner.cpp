@@ -1807,6 +1807,8 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
   };
   int solves = 0;
   std::unique_ptr<Lattice> lat;
+  bool lat_shifted =
+      false;  // lat is the one half a cell over: the robot stands on none of its points
   while (!sweep_.active) {
     if (!start_new) return false;
     const mapping::ObjectSummary* pick = nullptr;
@@ -1843,12 +1845,13 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
     EntryChoice choice;
     std::string why;
     double occluded = -1.0;
+    int goals = 0;
     for (const double limit : {-1.0, cfg.fallback_occluded_fraction}) {
       if (limit >= 0.0) {
         if (!fallback) break;
         ++solves;
       }
-      int goals = 0;
+      goals = 0;
       occluded = limit;
       lat = sweepLattice(*pick, pick_m, robot, &goals, in.objects, depth, limit);
       choice = EntryChoice{};
@@ -1863,6 +1866,24 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
             format("(%.0f lattice points lead there, %.0f of them linked)", choice.reach,
                    choice.linked) +
             misfitText(*lat);
+    }
+    // A lattice half a cell over (SweepConfig::entry_shift): where the lattice starts only, the
+    // robot standing on none of its points.
+    bool shifted = false;
+    if (!choice.entry && !choice.direct && cfg.entry_shift && goals > 0) {
+      ++solves;
+      int shifted_goals = 0;
+      const Vec2 over = robot + Vec2::Constant(0.5 * grid_.resolution());
+      auto other = sweepLattice(*pick, pick_m, over, &shifted_goals, in.objects, depth, occluded);
+      EntryChoice c = chooseEntry(*other);
+      if (c.entry) {
+        choice = EntryChoice{};
+        choice.entry = c.entry;
+        lat = std::move(other);
+        shifted = lat_shifted = true;
+      } else {
+        why += " (nor on a lattice half a cell over)";
+      }
     }
     if (!choice.entry && !choice.direct) {
       if (fallback)
@@ -1898,6 +1919,8 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
              (depth > 0.0 ? format(" (observed within %.0f cm of its space's edge only)",
                                    100.0 * cfg.edge_m)
                           : std::string()) +
+             (shifted ? std::string(" (on a lattice half a cell over from the robot's)")
+                      : std::string()) +
              (occluded >= 0.0 ? format(" (no place with the model in clear view is reached: "
                                        "its goals hide up to %.0f %% of it)",
                                        100.0 * occluded)
@@ -1974,7 +1997,7 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
   // the robot. (Not while it drives: by the time the safety task has the plan, the robot would
   // stand off the path's first step, and the piece it drives from there to the step's end is one
   // the lattice never checked.)
-  if (!sweep_.path && sweep_.entry && stopped_) {
+  if (!sweep_.path && sweep_.entry && stopped_ && !lat_shifted) {
     const bool at_entry = (robot - *sweep_.entry).norm() < 0.35;
     std::optional<LatticePath> path;
     if (!sweep_.retries.empty() && sweep_.next_retry < sweep_.retries.size()) {

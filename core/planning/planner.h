@@ -280,6 +280,12 @@ struct SweepConfig {
   // had the safety task refuse a lattice path through it. Off: it reached the office's chair 12's
   // sector 0 but lost more than it gained (docs/experiments.md).
   bool keep_flickers = false;
+  // Where the lattice from the robot reaches none of a sector's goal places from the roadmap,
+  // solve once more on a lattice half a cell over in x and y (the roadmap takes the robot to
+  // where the lattice starts, wherever that is): the lattice's points lie at multiples of its
+  // resolution from the robot, and where the body fits into the space only along a strip
+  // narrower than that, all of them may miss it (the office's chair 13, sector 2).
+  bool entry_shift = false;
   int solves_per_cycle = 2;    // lattice searches one planning cycle may run at most
   double reach_robot_m = 5.0;  // a robot this close to the window is taken into it
   // Not a setting: the mission time (PlanInput::stamp) by which the sweep ends, 0: none. The
@@ -325,6 +331,8 @@ struct SweepConfig {
             cfg::Range{0, 1}, "");
     v.field("keep_flickers", keep_flickers,
             "columns that turn occupied between two lattice solves block the next one too");
+    v.field("entry_shift", entry_shift,
+            "where the lattice reaches no goal from the roadmap, one more half a cell over");
     v.field("solves_per_cycle", solves_per_cycle, "lattice searches per planning cycle",
             cfg::Range{1, 100}, "");
     v.field("reach_robot_m", reach_robot_m, "a robot this close to the window is taken into it",

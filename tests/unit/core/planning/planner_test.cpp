@@ -1123,7 +1123,12 @@ class SweepWideTest : public SweepTest {
     r.width_m = 0.67;
     return r;
   }
-  SweepWideTest() : SweepTest(swept(true), wide()) {}
+  explicit SweepWideTest(const PlannerConfig& c = swept(true)) : SweepTest(c, wide()) {}
+  // Sector 0's space walled off (0.1-0.3 m high) but for a corridor along x, y 0.9-1.7.
+  void corridor() {
+    planner_.applyChanges(box(Vec3(2.6, 0.2, 0.1), Vec3(4.6, 0.9, 0.3), Occupancy::Occupied));
+    planner_.applyChanges(box(Vec3(2.6, 1.7, 0.1), Vec3(4.6, 2.9, 0.3), Occupancy::Occupied));
+  }
 };
 
 TEST_F(SweepWideTest, WhereTheLatticeFromTheRobotMissesANarrowStripAShiftedOneIsTried) {
@@ -1136,8 +1141,7 @@ TEST_F(SweepWideTest, WhereTheLatticeFromTheRobotMissesANarrowStripAShiftedOneIs
   const Plan before = at(stand, 0, up);
   ASSERT_EQ(count("sweep_lattice"), 1) << last("sweep_ended");
   ASSERT_TRUE(before.lattice);
-  planner_.applyChanges(box(Vec3(2.6, 0.2, 0.1), Vec3(4.6, 0.9, 0.3), Occupancy::Occupied));
-  planner_.applyChanges(box(Vec3(2.6, 1.7, 0.1), Vec3(4.6, 2.9, 0.3), Occupancy::Occupied));
+  corridor();
   Plan p = at(stand, before.sequence, up);
   ASSERT_EQ(count("sweep_replanned"), 1);
   for (int k = 0; k < 20 && count("sweep_shifted") + count("sweep_ended") == 0; ++k)
@@ -1156,6 +1160,61 @@ TEST_F(SweepWideTest, WhereTheLatticeFromTheRobotMissesANarrowStripAShiftedOneIs
   expectHeldSteps(p);
   const Vec2 end = p.path.back().p;
   EXPECT_NEAR(end.y(), 1.3, 1e-9);
+  const SectorConfig inner = innerSectors(planner_.config().semantic.sectors, kRes);
+  EXPECT_GE(sectorMargin(objs_[0].W_box, end, 0, inner), planner_.config().sweep.margin_m - 1e-9);
+}
+
+// sweep.entry_shift: the same corridor, there before the sweep begins, and the robot at
+// y = 0.05 when it does: the lattice from it has no point in the corridor's strip, and so reaches
+// none of the sector's goal places; the one half a cell over does, from where the roadmap goes.
+// (In the office, seed 1, chair 13's sector 2 was skipped so: "the nearest fit … meets 0
+// occupied columns, 1 free on the map but seen occupied since the sweep began".)
+class SweepWideShiftTest : public SweepWideTest {
+ protected:
+  explicit SweepWideShiftTest(bool on = true)
+      : SweepWideTest(sweptWith(&SweepConfig::entry_shift, on)) {}
+  void corridorAtTheSweepsStart() {
+    onlySectorZeroLeft();
+    corridor();
+    const Vec2 from(-3, 0.05);
+    for (int k = 0; k < 40 && count("sweep_started") + count("sweep_skipped") == 0; ++k) at(from);
+  }
+};
+
+class SweepWideNoShiftTest : public SweepWideShiftTest {
+ protected:
+  SweepWideNoShiftTest() : SweepWideShiftTest(false) {}
+};
+
+TEST_F(SweepWideNoShiftTest, ByDefaultTheSectorIsSkipped) {
+  corridorAtTheSweepsStart();
+  EXPECT_EQ(count("sweep_started"), 0) << last("sweep_started");
+  EXPECT_NE(last("sweep_skipped").find("object 4 sector 0: the lattice reaches none of its"),
+            std::string::npos)
+      << last("sweep_skipped");
+}
+
+TEST_F(SweepWideShiftTest, TheLatticeHalfACellOverStartsIt) {
+  corridorAtTheSweepsStart();
+  ASSERT_EQ(count("sweep_started"), 1) << last("sweep_skipped");
+  EXPECT_NE(last("sweep_started").find("(on a lattice half a cell over from the robot's)"),
+            std::string::npos)
+      << last("sweep_started");
+  // By the roadmap to where the lattice starts; standing there, the lattice path into the
+  // corridor's strip.
+  ASSERT_FALSE(started_.lattice);
+  const Vec2 entry = started_.path.back().p;
+  at(entry);
+  const Plan p = at(entry);
+  Vec2 end = entry;
+  if (p.status == PlanStatus::Path) {
+    EXPECT_TRUE(p.lattice);
+    expectHeldSteps(p);
+    end = p.path.back().p;
+  } else {
+    EXPECT_EQ(p.status, PlanStatus::Wait);
+  }
+  EXPECT_NEAR(end.y(), 1.3, 0.016);
   const SectorConfig inner = innerSectors(planner_.config().semantic.sectors, kRes);
   EXPECT_GE(sectorMargin(objs_[0].W_box, end, 0, inner), planner_.config().sweep.margin_m - 1e-9);
 }
