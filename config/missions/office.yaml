@@ -12,7 +12,7 @@ mission:
   name: office
   platform: sim
   # Exploration is done by about 1540 s; the last sweep below ends 800 s after it at most (the
-  # turns exploration takes in between not counted), about 2950 s with seed 1.
+  # turns exploration takes in between not counted), about 2915 s with seed 1.
   max_mission_time_s: 3600
 robot: husky
 planning:
