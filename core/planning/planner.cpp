@@ -1807,8 +1807,9 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
   };
   int solves = 0;
   std::unique_ptr<Lattice> lat;
-  bool lat_shifted =
-      false;  // lat is the one half a cell over: the robot stands on none of its points
+  // lat is one half a cell over from the robot's (SweepConfig::entry_shift): the robot stands
+  // on none of its points.
+  bool lat_shifted = false;
   while (!sweep_.active) {
     if (!start_new) return false;
     const mapping::ObjectSummary* pick = nullptr;
@@ -1867,8 +1868,8 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
                    choice.linked) +
             misfitText(*lat);
     }
-    // A lattice half a cell over (SweepConfig::entry_shift): where the lattice starts only, the
-    // robot standing on none of its points.
+    // A lattice half a cell over (SweepConfig::entry_shift): only its entries count, for the
+    // robot stands on none of its points.
     bool shifted = false;
     if (!choice.entry && !choice.direct && cfg.entry_shift && goals > 0) {
       ++solves;
