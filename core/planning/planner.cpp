@@ -1951,6 +1951,10 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
       for (const double d : kShifts) sweep_.retries.push_back({d, cfg.fallback_occluded_fraction});
     }
   };
+  // Tries planned and not all used (`retries` empty: none planned, or a path found).
+  auto triesLeft = [&]() {
+    return !sweep_.retries.empty() && sweep_.next_retry < sweep_.retries.size();
+  };
   // The next try: its lattice into `l`, and its path (from the robot) where it has one.
   auto retry = [&](std::unique_ptr<Lattice>& l) -> std::optional<LatticePath> {
     const Sweep::Retry r = sweep_.retries[sweep_.next_retry++];
@@ -2001,7 +2005,7 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
   if (!sweep_.path && sweep_.entry && stopped_ && !lat_shifted) {
     const bool at_entry = (robot - *sweep_.entry).norm() < 0.35;
     std::optional<LatticePath> path;
-    if (!sweep_.retries.empty() && sweep_.next_retry < sweep_.retries.size()) {
+    if (triesLeft()) {
       path = retry(lat);
     } else if (sweep_.retries.empty()) {
       int goals = 0;
@@ -2037,7 +2041,7 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
            format("object %.0f sector %.0f: ", sweep_.object, sweep_.sector) +
                format("a lattice path of %.0f steps, %.1f m",
                       static_cast<double>(sweep_.path->steps.size()), sweep_.path->length_m)});
-    } else if (!sweep_.retries.empty() && sweep_.next_retry < sweep_.retries.size()) {
+    } else if (triesLeft()) {
       plan.status = PlanStatus::Wait;  // the next try next cycle
       return true;
     } else if (at_entry || !sweep_.retries.empty()) {
