@@ -11,8 +11,9 @@ sectors:
 mission:
   name: office
   platform: sim
-  # Exploration is done by about 1540 s; the last sweep below ends 800 s after it at most (the
-  # turns exploration takes in between not counted), about 2915 s with seed 1.
+  # Exploration is done by about 1540 s; the last sweep below ends 1200 s after it at most (the
+  # turns exploration takes in between not counted): about 3035 s with seed 1, when it has
+  # tried every sector left.
   max_mission_time_s: 3600
 robot: husky
 planning:
@@ -24,7 +25,11 @@ planning:
   # (docs/experiments.md, "The last sweep on the lattice").
   sweep:
     enabled: true
-    budget_s: 800
+    # 800 s ran out before every sector left was tried: seed 1 ended chair 2's sector 3 for it,
+    # seed 2 chair 1's sector 0. With 1200 s each seed tries all of them, the last by 3010 s.
+    # Seed 2: VP 92/94 in 2988.3 s against 91/94 in 2972.3 s; seed 1: 93/94 in 3034.3 s, as in
+    # 2914.3 s before.
+    budget_s: 1200
     # Lattice moves with less than 0.1 m to spare about the body cost twice their time, so a
     # path keeps off the desks where there is room: a cell the map adds beside a path that hugs
     # them had the safety task refuse it (chair 12's sector 0, three times). Seed 1: VP 89/94 in
