@@ -1870,7 +1870,6 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
     }
     // A lattice half a cell over (SweepConfig::entry_shift): only its entries count, for the
     // robot stands on none of its points.
-    bool shifted = false;
     if (!choice.entry && !choice.direct && cfg.entry_shift && goals > 0) {
       ++solves;
       int shifted_goals = 0;
@@ -1881,7 +1880,7 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
         choice = EntryChoice{};
         choice.entry = c.entry;
         lat = std::move(other);
-        shifted = lat_shifted = true;
+        lat_shifted = true;
       } else {
         why += " (nor on a lattice half a cell over)";
       }
@@ -1920,8 +1919,8 @@ bool Planner::sweep(const PlanInput& in, const PrmTree& tree, Plan& plan, bool s
              (depth > 0.0 ? format(" (observed within %.0f cm of its space's edge only)",
                                    100.0 * cfg.edge_m)
                           : std::string()) +
-             (shifted ? std::string(" (on a lattice half a cell over from the robot's)")
-                      : std::string()) +
+             (lat_shifted ? std::string(" (on a lattice half a cell over from the robot's)")
+                          : std::string()) +
              (occluded >= 0.0 ? format(" (no place with the model in clear view is reached: "
                                        "its goals hide up to %.0f %% of it)",
                                        100.0 * occluded)
