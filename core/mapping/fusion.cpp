@@ -459,9 +459,27 @@ FusionResult fuse(std::span<const RegisteredScan* const> scans, const CameraFram
       above.push_back(a.gathered[j]);
       if (see_through) above_of.push_back(static_cast<std::uint32_t>(j));
     }
-    if (static_cast<int>(above.size()) < config.min_points) continue;
+    Unmeasured u;
+    u.track_id = a.det->track_id;
+    u.label = a.det->label;
+    u.gathered = z.gathered_points;
+    u.above = static_cast<int>(above.size());
+    auto unmeasured = [&](const char* reason) {
+      u.unsupported = z.unsupported_clusters;
+      u.see_through = z.see_through_clusters;
+      u.reason = reason;
+      res.unmeasured.push_back(u);
+    };
+    if (u.above < config.min_points) {
+      unmeasured("too few points under the mask");
+      continue;
+    }
     const DbscanResult db = dbscan(above, config.dbscan);
-    if (db.clusters == 0) continue;
+    u.clusters = db.clusters;
+    if (db.clusters == 0) {
+      unmeasured("no cluster");
+      continue;
+    }
     std::vector<int> count(db.clusters, 0);
     std::vector<Vec3> sum(db.clusters, Vec3::Zero());
     for (std::size_t k = 0; k < above.size(); ++k) {
@@ -507,7 +525,15 @@ FusionResult fuse(std::span<const RegisteredScan* const> scans, const CameraFram
         best = l;
       }
     }
-    if (best < 0 || count[best] < config.min_points) continue;
+    if (best < 0) {
+      unmeasured("every cluster rejected");
+      continue;
+    }
+    u.best = count[best];
+    if (count[best] < config.min_points) {
+      unmeasured("too few points in the nearest cluster");
+      continue;
+    }
     const std::vector<bool> keep = linkedClusters(above, db, best, config.link_per_m * best_dist);
     for (std::size_t k = 0; k < above.size(); ++k) {
       const int l = db.labels[k];

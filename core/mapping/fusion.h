@@ -194,12 +194,26 @@ struct Measurement {
 
 enum class FusionStatus { Ok, TimeMismatch, NoPose, BadInput };
 
+// A detection that gave no measurement, and where it fell short (for diagnosis).
+struct Unmeasured {
+  std::int32_t track_id = -1;
+  std::string label;
+  int gathered = 0;     // points under the mask
+  int above = 0;        // of them above the ground
+  int clusters = 0;     // DBSCAN clusters of those
+  int unsupported = 0;  // clusters the mask-share test rejected
+  int see_through = 0;  // clusters rejected as see-through
+  int best = 0;         // points of the cluster chosen (0: none chosen)
+  const char* reason = "";
+};
+
 struct FusionResult {
   FusionStatus status = FusionStatus::Ok;
   std::string message;  // why, when status is not Ok
   std::vector<Measurement> measurements;
-  int detections_used = 0;   // detections that passed the label and score filters
-  int points_projected = 0;  // scan points that landed in the image
+  std::vector<Unmeasured> unmeasured;  // the active detections that gave none
+  int detections_used = 0;             // detections that passed the label and score filters
+  int points_projected = 0;            // scan points that landed in the image
 };
 
 // Fuses one camera frame (and the detections made on it) with a registered scan. The camera

@@ -173,6 +173,15 @@ void MappingPipeline::fuse(const PendingFrame& f,
   }
   ++counters_.frames_fused;
   counters_.measurements += r.measurements.size();
+  if (spdlog::should_log(spdlog::level::debug)) {
+    for (const auto& u : r.unmeasured) {
+      spdlog::debug(
+          "object detection t={:.2f} track {} ({}) not measured: {} (points {}, above ground {}, "
+          "clusters {}, mask-share rejected {}, see-through {}, nearest {})",
+          toSec(f.frame.stamp), u.track_id, u.label, u.reason, u.gathered, u.above, u.clusters,
+          u.unsupported, u.see_through, u.best);
+    }
+  }
   if (r.measurements.empty()) {
     noteAbsences(f, {});
     return;

@@ -130,6 +130,51 @@ TEST(Fusion, DropsPointsBelowTheGround) {
   for (const Vec3f& p : z.W_points) EXPECT_GE(p.z(), 0.05f);
 }
 
+// A detection that gives no measurement says why, with its counts (the pipeline logs it).
+TEST(Fusion, SaysWhyADetectionGaveNoMeasurement) {
+  Rig rig;
+  const auto still = [](TimeNs) { return Pose3::Identity(); };
+  const PoseHistory poses = synth::staticPoses(Pose3::Identity(), 0, 2 * kNsPerSec);
+  const TimeNs t = kT0;
+  // Only the floor under the mask: every point lies in the ground band.
+  std::vector<Vec3f> floor;
+  for (int i = 0; i < 10; ++i) {
+    for (int j = -5; j <= 5; ++j) floor.emplace_back(2.8f + 0.02f * i, 0.02f * j, 0.02f);
+  }
+  const RegisteredScan low = registerScan(
+      scanOf(floor, spreadOverSweep(floor.size()), still, rig.T_B_S), poses, rig.T_B_S);
+  Detection det = synth::boxDetection(floor, rig.T_B_C, rig.cam, "chair");
+  det.track_id = 7;
+  const FusionResult r = fuse(low, frameAt(t, rig), DetectionFrame{t, {det}}, poses, rig.config);
+  ASSERT_EQ(r.status, FusionStatus::Ok) << r.message;
+  EXPECT_TRUE(r.measurements.empty());
+  ASSERT_EQ(r.unmeasured.size(), 1u);
+  EXPECT_EQ(r.unmeasured[0].track_id, 7);
+  EXPECT_EQ(r.unmeasured[0].label, "chair");
+  EXPECT_STREQ(r.unmeasured[0].reason, "too few points under the mask");
+  EXPECT_EQ(r.unmeasured[0].gathered, static_cast<int>(floor.size()));
+  EXPECT_EQ(r.unmeasured[0].above, 0);
+  // A board under the mask: measured, and nothing is reported.
+  const auto board = patch(Vec3(3.0, 0.0, 0.5), 10, 0.02);
+  const RegisteredScan ok = registerScan(
+      scanOf(board, spreadOverSweep(board.size()), still, rig.T_B_S), poses, rig.T_B_S);
+  const FusionResult r1 =
+      fuse(ok, frameAt(t, rig),
+           DetectionFrame{t, {synth::boxDetection(board, rig.T_B_C, rig.cam, "chair")}}, poses,
+           rig.config);
+  EXPECT_EQ(r1.measurements.size(), 1u);
+  EXPECT_TRUE(r1.unmeasured.empty());
+  // Fewer points in the cluster than a measurement needs.
+  rig.config.min_points = 1000;
+  const FusionResult r2 =
+      fuse(ok, frameAt(t, rig),
+           DetectionFrame{t, {synth::boxDetection(board, rig.T_B_C, rig.cam, "chair")}}, poses,
+           rig.config);
+  ASSERT_EQ(r2.unmeasured.size(), 1u);
+  EXPECT_STREQ(r2.unmeasured[0].reason, "too few points under the mask");
+  EXPECT_EQ(r2.unmeasured[0].above, static_cast<int>(board.size()));
+}
+
 // The points of `pts` the LiDAR at `sensor` sees past a solid square patch of half size `half`
 // centred at c (normal x): what the patch hides is not measured.
 std::vector<Vec3f> notHiddenBy(const std::vector<Vec3f>& pts, const Vec3& sensor, const Vec3& c,
@@ -276,6 +321,16 @@ TEST(Fusion, TakesTheObjectNotTheSliverOfAnOccluderInFrontOfIt) {
   ASSERT_EQ(r0.measurements.size(), 1u);
   ASSERT_FALSE(r0.measurements[0].W_points.empty());
   EXPECT_NEAR(r0.measurements[0].W_points.front().x(), x_stud, 1e-4);
+  // With the board hidden altogether, the sliver is all there is: no measurement, and why.
+  rig.config.min_mask_share = 0.4;
+  const RegisteredScan stud_only =
+      registerScan(scanOf(stud, spreadOverSweep(stud.size()), still, rig.T_B_S), poses, rig.T_B_S);
+  const FusionResult r1 = fuse(stud_only, frameAt(t, rig), dets, poses, rig.config);
+  EXPECT_TRUE(r1.measurements.empty());
+  ASSERT_EQ(r1.unmeasured.size(), 1u);
+  EXPECT_STREQ(r1.unmeasured[0].reason, "every cluster rejected");
+  EXPECT_GE(r1.unmeasured[0].unsupported, 1);
+  EXPECT_EQ(r1.unmeasured[0].best, 0);
 }
 
 // A bar three pixels wide in front of a wall: its own returns just outside the mask (the
