@@ -119,6 +119,10 @@ void deriveMissionSettings(cfg::Source& src) {
   derive(src, "planning.semantic.sectors.narrow_edges", "sectors.narrow_edges");
   derive(src, "planning.semantic.sectors.narrow_min_radius", "sectors.narrow_min_radius");
   derive(src, "planning.semantic.sectors.narrow_corners", "sectors.narrow_corners");
+  // A sector is expected where a measurement can be taken: as many LiDAR returns above the
+  // ground band as fusion needs.
+  derive(src, "sim.ground_truth.min_lidar_points", "mapping.fusion.min_points");
+  derive(src, "sim.ground_truth.ground_height_m", "mapping.fusion.ground_height_m");
   for (const char* p : {"planning.seed", "planning.global.atsp.seed", "mapping.dense.seed"}) {
     derive(src, p, "seed");
   }

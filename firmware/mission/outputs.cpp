@@ -218,6 +218,11 @@ nlohmann::json vpSectors(const sim::GroundTruth& gt, const VpStatus& vp,
           nlohmann::json wj = {{"at", {round(w.x(), 1000), round(w.y(), 1000)}},
                                {"sees", o.sector_witness_seen[m]},
                                {"of", o.sector_samples}};
+          // What a detection there gets: the camera's pixels of it, fusion's LiDAR returns.
+          if (m < static_cast<int>(o.sector_witness_pixels.size()))
+            wj["pixels"] = o.sector_witness_pixels[m];
+          if (m < static_cast<int>(o.sector_witness_returns.size()))
+            wj["returns"] = o.sector_witness_returns[m];
           const metrics::PointApproach near = metrics::closestApproach(w, path);
           if (std::isfinite(near.distance_m)) {
             wj["closest_m"] = round(near.distance_m, 100);

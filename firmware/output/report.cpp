@@ -199,6 +199,9 @@ std::string renderReportHtml(const ReportData& d, const std::string& out_dir) {
           if (w.contains("at") && w["at"].is_array() && w["at"].size() == 2) {
             why << "(" << w["at"][0].get<double>() << ", " << w["at"][1].get<double>() << ") sees "
                 << w.value("sees", 0) << " of " << w.value("of", 0) << " samples";
+            if (w.contains("pixels") && w.contains("returns"))
+              why << ", " << w.value("pixels", 0) << " px, " << w.value("returns", 0)
+                  << " LiDAR returns";
           }
           if (w.contains("closest_m") && w["closest_m"].is_number())
             why << "; the robot came within " << w["closest_m"].get<double>() << " m of it";

@@ -24,7 +24,7 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr std::uint32_t kMagic = 0x31544756;  // "VGT1"
-constexpr std::uint32_t kVersion = 6;         // bump whenever the algorithm changes
+constexpr std::uint32_t kVersion = 9;         // bump whenever the algorithm changes
 
 // ---------------------------------------------------------------- obstacle raster
 
@@ -285,7 +285,138 @@ bool getSet(std::istream& in, VoxelSet& s) {
   return true;
 }
 
+// ---------------------------------------------------------------- detection helpers
+
+// The object's box as seen from a point outside its footprint: world azimuths relative to the
+// direction of its centre, and elevations — exact bounds for an upright box.
+struct AngularBox {
+  double az_centre = 0, az_lo = 0, az_hi = 0;  // az_centre + [az_lo, az_hi]
+  double el_lo = 0, el_hi = 0;
+};
+
+AngularBox angularBox(const Aabb3& box, const Vec3& o) {
+  AngularBox a;
+  const Vec3 c = box.center();
+  a.az_centre = std::atan2(c.y() - o.y(), c.x() - o.x());
+  a.az_lo = 1e9;
+  a.az_hi = -1e9;
+  double d_max = 0;
+  for (int i = 0; i < 4; ++i) {
+    const double x = (i & 1) ? box.max.x() : box.min.x(), y = (i & 2) ? box.max.y() : box.min.y();
+    double rel = std::atan2(y - o.y(), x - o.x()) - a.az_centre;
+    rel = std::remainder(rel, 2.0 * kPi);
+    a.az_lo = std::min(a.az_lo, rel);
+    a.az_hi = std::max(a.az_hi, rel);
+    d_max = std::max(d_max, std::hypot(x - o.x(), y - o.y()));
+  }
+  const double dx = std::max({box.min.x() - o.x(), 0.0, o.x() - box.max.x()});
+  const double dy = std::max({box.min.y() - o.y(), 0.0, o.y() - box.max.y()});
+  const double d_min = std::max(1e-6, std::hypot(dx, dy));
+  const double top = box.max.z() - o.z(), bottom = box.min.z() - o.z();
+  a.el_hi = std::atan2(top, top > 0 ? d_min : d_max);
+  a.el_lo = std::atan2(bottom, bottom < 0 ? d_min : d_max);
+  return a;
+}
+
+// Counts the rays (origin o, world directions from `dir(k)`, k < n) that hit instance `id` first
+// within [t_near, t_far], stopping once `need` have.
+template <class Dir>
+int countHits(const World& world, const Vec3& o, int n, Dir&& dir, float t_near, float t_far,
+              int id, int need) {
+  Vec3f orig[16], d[16];
+  float t[16];
+  int inst[16];
+  int hits = 0;
+  for (int k0 = 0; k0 < n && hits < need; k0 += 16) {
+    const int cnt = std::min(16, n - k0);
+    for (int i = 0; i < cnt; ++i) {
+      orig[i] = o.cast<float>();
+      d[i] = dir(k0 + i).template cast<float>();
+      t[i] = 0.0f;
+    }
+    world.intersect16(orig, d, t_near, t_far, cnt, t, inst, nullptr, true);
+    for (int i = 0; i < cnt; ++i) hits += (t[i] >= 0 && inst[i] == id) ? 1 : 0;
+  }
+  return hits;
+}
+
 }  // namespace
+
+// ---------------------------------------------------------------- what a detection needs
+
+int panoramaPixels(const World& world, const PanoramaModel& pm, const Vec3& C, double yaw, int id,
+                   double max_range, int need) {
+  const AngularBox a = angularBox(world.instance(id).W_box, C);
+  const int W = pm.width, H = pm.height;
+  // Column x looks along camera azimuth π − 2π (x + ½) / W.
+  auto colOf = [&](double az_world) { return W * (kPi - (az_world - yaw)) / (2.0 * kPi) - 0.5; };
+  const int x0 = static_cast<int>(std::floor(colOf(a.az_centre + a.az_hi)));
+  const int x1 = static_cast<int>(std::ceil(colOf(a.az_centre + a.az_lo)));
+  auto rowOf = [&](double el) {
+    const double t = -std::tan(el);
+    return pm.fy() * (pm.cylindrical() ? t : std::atan(t)) + pm.y0() - 0.5;
+  };
+  const int y0 = std::max(0, static_cast<int>(std::floor(rowOf(a.el_hi))));
+  const int y1 = std::min(H - 1, static_cast<int>(std::ceil(rowOf(a.el_lo))));
+  if (y1 < y0) return 0;
+  const int cols = std::min(W, x1 - x0 + 1), rows = y1 - y0 + 1;
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(yaw, Vec3::UnitZ()).toRotationMatrix();
+  return countHits(
+      world, C, cols * rows,
+      [&](int k) {
+        const int x = ((x0 + k % cols) % W + W) % W, y = y0 + k / cols;
+        return Vec3(R * pm.ray(x + 0.5, y + 0.5));
+      },
+      0.0f, static_cast<float>(max_range), id, need);
+}
+
+int fusableReturns(const World& world, const Vec3& S, const Vec3& C,
+                   const std::vector<double>& altitudes_rad, int columns, int id, double ground_z,
+                   double min_range, double max_range, int need) {
+  const Aabb3& box = world.instance(id).W_box;
+  Aabb3 above = box;
+  above.min.z() = std::max(box.min.z(), ground_z);
+  if (above.min.z() >= above.max.z()) return 0;
+  const AngularBox a = angularBox(above, S);
+  std::vector<double> beams;
+  for (double el : altitudes_rad) {
+    if (el >= a.el_lo && el <= a.el_hi) beams.push_back(el);
+  }
+  const double step = 2.0 * kPi / columns;
+  const int j0 = static_cast<int>(std::ceil((a.az_centre + a.az_lo) / step));
+  const int j1 = static_cast<int>(std::floor((a.az_centre + a.az_hi) / step));
+  const int nb = static_cast<int>(beams.size()), nj = std::max(0, j1 - j0 + 1);
+  auto dir = [&](int k) {
+    const double az = (j0 + k / nb) * step, el = beams[static_cast<std::size_t>(k % nb)];
+    return Vec3f(static_cast<float>(std::cos(el) * std::cos(az)),
+                 static_cast<float>(std::cos(el) * std::sin(az)), static_cast<float>(std::sin(el)));
+  };
+  const Vec3f s = S.cast<float>(), cam = C.cast<float>();
+  Vec3f orig[16], d[16];
+  float t[16];
+  int inst[16];
+  int hits = 0;
+  for (int k0 = 0; k0 < nb * nj && hits < need; k0 += 16) {
+    const int cnt = std::min(16, nb * nj - k0);
+    for (int i = 0; i < cnt; ++i) {
+      orig[i] = s;
+      d[i] = dir(k0 + i);
+      t[i] = 0.0f;
+    }
+    world.intersect16(orig, d, static_cast<float>(min_range), static_cast<float>(max_range), cnt, t,
+                      inst, nullptr, true);
+    for (int i = 0; i < cnt && hits < need; ++i) {
+      if (t[i] < 0 || inst[i] != id) continue;
+      const Vec3f q = s + d[i] * t[i];
+      if (q.z() < ground_z) continue;
+      const Vec3f dv = q - cam;
+      const float dist = dv.norm();
+      RayHit hit;
+      hits += world.intersect(cam, dv / dist, 0.0f, dist + 0.02f, &hit) && hit.instance == id;
+    }
+  }
+  return hits;
+}
 
 // ---------------------------------------------------------------- VoxelSet
 
@@ -439,8 +570,14 @@ std::uint64_t groundTruthKey(const World& world, const GroundTruthSettings& s) {
     << ' ' << c.surface_spacing_m << ' ' << c.max_background_points << ' ' << c.sectors.count << ' '
     << c.sectors.radius_m << ' ' << c.sectors.min_radius_m << ' ' << s.body_length_m << ' '
     << s.body_width_m << ' ' << s.body_height_m << ' ' << s.ground_clearance_m << ' '
-    << s.sensor_height_m << ' ' << s.camera_height_m << ' ' << s.fov_up_deg << ' '
-    << s.fov_down_deg;
+    << s.sensor_height_m << ' ' << s.camera_height_m << ' ' << s.fov_up_deg << ' ' << s.fov_down_deg
+    << ' ' << c.min_lidar_points << ' ' << c.ground_height_m << ' ' << c.view_headings << ' '
+    << s.camera_xy_m.x() << ' ' << s.camera_xy_m.y() << ' ' << s.lidar_xy_m.x() << ' '
+    << s.lidar_xy_m.y() << ' ' << s.panorama.width << ' ' << s.panorama.height << ' '
+    << s.panorama.fy() << ' ' << s.panorama.y0() << ' ' << s.panorama.vertical << ' '
+    << s.camera_max_range_m << ' ' << s.min_pixels << ' ' << s.lidar_columns << ' '
+    << s.lidar_min_range_m;
+  for (double a : s.beam_altitudes_deg) o << ' ' << a;
   const std::string text = o.str();
   std::uint64_t h = 1469598103934665603ull;
   for (unsigned char ch : text) {
@@ -591,7 +728,15 @@ GroundTruth computeGroundTruth(const World& world, const GroundTruthSettings& s)
         samples);
   }
   lap("sampling");
-  // 5. Targets: sectors expected from reachable poses that see the object.
+  // 5. Targets: sectors expected from reachable poses where a valid detection can be taken.
+  std::vector<double> altitudes;
+  for (double deg : s.beam_altitudes_deg) altitudes.push_back(deg * kPi / 180.0);
+  if (altitudes.empty()) {
+    for (int b = 0; b < 128; ++b) {
+      altitudes.push_back((-s.fov_down_deg + (s.fov_up_deg + s.fov_down_deg) * b / 127.0) * kPi /
+                          180.0);
+    }
+  }
   const int M = c.sectors.count;
   const int step =
       std::max(1, static_cast<int>(std::lround(c.sector_pose_spacing_m / floor.resolution_m)));
@@ -605,6 +750,8 @@ GroundTruth computeGroundTruth(const World& world, const GroundTruthSettings& s)
     obj.sector_expected.assign(M, 0);
     obj.sector_witness.assign(M, Vec2::Constant(std::numeric_limits<double>::quiet_NaN()));
     obj.sector_witness_seen.assign(M, 0);
+    obj.sector_witness_pixels.assign(M, 0);
+    obj.sector_witness_returns.assign(M, 0);
     Samples& smp = samples[id - 1];
     std::vector<Vec3f> probe;
     const std::size_t n = smp.points.size();
@@ -633,25 +780,57 @@ GroundTruth computeGroundTruth(const World& world, const GroundTruthSettings& s)
         if (m >= 0) cand[m].push_back(p);
       }
     }
+    // The camera's and the LiDAR's places on a body at p with heading yaw.
+    const Vec3 centre = inst.W_box.center();
+    auto mountAt = [&](const Vec2& p, double yaw, const Vec2& xy, double z) {
+      const Vec2 w = p + Eigen::Rotation2Dd(yaw) * xy;
+      return Vec3(w.x(), w.y(), z);
+    };
+    // Whether a body at p with heading yaw can take a valid detection, and if so, the witness.
+    auto detects = [&](int m, const Vec2& p, double yaw) {
+      const Vec3 C = mountAt(p, yaw, s.camera_xy_m, s.camera_height_m);
+      const Vec3 S = mountAt(p, yaw, s.lidar_xy_m, s.sensor_height_m);
+      const Vec3f cam = C.cast<float>();
+      auto sees = [&](std::size_t i) {
+        const Vec3f dv = probe[i] - cam;
+        const float dist = dv.norm();
+        RayHit hit;
+        return world.intersect(cam, dv / dist, 0.0f, dist + 0.05f, &hit) && hit.instance == id;
+      };
+      int seen_n = 0;
+      std::size_t i = 0;
+      for (; i < probe.size() && seen_n < need; ++i) seen_n += sees(i) ? 1 : 0;
+      if (seen_n < need) return false;
+      const double cam_range = s.camera_max_range_m, lidar_range = c.effective_range_m;
+      if (panoramaPixels(world, s.panorama, C, yaw, id, cam_range, s.min_pixels) < s.min_pixels ||
+          fusableReturns(world, S, C, altitudes, s.lidar_columns, id, c.ground_height_m,
+                         s.lidar_min_range_m, lidar_range,
+                         c.min_lidar_points) < c.min_lidar_points) {
+        return false;
+      }
+      // The witness's whole counts.
+      for (; i < probe.size(); ++i) seen_n += sees(i) ? 1 : 0;
+      const int all = std::numeric_limits<std::uint16_t>::max();
+      obj.sector_expected[m] = 1;
+      obj.sector_witness[m] = p;
+      obj.sector_witness_seen[m] = static_cast<std::uint16_t>(seen_n);
+      obj.sector_witness_pixels[m] =
+          static_cast<std::uint16_t>(panoramaPixels(world, s.panorama, C, yaw, id, cam_range, all));
+      obj.sector_witness_returns[m] = static_cast<std::uint16_t>(
+          fusableReturns(world, S, C, altitudes, s.lidar_columns, id, c.ground_height_m,
+                         s.lidar_min_range_m, lidar_range, all));
+      return true;
+    };
+    // Headings: facing the object first, then evenly around (the reachable floor holds some
+    // heading at each place, and the mounts stand off the body's centre).
+    const int headings = std::max(1, c.view_headings);
     for (int m = 0; m < M; ++m) {
-      for (const Vec2& p : cand[m]) {
-        const Vec3f cam(static_cast<float>(p.x()), static_cast<float>(p.y()),
-                        static_cast<float>(s.camera_height_m));
-        auto sees = [&](std::size_t i) {
-          const Vec3f dv = probe[i] - cam;
-          const float dist = dv.norm();
-          RayHit hit;
-          return world.intersect(cam, dv / dist, 0.0f, dist + 0.05f, &hit) && hit.instance == id;
-        };
-        int seen_n = 0;
-        std::size_t i = 0;
-        for (; i < probe.size() && seen_n < need; ++i) seen_n += sees(i) ? 1 : 0;
-        if (seen_n >= need) {
-          for (; i < probe.size(); ++i) seen_n += sees(i) ? 1 : 0;  // the witness's full count
-          obj.sector_expected[m] = 1;
-          obj.sector_witness[m] = p;
-          obj.sector_witness_seen[m] = static_cast<std::uint16_t>(seen_n);
-          break;
+      bool found = false;
+      for (std::size_t k = 0; k < cand[m].size() && !found; ++k) {
+        const Vec2& p = cand[m][k];
+        const double facing = std::atan2(centre.y() - p.y(), centre.x() - p.x());
+        for (int h = 0; h < headings && !found; ++h) {
+          found = detects(m, p, facing + 2.0 * kPi * h / headings);
         }
       }
     }
@@ -729,6 +908,8 @@ void saveGroundTruth(const GroundTruth& gt, const std::string& path) {
       putVec(o, ob.sector_expected);
       putVec(o, ob.sector_witness);
       putVec(o, ob.sector_witness_seen);
+      putVec(o, ob.sector_witness_pixels);
+      putVec(o, ob.sector_witness_returns);
       put(o, ob.sector_samples);
       putVec(o, ob.points);
       putVec(o, ob.normals);
@@ -768,6 +949,7 @@ bool loadGroundTruth(const std::string& path, std::uint64_t expected_key, Ground
     if (!get(in, ob.instance) || !getStr(in, ob.name) || !getStr(in, ob.label) ||
         !getBox(in, ob.W_box) || !getVec(in, ob.sector_expected) ||
         !getVec(in, ob.sector_witness) || !getVec(in, ob.sector_witness_seen) ||
+        !getVec(in, ob.sector_witness_pixels) || !getVec(in, ob.sector_witness_returns) ||
         !get(in, ob.sector_samples) || !getVec(in, ob.points) || !getVec(in, ob.normals)) {
       return false;
     }

@@ -2,8 +2,12 @@
 //  - the observable voxels V \ V_res at the map resolution: poses reachable by the robot's
 //    footprint from the start (flood fill over free floor in (x, y, heading)), and the voxels
 //    that LiDAR rays from a dense sampling of those poses cross or hit within the effective range;
-//  - per target object: instance id, label, box, and which of the M sectors are expected (a
-//    reachable pose inside the sector sees the object);
+//  - per target object: instance id, label, box, and which of the M sectors are expected: a
+//    valid detection of the object can be taken from a reachable pose inside the sector. From
+//    the camera's and the LiDAR's mounts on a body there (at one of view_headings headings), the
+//    camera sees a share of the object's surface samples, the detector gets at least its fewest
+//    pixels of it, and the LiDAR at least the fewest returns that fusion measures from: on the
+//    object above the floor's ground band, and seen by the camera too (under its mask);
 //  - surface point clouds with normals sampled from the meshes (≤ 1 cm spacing) for every target
 //    and for the background, restricted to observable voxels. The background is a uniform random
 //    subsample when the full density would exceed max_background_points (its keep fraction is
@@ -20,6 +24,7 @@
 #include "core/geometry/aabb.h"
 #include "core/geometry/sectors.h"
 #include "core/geometry/types.h"
+#include "core/sensors/panorama.h"
 #include "tools/sim/world.h"
 
 namespace vantage::sim {
@@ -36,7 +41,14 @@ struct GroundTruthConfig {
   double sector_pose_spacing_m = 0.25;
   int visibility_samples = 160;       // object surface samples tested per candidate pose
   double min_visible_fraction = 0.1;  // share of them that must be seen
-  double surface_spacing_m = 0.01;    // mean spacing of surface samples
+  // LiDAR returns on the object (within the effective range) a sector's pose must get: fusion's
+  // fewest points of a measurement (mapping.fusion.min_points, which a mission hands down).
+  int min_lidar_points = 10;
+  // Returns lower than this above the floor do not count: fusion takes them for the floor
+  // (mapping.fusion.ground_height_m, which a mission hands down).
+  double ground_height_m = 0.05;
+  int view_headings = 8;  // body headings tried per candidate place, the first facing the object
+  double surface_spacing_m = 0.01;  // mean spacing of surface samples
   int max_background_points = 3'000'000;
   SectorConfig sectors;
 
@@ -59,6 +71,14 @@ struct GroundTruthConfig {
             cfg::Range{4, 10000}, "");
     v.field("min_visible_fraction", min_visible_fraction, "share that must be seen",
             cfg::Range{0.001, 1}, "");
+    v.field("min_lidar_points", min_lidar_points,
+            "LiDAR returns on the object a sector's pose must get (fusion's min_points)",
+            cfg::Range{0, 1e6}, "");
+    v.field("ground_height_m", ground_height_m,
+            "returns lower above the floor do not count (fusion's ground_height_m)",
+            cfg::Range{0, 2}, "m");
+    v.field("view_headings", view_headings, "body headings tried per candidate place",
+            cfg::Range{1, 64}, "");
     v.field("surface_spacing_m", surface_spacing_m, "surface sample spacing",
             cfg::Range{0.001, 0.5}, "m");
     v.field("max_background_points", max_background_points, "background subsample cap",
@@ -75,6 +95,16 @@ struct GroundTruthSettings {
   double sensor_height_m = 0.8;  // LiDAR origin above the floor
   double camera_height_m = 0.9;
   double fov_up_deg = 21.0, fov_down_deg = 21.9;  // LiDAR vertical field of view
+  // What a sector's detection needs (the mounts' roll and pitch are taken as 0, as on every
+  // profile; the panorama is 360°, so the camera's yaw does not matter).
+  Vec2 camera_xy_m = Vec2::Zero();  // camera mount on the body, x forward, y left
+  Vec2 lidar_xy_m = Vec2::Zero();   // LiDAR mount
+  PanoramaModel panorama;           // the camera's image
+  double camera_max_range_m = 60.0;
+  int min_pixels = 40;                     // the detector's smallest detectable instance
+  std::vector<double> beam_altitudes_deg;  // LiDAR beams; empty: 128 evenly over the FOV
+  int lidar_columns = 1024;                // columns per rotation
+  double lidar_min_range_m = 0.3;
 };
 
 // A dense bit grid over the world bounds, indexed by CellKey = floor(W_p / resolution).
@@ -116,6 +146,8 @@ struct GroundTruthObject {
   // the visibility samples it sees (of sector_samples); NaN and 0 for one not expected.
   std::vector<Vec2> sector_witness;
   std::vector<std::uint16_t> sector_witness_seen;
+  // [M] the witness's camera pixels and LiDAR returns on the object (its whole counts).
+  std::vector<std::uint16_t> sector_witness_pixels, sector_witness_returns;
   int sector_samples = 0;              // visibility samples tried per pose
   std::vector<Vec3f> points, normals;  // observable surface samples
 };
@@ -150,6 +182,19 @@ struct ReachableFloor {
   bool start_free = false;
 };
 ReachableFloor computeReachableFloor(const World& world, const GroundTruthSettings& s);
+
+// What a detection of target `id` needs, counted as the sector test counts it (up to `need`):
+// - the pixels of it in the panorama taken at C with the image's x axis along `yaw`, as the
+//   simulated camera renders them (rays through pixel centres, to max_range);
+int panoramaPixels(const World& world, const PanoramaModel& pm, const Vec3& C, double yaw, int id,
+                   double max_range, int need);
+// - the LiDAR returns on it from S (`columns` azimuths per turn, one ray per beam altitude,
+//   ranges in [min_range, max_range]) that lie above the ground band (z ≥ ground_z: fusion takes
+//   what lies lower for the floor) and that the camera at C sees too: its ray to the return
+//   meets the object first, so the return falls under the object's mask, as fusion needs it to.
+int fusableReturns(const World& world, const Vec3& S, const Vec3& C,
+                   const std::vector<double>& altitudes_rad, int columns, int id, double ground_z,
+                   double min_range, double max_range, int need);
 
 std::uint64_t groundTruthKey(const World& world, const GroundTruthSettings& s);
 GroundTruth computeGroundTruth(const World& world, const GroundTruthSettings& s);

@@ -217,9 +217,10 @@ int main(int argc, char** argv) {
         // Where each expected sector is seen from (the first reachable place found).
         for (std::size_t m = 0; m < o.sector_witness.size(); ++m) {
           if (!o.sector_expected[m]) continue;
-          std::printf("    sector %zu from (%.2f, %.2f): %d of %d samples seen\n", m,
-                      o.sector_witness[m].x(), o.sector_witness[m].y(), o.sector_witness_seen[m],
-                      o.sector_samples);
+          std::printf(
+              "    sector %zu from (%.2f, %.2f): %d of %d samples seen, %d px, %d returns\n", m,
+              o.sector_witness[m].x(), o.sector_witness[m].y(), o.sector_witness_seen[m],
+              o.sector_samples, o.sector_witness_pixels[m], o.sector_witness_returns[m]);
         }
       }
       std::printf("  %zu targets, %d expected sectors\n", g.objects.size(), expected);

@@ -112,10 +112,18 @@ GroundTruthSettings Simulator::groundTruthSettings() const {
   s.ground_clearance_m = r.ground_clearance_m;
   s.sensor_height_m = r.lidar.z_m;
   s.camera_height_m = r.camera.z_m;
+  s.camera_xy_m = Vec2(r.camera.x_m, r.camera.y_m);
+  s.lidar_xy_m = Vec2(r.lidar.x_m, r.lidar.y_m);
+  s.panorama = config_.camera.model;
+  s.camera_max_range_m = config_.camera.max_range_m;
+  s.min_pixels = config_.camera.detector.min_pixels;
+  s.lidar_columns = config_.lidar.columns;
+  s.lidar_min_range_m = config_.lidar.min_range_m;
   const auto& alt = lidar_->metadata().beam_altitude_angles;
   if (!alt.empty()) {
     s.fov_up_deg = *std::max_element(alt.begin(), alt.end());
     s.fov_down_deg = -*std::min_element(alt.begin(), alt.end());
+    s.beam_altitudes_deg.assign(alt.begin(), alt.end());
   }
   return s;
 }

@@ -266,6 +266,28 @@ TEST_F(MissionFiles, SectorEdgesAreNarrowedForModelAndPlannerAlike) {
   }
 }
 
+// The ground truth expects a sector where fusion can measure: it takes fusion's fewest points and
+// ground band; set there as well, they must be the same.
+TEST_F(MissionFiles, TheGroundTruthAsksWhatFusionNeeds) {
+  write("config/missions/m.yaml", "robot: bot\n");
+  const std::string m = path("config/missions/m.yaml");
+  const VantageConfig d = loadVantageConfig(m, {});
+  EXPECT_EQ(d.sim.ground_truth.min_lidar_points, d.mapping.fusion.min_points);
+  EXPECT_DOUBLE_EQ(d.sim.ground_truth.ground_height_m, d.mapping.fusion.ground_height_m);
+  const VantageConfig c =
+      loadVantageConfig(m, {"mapping.fusion.min_points=7", "mapping.fusion.ground_height_m=0.08"});
+  EXPECT_EQ(c.sim.ground_truth.min_lidar_points, 7);
+  EXPECT_DOUBLE_EQ(c.sim.ground_truth.ground_height_m, 0.08);
+  try {
+    loadVantageConfig(m, {"mapping.fusion.min_points=7", "sim.ground_truth.min_lidar_points=5"});
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("set mapping.fusion.min_points instead"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(RobotProfiles, ShippedProfilesCarryThePapersSpeeds) {
   const std::string dir = std::string(VANTAGE_SOURCE_DIR) + "/config/robots/";
   const auto spot = loadFile<RobotProfile>(dir + "spot.yaml");

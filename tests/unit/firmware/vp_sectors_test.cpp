@@ -22,6 +22,10 @@ TEST(VpSectors, ListsExpectedObservedAndHowNearThePathCameToTheRest) {
   o.sector_witness_seen.assign(8, 0);
   o.sector_witness[4] = Vec2(-1.0, 0.5);  // where the ground truth saw sector 4 from
   o.sector_witness_seen[4] = 40;
+  o.sector_witness_pixels.assign(8, 0);
+  o.sector_witness_returns.assign(8, 0);
+  o.sector_witness_pixels[4] = 212;
+  o.sector_witness_returns[4] = 57;
   o.sector_samples = 160;
   gt.objects.push_back(o);
   VpStatus vp;
@@ -54,6 +58,8 @@ TEST(VpSectors, ListsExpectedObservedAndHowNearThePathCameToTheRest) {
   EXPECT_EQ(m4["witness"]["at"], nlohmann::json({-1.0, 0.5}));
   EXPECT_EQ(m4["witness"]["sees"], 40);
   EXPECT_EQ(m4["witness"]["of"], 160);
+  EXPECT_EQ(m4["witness"]["pixels"], 212);
+  EXPECT_EQ(m4["witness"]["returns"], 57);
   EXPECT_DOUBLE_EQ(m4["witness"]["closest_m"].get<double>(), 3.0);  // from (2.0, 0.5)
   EXPECT_DOUBLE_EQ(m4["witness"]["closest_t_s"].get<double>(), 0.0);
   EXPECT_FALSE(m0.contains("witness"));  // sector 0 has none recorded
@@ -64,7 +70,8 @@ TEST(VpSectors, ListsExpectedObservedAndHowNearThePathCameToTheRest) {
   EXPECT_NE(html.find("Sectors not observed (2)"), std::string::npos);
   EXPECT_NE(html.find("inside 1×, 10.0 s"), std::string::npos);
   EXPECT_NE(html.find(" m away at t = 0.0 s"), std::string::npos) << html;
-  EXPECT_NE(html.find("(-1.00, 0.50) sees 40 of 160 samples; the robot came within 3.00 m of it"),
+  EXPECT_NE(html.find("(-1.00, 0.50) sees 40 of 160 samples, 212 px, 57 LiDAR returns; the robot "
+                      "came within 3.00 m of it"),
             std::string::npos)
       << html;
 }

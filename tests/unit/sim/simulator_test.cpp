@@ -79,6 +79,13 @@ TEST(SimSimulator, GroundTruthSettingsFollowTheRobotAndTheSensor) {
   EXPECT_EQ(s.body_length_m, config().robot.length_m);
   EXPECT_EQ(s.sensor_height_m, config().robot.lidar.z_m);
   EXPECT_NEAR(s.fov_up_deg + s.fov_down_deg, 42.9, 0.5);
+  // What a sector's detection needs: the mounts, the camera, the detector and the LiDAR's beams.
+  EXPECT_EQ(s.camera_xy_m, Vec2(config().robot.camera.x_m, config().robot.camera.y_m));
+  EXPECT_EQ(s.lidar_xy_m, Vec2(config().robot.lidar.x_m, config().robot.lidar.y_m));
+  EXPECT_EQ(s.panorama.width, config().camera.model.width);
+  EXPECT_EQ(s.min_pixels, config().camera.detector.min_pixels);
+  EXPECT_EQ(s.lidar_columns, config().lidar.columns);
+  EXPECT_EQ(s.beam_altitudes_deg.size(), 128u);
 }
 
 }  // namespace
