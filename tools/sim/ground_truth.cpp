@@ -808,17 +808,18 @@ GroundTruth computeGroundTruth(const World& world, const GroundTruthSettings& s)
                          c.min_lidar_points) < c.min_lidar_points) {
         return false;
       }
-      // The witness's whole counts.
       for (; i < probe.size(); ++i) seen_n += sees(i) ? 1 : 0;
+      // The witness's whole counts (kept as 16 bits: saturated at 65535).
       const int all = std::numeric_limits<std::uint16_t>::max();
+      auto u16 = [&](int v) { return static_cast<std::uint16_t>(std::min(v, all)); };
       obj.sector_expected[m] = 1;
       obj.sector_witness[m] = p;
-      obj.sector_witness_seen[m] = static_cast<std::uint16_t>(seen_n);
+      obj.sector_witness_seen[m] = u16(seen_n);
       obj.sector_witness_pixels[m] =
-          static_cast<std::uint16_t>(panoramaPixels(world, s.panorama, C, yaw, id, cam_range, all));
-      obj.sector_witness_returns[m] = static_cast<std::uint16_t>(
-          fusableReturns(world, S, C, altitudes, s.lidar_columns, id, c.ground_height_m,
-                         s.lidar_min_range_m, lidar_range, all));
+          u16(panoramaPixels(world, s.panorama, C, yaw, id, cam_range, all));
+      obj.sector_witness_returns[m] =
+          u16(fusableReturns(world, S, C, altitudes, s.lidar_columns, id, c.ground_height_m,
+                             s.lidar_min_range_m, lidar_range, all));
       return true;
     };
     // Headings: facing the object first, then evenly around (the reachable floor holds some
